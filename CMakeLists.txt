@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(posestream VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(POSESTREAM_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(POSESTREAM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" OFF)
+
+# Warnings as errors on our own targets only (generated protobuf code is exempt).
+set(POSESTREAM_WARNINGS -Wall -Wextra -Werror)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(absl CONFIG REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+
+add_subdirectory(proto)
+add_subdirectory(core)
+add_subdirectory(client)
+
+if(POSESTREAM_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(POSESTREAM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,12 @@
+# The user's side: the `posestream` CLI and what it is built from.
+add_library(posestream_client_lib
+  overlay.cc
+  project_command.cc
+)
+target_include_directories(posestream_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(posestream_client_lib PRIVATE ${POSESTREAM_WARNINGS})
+target_link_libraries(posestream_client_lib PUBLIC posestream_core)
+
+add_executable(posestream posestream_main.cc)
+target_compile_options(posestream PRIVATE ${POSESTREAM_WARNINGS})
+target_link_libraries(posestream PRIVATE posestream_client_lib absl::flags absl::flags_parse absl::flags_usage)

@@ -1,0 +1,24 @@
+# The algorithm and the data formats. Knows nothing of gRPC or protobuf.
+add_library(posestream_core
+  background_model.cc
+  body_model.cc
+  camera.cc
+  humaneva.cc
+  pose.cc
+  pose_csv.cc
+  renderer.cc
+  skeleton.cc
+  synth.cc
+  synth_motion.cc
+  synth_scene.cc
+  text_file.cc
+)
+target_include_directories(posestream_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(posestream_core PRIVATE ${POSESTREAM_WARNINGS})
+target_link_libraries(posestream_core PUBLIC
+  Eigen3::Eigen
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
+  absl::status absl::statusor absl::strings absl::str_format
+  PkgConfig::TURBOJPEG
+  Threads::Threads
+)

@@ -1,0 +1,67 @@
+#ifndef POSESTREAM_CORE_BACKGROUND_MODEL_H_
+#define POSESTREAM_CORE_BACKGROUND_MODEL_H_
+
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace posestream::core {
+
+// The person's silhouette in one frame (px, image frame).
+struct Silhouette {
+  cv::Mat mask;     // CV_8U, frame size, 255 on the person
+  cv::Rect bounds;  // bounding box of the mask; empty when no person was found
+  int area = 0;     // px
+};
+
+// Per-pixel colour mean and spread of an empty scene, and background subtraction
+// against it (DESIGN §4, image evidence).
+class BackgroundModel {
+ public:
+  struct Options {
+    // At most this many background frames are used (hostile-input limit).
+    int max_frames = 300;
+    // A pixel is foreground when some channel differs from the mean by more than
+    // threshold_sigmas spreads (each spread at least min_spread grey levels).
+    double threshold_sigmas = 4.0;
+    double min_spread = 5.0;
+    // Pixels darker than the background by a factor in [shadow_min_ratio, 1) with
+    // little change in chromaticity are shadow, not person.
+    bool suppress_shadows = true;
+    double shadow_min_ratio = 0.45;
+    double shadow_max_chroma = 0.04;
+    // Morphological clean-up (kernel sides, px; 0 disables).
+    int open_size = 3;
+    int close_size = 7;
+    // A component smaller than this (px) is not a person.
+    int min_area = 200;
+    absl::Status Validate() const;
+  };
+
+  // Learns the model from 1..max_frames BGR frames of one size.
+  static absl::StatusOr<std::unique_ptr<BackgroundModel>> Create(const Options& options,
+                                                                 const std::vector<cv::Mat>& frames);
+
+  // The largest connected foreground component of a BGR frame of the model's size.
+  absl::StatusOr<Silhouette> Extract(const cv::Mat& frame) const;
+  // The raw per-pixel foreground decision (before clean-up), CV_8U 0/255.
+  absl::StatusOr<cv::Mat> RawForeground(const cv::Mat& frame) const;
+
+  cv::Size size() const { return mean_.size(); }
+  const cv::Mat& mean() const { return mean_; }      // CV_32FC3, BGR levels
+  const cv::Mat& spread() const { return spread_; }  // CV_32FC3, BGR levels
+
+ private:
+  BackgroundModel(const Options& options, cv::Mat mean, cv::Mat spread);
+  Options options_;
+  cv::Mat mean_, spread_;
+  cv::Mat threshold_;  // CV_32FC3: threshold_sigmas * max(spread, min_spread)
+};
+
+}  // namespace posestream::core
+
+#endif  // POSESTREAM_CORE_BACKGROUND_MODEL_H_

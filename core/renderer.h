@@ -1,0 +1,55 @@
+#ifndef POSESTREAM_CORE_RENDERER_H_
+#define POSESTREAM_CORE_RENDERER_H_
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/body_model.h"
+#include "core/camera.h"
+#include "core/skeleton.h"
+
+namespace posestream::core {
+
+// What the renderer draws for one pose, in the pixel grid of the camera it was given
+// (pass Camera::Scaled for a reduced scale).
+struct RenderedBody {
+  cv::Mat mask;     // CV_8U, camera size, 255 inside the body model
+  cv::Mat outline;  // CV_8U, 255 on mask pixels with a 4-neighbour outside it
+  cv::Rect bounds;  // bounding box of the mask (px); empty when nothing is visible
+};
+
+// Draws the body model as the silhouette of its solids. Each solid is convex, so its
+// silhouette is the convex hull of the projections of its two end cross-sections;
+// projecting through Camera keeps the lens distortion.
+class BodyRenderer {
+ public:
+  struct Options {
+    // Points on each end cross-section; more is smoother and slower.
+    int ring_points = 16;
+    absl::Status Validate() const;
+  };
+
+  static absl::StatusOr<std::unique_ptr<BodyRenderer>> Create(const Options& options);
+
+  // Renders the 10 parts of a pose (world mm) with the given shape.
+  absl::Status Render(const Joints& world_joints, const BodyShape& shape, const Camera& camera,
+                      RenderedBody* out) const;
+  // Renders arbitrary placed parts (world mm); a part reaching behind the camera is
+  // skipped.
+  absl::Status RenderParts(std::span<const PlacedPart> parts, const Camera& camera,
+                           RenderedBody* out) const;
+
+ private:
+  explicit BodyRenderer(const Options& options);
+  Options options_;
+  std::vector<double> cos_, sin_;
+};
+
+}  // namespace posestream::core
+
+#endif  // POSESTREAM_CORE_RENDERER_H_

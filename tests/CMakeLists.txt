@@ -1,0 +1,38 @@
+# One GoogleTest executable per area, registered with CTest.
+set(POSESTREAM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout")
+set(POSESTREAM_TEST_DATASET "${CMAKE_BINARY_DIR}/test_data/synth")
+
+function(posestream_test name)
+  add_executable(${name} ${name}.cc)
+  target_compile_options(${name} PRIVATE ${POSESTREAM_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    POSESTREAM_SHARED_DIR="${POSESTREAM_SHARED_DIR}"
+    POSESTREAM_TEST_DATASET="${POSESTREAM_TEST_DATASET}"
+    POSESTREAM_CLI="$<TARGET_FILE:posestream>")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300)
+endfunction()
+
+# A small generated dataset shared by the tests that need video.
+add_test(NAME generate_test_dataset
+  COMMAND posestream synth --out ${POSESTREAM_TEST_DATASET} --seed 7 --frames 150
+          --train_frames 90 --background_frames 30)
+set_tests_properties(generate_test_dataset PROPERTIES FIXTURES_SETUP synth_dataset TIMEOUT 300)
+
+posestream_test(camera_test posestream_core)
+posestream_test(pose_test posestream_core)
+posestream_test(pose_csv_test posestream_core)
+posestream_test(renderer_test posestream_core)
+posestream_test(synth_motion_test posestream_core)
+posestream_test(synth_test posestream_core)
+posestream_test(humaneva_test posestream_core)
+posestream_test(silhouette_test posestream_core)
+posestream_test(cli_test posestream_core)
+posestream_test(proto_test posestream_proto)
+set_tests_properties(humaneva_test silhouette_test cli_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
+
+add_test(NAME npz_to_csv_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/npz_to_csv_test.py $<TARGET_FILE:posestream>
+          ${POSESTREAM_SHARED_DIR}/data/humaneva_camera/S1_C1.cal)
+set_tests_properties(npz_to_csv_test PROPERTIES TIMEOUT 60)
