@@ -10,7 +10,6 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(POSESTREAM_BUILD_TESTS "Build the GoogleTest suites" ON)
-option(POSESTREAM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" OFF)
 
 # Warnings as errors on our own targets only (generated protobuf code is exempt).
 set(POSESTREAM_WARNINGS -Wall -Wextra -Werror)
@@ -32,7 +31,4 @@ if(POSESTREAM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(POSESTREAM_BUILD_BENCH)
-  add_subdirectory(bench)
 endif()
