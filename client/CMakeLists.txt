@@ -2,6 +2,8 @@
 add_library(posestream_client_lib
   overlay.cc
   project_command.cc
+  track_command.cc
+  train_command.cc
 )
 target_include_directories(posestream_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(posestream_client_lib PRIVATE ${POSESTREAM_WARNINGS})

@@ -11,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "core/humaneva.h"
 #include "core/pose_csv.h"
+#include "core/video_writer.h"
 
 namespace posestream::client {
 
@@ -60,11 +61,12 @@ absl::Status RenderOverlay(const OverlayOptions& o, int64_t* written) {
   if (!camera.ok()) return camera.status();
 
   const bool to_video = absl::EndsWith(o.out, ".avi");
-  cv::VideoWriter writer;
+  std::unique_ptr<cv::VideoWriter> writer;
   if (to_video) {
-    writer.open(o.out, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                reader->fps() > 0 ? reader->fps() : 60, reader->size(), true);
-    if (!writer.isOpened()) return absl::UnavailableError(absl::StrCat(o.out, ": cannot write video"));
+    absl::StatusOr<std::unique_ptr<cv::VideoWriter>> w =
+        core::OpenMjpegWriter(o.out, reader->fps() > 0 ? reader->fps() : 60, reader->size());
+    if (!w.ok()) return w.status();
+    writer = std::move(*w);
   } else {
     std::error_code ec;
     std::filesystem::create_directories(o.out, ec);
@@ -83,7 +85,7 @@ absl::Status RenderOverlay(const OverlayOptions& o, int64_t* written) {
                 cv::LINE_AA);
     try {
       if (to_video) {
-        writer.write(frame);
+        writer->write(frame);
       } else {
         const std::string path = (std::filesystem::path(o.out) / absl::StrFormat("frame_%06d.png", f)).string();
         if (!cv::imwrite(path, frame)) return absl::UnavailableError(absl::StrCat(path, ": cannot write"));

@@ -13,6 +13,8 @@
 #include "absl/time/time.h"
 #include "client/overlay.h"
 #include "client/project_command.h"
+#include "client/track_command.h"
+#include "client/train_command.h"
 #include "core/synth.h"
 
 // synth
@@ -30,6 +32,27 @@ ABSL_FLAG(std::string, video, "", "overlay: the video to draw on");
 ABSL_FLAG(std::vector<std::string>, poses, {}, "overlay: pose CSVs, truth first (green, red, blue, yellow)");
 ABSL_FLAG(std::string, range, "", "overlay: frames A:B (inclusive; either side may be empty)");
 ABSL_FLAG(int, every, 1, "overlay: draw every n-th frame");
+// train
+ABSL_FLAG(std::vector<std::string>, ground_truth, {}, "train: pose CSVs of the training motion");
+ABSL_FLAG(std::string, dataset, "", "train, track: HumanEva-layout dataset root");
+ABSL_FLAG(std::string, subject, "S1", "train, track: subject");
+ABSL_FLAG(std::string, action, "Walking", "train, track: action");
+ABSL_FLAG(int, trial, -1, "train, track: trial (default 3 for train, 1 for track)");
+ABSL_FLAG(std::string, camera, "C1", "track: camera");
+ABSL_FLAG(double, bounds_margin, 0.02, "train: widening of criterion II's learned bounds (box fractions)");
+// track
+ABSL_FLAG(std::string, model, "", "track: FILE.model from posestream train");
+ABSL_FLAG(std::string, algorithm, "icpf", "track: icpf, condensation or apsopf");
+ABSL_FLAG(int, particles, 500, "track: number of particles");
+ABSL_FLAG(std::string, constraints, "both", "track: ICPF's criteria: both, limb, joint or none");
+ABSL_FLAG(std::string, init, "ground_truth", "track: ground_truth or auto");
+ABSL_FLAG(int, max_frames, -1, "track: stop after this many video frames (all when < 0)");
+ABSL_FLAG(double, diffusion_scale, 8.0, "track: multiplies every dynamics sigma");
+ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
+ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
+ABSL_FLAG(double, min_survivors, 0.8, "track: ICPF re-draws while fewer than this fraction of particles pass");
+ABSL_FLAG(int, max_extra_rounds, 8, "track: at most this many ICPF re-draw rounds per frame");
+ABSL_FLAG(double, render_scale, 0.25, "track: scale at which the body model is rendered");
 
 namespace {
 
@@ -38,7 +61,11 @@ constexpr char kUsage[] =
     "commands:\n"
     "  synth    --out DIR [--seed N] [--frames N] [--cameras C1,C2,C3]   write a HumanEva-style dataset\n"
     "  project  --calibration CAL --joints CSV --out CSV2D               project poses to pixels\n"
-    "  overlay  --video AVI --calibration CAL --poses CSV[,CSV] --out DIR|FILE.avi [--range A:B] [--every N]\n";
+    "  overlay  --video AVI --calibration CAL --poses CSV[,CSV] --out DIR|FILE.avi [--range A:B] [--every N]\n"
+    "  train    --ground_truth CSV[,CSV] [--dataset ROOT --subject S1 --cameras C1,C2,C3] --out FILE.model\n"
+    "  track    --dataset ROOT --subject S1 --action Walking --trial 1 --camera C1 --model FILE.model\n"
+    "           --algorithm icpf|condensation|apsopf [--particles 500] [--seed S] [--constraints both|limb|joint|none]\n"
+    "           [--init ground_truth|auto] --out DIR\n";
 
 int Fail(const absl::Status& status) {
   std::fprintf(stderr, "posestream: %s\n", std::string(status.message()).c_str());
@@ -95,6 +122,48 @@ int RunOverlay() {
   return 0;
 }
 
+int RunTrainCommand() {
+  posestream::client::TrainCommandOptions o;
+  o.ground_truth = absl::GetFlag(FLAGS_ground_truth);
+  o.dataset = absl::GetFlag(FLAGS_dataset);
+  o.subject = absl::GetFlag(FLAGS_subject);
+  o.action = absl::GetFlag(FLAGS_action);
+  o.trial = absl::GetFlag(FLAGS_trial) >= 0 ? absl::GetFlag(FLAGS_trial) : 3;
+  if (!o.dataset.empty()) o.cameras = absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
+  o.out = absl::GetFlag(FLAGS_out);
+  o.bounds_margin = absl::GetFlag(FLAGS_bounds_margin);
+  if (absl::Status s = posestream::client::RunTrain(o); !s.ok()) return Fail(s);
+  return 0;
+}
+
+int RunTrackCommand() {
+  posestream::client::TrackCommandOptions o;
+  o.dataset = absl::GetFlag(FLAGS_dataset);
+  o.subject = absl::GetFlag(FLAGS_subject);
+  o.action = absl::GetFlag(FLAGS_action);
+  o.trial = absl::GetFlag(FLAGS_trial) >= 0 ? absl::GetFlag(FLAGS_trial) : 1;
+  o.camera = absl::GetFlag(FLAGS_camera);
+  o.model = absl::GetFlag(FLAGS_model);
+  o.constraints = absl::GetFlag(FLAGS_constraints);
+  o.init = absl::GetFlag(FLAGS_init);
+  o.out = absl::GetFlag(FLAGS_out);
+  o.max_frames = absl::GetFlag(FLAGS_max_frames);
+  absl::StatusOr<posestream::core::Algorithm> algorithm =
+      posestream::core::ParseAlgorithm(absl::GetFlag(FLAGS_algorithm));
+  if (!algorithm.ok()) return Fail(algorithm.status());
+  o.filter.algorithm = *algorithm;
+  o.filter.num_particles = absl::GetFlag(FLAGS_particles);
+  o.filter.seed = absl::GetFlag(FLAGS_seed);
+  o.filter.diffusion_scale = absl::GetFlag(FLAGS_diffusion_scale);
+  o.filter.min_survivors_fraction = absl::GetFlag(FLAGS_min_survivors);
+  o.filter.max_extra_rounds = absl::GetFlag(FLAGS_max_extra_rounds);
+  o.filter.likelihood.a = absl::GetFlag(FLAGS_likelihood_a);
+  o.filter.likelihood.b = absl::GetFlag(FLAGS_likelihood_b);
+  o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);
+  if (absl::Status s = posestream::client::RunTrack(o); !s.ok()) return Fail(s);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -108,6 +177,8 @@ int main(int argc, char** argv) {
   if (command == "synth") return RunSynth();
   if (command == "project") return RunProject();
   if (command == "overlay") return RunOverlay();
+  if (command == "train") return RunTrainCommand();
+  if (command == "track") return RunTrackCommand();
   std::fprintf(stderr, "posestream: unknown command '%s'\n%s", command.c_str(), kUsage);
   return 2;
 }

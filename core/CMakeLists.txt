@@ -4,6 +4,11 @@ add_library(posestream_core
   body_model.cc
   camera.cc
   humaneva.cc
+  image_evidence.cc
+  likelihood.cc
+  metrics.cc
+  particle_filter.cc
+  motion_model.cc
   pose.cc
   pose_csv.cc
   renderer.cc
@@ -11,6 +16,7 @@ add_library(posestream_core
   synth.cc
   synth_motion.cc
   synth_scene.cc
+  video_writer.cc
   text_file.cc
 )
 target_include_directories(posestream_core PUBLIC ${PROJECT_SOURCE_DIR})

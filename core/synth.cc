@@ -15,6 +15,7 @@
 #include "core/synth_motion.h"
 #include "core/synth_scene.h"
 #include "core/text_file.h"
+#include "core/video_writer.h"
 
 namespace posestream::core {
 namespace fs = std::filesystem;
@@ -36,12 +37,11 @@ constexpr CameraPlacement kPlacements[] = {
 // Streams `count` frames made by `make(f)` into an MJPG AVI, one at a time.
 absl::Status WriteVideo(const std::string& path, int count, cv::Size size, double fps, int quality,
                         const std::function<cv::Mat(int)>& make) {
+  absl::StatusOr<std::unique_ptr<cv::VideoWriter>> writer = OpenMjpegWriter(path, fps, size, quality);
+  if (!writer.ok()) return writer.status();
   try {
-    cv::VideoWriter writer(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, size,
-                           true);
-    if (!writer.isOpened()) return absl::UnavailableError(absl::StrCat(path, ": cannot open video writer"));
-    writer.set(cv::VIDEOWRITER_PROP_QUALITY, quality);
-    for (int f = 0; f < count; ++f) writer.write(make(f));
+    for (int f = 0; f < count; ++f) (*writer)->write(make(f));
+    (*writer)->release();
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat(path, ": ", e.what()));
   }

@@ -22,7 +22,7 @@ struct SynthOptions {
   int background_frames = 60;   // empty-scene frames per camera
   std::vector<std::string> cameras = {"C1", "C2", "C3"};
   double fps = 60;
-  int jpeg_quality = 90;        // MJPG quality of the videos, 1..100
+  int jpeg_quality = 90;        // MJPG quality, 1..100, used only without FFmpeg (see video_writer.h)
   bool training_videos = true;  // also write Walking_3_(Cn).avi and its ground truth
   absl::Status Validate() const;
 };

@@ -17,7 +17,7 @@ endfunction()
 # A small generated dataset shared by the tests that need video.
 add_test(NAME generate_test_dataset
   COMMAND posestream synth --out ${POSESTREAM_TEST_DATASET} --seed 7 --frames 150
-          --train_frames 90 --background_frames 30)
+          --train_frames 300 --background_frames 30)
 set_tests_properties(generate_test_dataset PROPERTIES FIXTURES_SETUP synth_dataset TIMEOUT 300)
 
 posestream_test(camera_test posestream_core)
@@ -29,8 +29,11 @@ posestream_test(synth_test posestream_core)
 posestream_test(humaneva_test posestream_core)
 posestream_test(silhouette_test posestream_core)
 posestream_test(cli_test posestream_core)
+posestream_test(motion_model_test posestream_core)
+posestream_test(likelihood_test posestream_core)
+posestream_test(particle_filter_test posestream_core)
 posestream_test(proto_test posestream_proto)
-set_tests_properties(humaneva_test silhouette_test cli_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
+set_tests_properties(humaneva_test silhouette_test cli_test particle_filter_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 
 add_test(NAME npz_to_csv_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/npz_to_csv_test.py $<TARGET_FILE:posestream>

@@ -54,7 +54,7 @@ TEST(HumanEvaTest, ReadsATrial) {
   // The training motion is there too, longer and different.
   absl::StatusOr<PoseSequence> motion = ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3));
   ASSERT_TRUE(motion.ok());
-  EXPECT_EQ(motion->size(), 90u);
+  EXPECT_EQ(motion->size(), 300u);
 }
 
 TEST(HumanEvaTest, NamesTheMissingFile) {

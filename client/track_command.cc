@@ -1,0 +1,174 @@
+#include "client/track_command.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/humaneva.h"
+#include "core/metrics.h"
+#include "core/motion_model.h"
+#include "core/text_file.h"
+
+namespace posestream::client {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Json(const core::MeanStd& m) { return absl::StrFormat("{\"mean\": %.3f, \"std\": %.3f}", m.mean, m.std); }
+
+absl::Status ApplyConstraints(const std::string& c, core::ParticleFilter::Options* f) {
+  if (c == "both") {
+    f->limb_constraint = f->joint_constraint = true;
+  } else if (c == "limb") {
+    f->limb_constraint = true;
+    f->joint_constraint = false;
+  } else if (c == "joint") {
+    f->limb_constraint = false;
+    f->joint_constraint = true;
+  } else if (c == "none") {
+    f->limb_constraint = f->joint_constraint = false;
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat("track: --constraints must be both, limb, joint or none, got '", c, "'"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status RunTrack(const TrackCommandOptions& o) {
+  if (o.dataset.empty() || o.model.empty() || o.out.empty()) {
+    return absl::InvalidArgumentError("track: --dataset, --model and --out are required");
+  }
+  if (o.init != "ground_truth" && o.init != "auto") {
+    return absl::InvalidArgumentError(absl::StrCat("track: --init must be ground_truth or auto, got '", o.init, "'"));
+  }
+  core::ParticleFilter::Options filter_options = o.filter;
+  if (absl::Status s = ApplyConstraints(o.constraints, &filter_options); !s.ok()) return s;
+  const core::TrialId id{o.subject, o.action, o.trial, o.camera};
+  absl::StatusOr<core::TrialData> trial = core::ReadTrial(o.dataset, id);
+  if (!trial.ok()) return trial.status();
+  if (o.init == "ground_truth" && (!trial->ground_truth || trial->ground_truth->size() == 0)) {
+    return absl::FailedPreconditionError("track: --init ground_truth needs the video's ground truth");
+  }
+  absl::StatusOr<core::MotionModel> model = core::LoadMotionModel(o.model);
+  if (!model.ok()) return model.status();
+  absl::StatusOr<core::Camera> camera = core::Camera::Create(trial->calibration);
+  if (!camera.ok()) return camera.status();
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      core::ReadVideoFrames(trial->background_path, o.evidence.background.max_frames);
+  if (!background.ok()) return background.status();
+  absl::StatusOr<std::unique_ptr<core::EvidenceExtractor>> extractor =
+      core::EvidenceExtractor::Create(o.evidence, *background);
+  if (!extractor.ok()) return extractor.status();
+  absl::StatusOr<std::unique_ptr<core::ParticleFilter>> filter =
+      core::ParticleFilter::Create(filter_options, *model, *camera, o.evidence.render_scale);
+  if (!filter.ok()) return filter.status();
+  absl::StatusOr<core::VideoReader> video = core::VideoReader::Open(trial->video_path);
+  if (!video.ok()) return video.status();
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) return absl::UnavailableError(absl::StrCat(o.out, ": ", ec.message()));
+
+  const core::Likelihood& lik = (*filter)->likelihood();
+  const int64_t first_truth = trial->ground_truth && trial->ground_truth->size() ? trial->ground_truth->frames[0] : 0;
+  core::PoseSequence poses;
+  core::MetricsAccumulator metrics;
+  std::string per_frame =
+      "frame,joint_error_mm,max_joint_error_mm,position_error_mm,rot_x_deg,rot_y_deg,rot_z_deg,mpjpe_mm,"
+      "effective_sample_size,particles_evaluated,particles_pruned,extra_rounds,criteria_fallback,"
+      "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms\n";
+  int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0, evaluated = 0, pruned = 0;
+  double evidence_s = 0, filter_s = 0;
+  int64_t last_frame = -1;
+  cv::Mat frame;
+  for (int64_t f = 0; video->Read(&frame); ++f) {
+    if (o.max_frames >= 0 && f >= o.max_frames) break;
+    if (o.init == "ground_truth" && f < first_truth) continue;
+    const auto t0 = Clock::now();
+    absl::StatusOr<core::ImageEvidence> evidence = (*extractor)->Extract(frame);
+    if (!evidence.ok()) return absl::Status(evidence.status().code(), absl::StrCat("frame ", f, ": ", evidence.status().message()));
+    const auto t1 = Clock::now();
+    int steps = static_cast<int>(f - last_frame);
+    if (!(*filter)->initialised()) {
+      const absl::Status s = o.init == "auto" ? (*filter)->InitFromEvidence(*evidence)
+                                              : (*filter)->InitFromJoints(*trial->ground_truth->Find(f));
+      if (!s.ok()) return absl::Status(s.code(), absl::StrCat("frame ", f, ": ", s.message()));
+      steps = 0;
+    }
+    const core::Estimate est = (*filter)->Step(*evidence, steps);
+    const auto t2 = Clock::now();
+    last_frame = f;
+    evidence_s += std::chrono::duration<double>(t1 - t0).count();
+    filter_s += std::chrono::duration<double>(t2 - t1).count();
+    evaluated += est.particles_evaluated;
+    pruned += est.particles_pruned;
+    poses.Append(f, est.joints);
+    std::string row = absl::StrCat(f);
+    const core::Joints* truth = trial->ground_truth ? trial->ground_truth->Find(f) : nullptr;
+    bool limb_ok = false, joint_ok = false;
+    if (truth) {
+      const core::FrameMeasures m = core::MeasureFrame(est.joints, *truth);
+      metrics.Add(m);
+      core::Joints2d px;
+      if (lik.ProjectJoints(*truth, &px)) {
+        limb_ok = lik.LimbsInside(px, *evidence);
+        joint_ok = lik.HeadAndFootInBounds(px, *evidence);
+      }
+      ++truth_frames;
+      truth_limb += limb_ok;
+      truth_joint += joint_ok;
+      truth_both += limb_ok && joint_ok;
+      absl::StrAppendFormat(&row, ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f", m.joint_error, m.max_joint_error,
+                            m.position_error, m.rotation_error_deg[0], m.rotation_error_deg[1],
+                            m.rotation_error_deg[2], m.mpjpe);
+    } else {
+      row += ",,,,,,,";
+    }
+    absl::StrAppendFormat(&row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f\n", est.effective_sample_size,
+                          est.particles_evaluated, est.particles_pruned, est.extra_rounds, est.criteria_fallback,
+                          truth ? limb_ok : 0, truth ? joint_ok : 0,
+                          1e3 * std::chrono::duration<double>(t1 - t0).count(),
+                          1e3 * std::chrono::duration<double>(t2 - t1).count());
+    per_frame += row;
+  }
+  if (poses.size() == 0) return absl::FailedPreconditionError("track: no frame was tracked");
+  const std::string dir = o.out;
+  if (absl::Status s = core::WritePoseCsv(dir + "/poses.csv", poses); !s.ok()) return s;
+  if (absl::Status s = core::WriteTextFile(dir + "/per_frame.csv", per_frame); !s.ok()) return s;
+
+  const double frames = static_cast<double>(poses.size());
+  const auto rot = metrics.RotationErrorDeg();
+  const auto per_joint = metrics.PerJoint();
+  std::string joints_json;
+  for (int j = 1; j < core::kNumJoints; ++j) {
+    absl::StrAppendFormat(&joints_json, "%s\"%s\": %.3f", j > 1 ? ", " : "", core::kJointNames[j],
+                          per_joint[j - 1].mean);
+  }
+  auto fraction = [truth_frames](int64_t k) { return truth_frames ? static_cast<double>(k) / truth_frames : 0.0; };
+  const std::string json = absl::StrFormat(
+      "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": \"%s\",\n  \"init\": \"%s\",\n"
+      "  \"particles\": %d,\n  \"seed\": %d,\n  \"frames\": %d,\n  \"frames_with_truth\": %d,\n"
+      "  \"joint_error_mm\": %s,\n  \"max_joint_error_mm\": %s,\n  \"position_error_mm\": %s,\n"
+      "  \"rotation_error_deg\": {\"x\": %s, \"y\": %s, \"z\": %s},\n  \"mpjpe_mm\": %s,\n"
+      "  \"per_joint_error_mm\": {%s},\n  \"longest_run_above_150mm\": %d,\n"
+      "  \"truth_passes\": {\"limb\": %.4f, \"joint\": %.4f, \"both\": %.4f},\n"
+      "  \"particles_evaluated_per_frame\": %.1f,\n  \"particles_pruned_per_frame\": %.1f,\n"
+      "  \"frames_per_second\": %.2f,\n  \"evidence_ms_per_frame\": %.3f,\n  \"filter_ms_per_frame\": %.3f\n}\n",
+      id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints, o.init, filter_options.num_particles,
+      filter_options.seed, poses.size(), metrics.count(), Json(metrics.JointError()), Json(metrics.MaxJointError()),
+      Json(metrics.PositionError()), Json(rot[0]), Json(rot[1]), Json(rot[2]), Json(metrics.Mpjpe()), joints_json,
+      metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint), fraction(truth_both),
+      evaluated / frames, pruned / frames, frames / (evidence_s + filter_s), 1e3 * evidence_s / frames,
+      1e3 * filter_s / frames);
+  if (absl::Status s = core::WriteTextFile(dir + "/metrics.json", json); !s.ok()) return s;
+  std::printf("%s %s: %d frames, joint error %.1f mm (max %.1f), position %.1f mm, heading %.1f deg, "
+              "truth passes criteria %.1f %%, %.1f frames/s -> %s\n",
+              id.Stem().c_str(), core::AlgorithmName(filter_options.algorithm), static_cast<int>(poses.size()),
+              metrics.JointError().mean, metrics.MaxJointError().mean, metrics.PositionError().mean, rot[2].mean,
+              100 * fraction(truth_both), frames / (evidence_s + filter_s), dir.c_str());
+  return absl::OkStatus();
+}
+
+}  // namespace posestream::client

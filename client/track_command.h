@@ -1,0 +1,32 @@
+#ifndef POSESTREAM_CLIENT_TRACK_COMMAND_H_
+#define POSESTREAM_CLIENT_TRACK_COMMAND_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "core/particle_filter.h"
+
+namespace posestream::client {
+
+// `posestream track`: runs a tracker in-process over one video of a HumanEva-layout
+// dataset and writes poses.csv, per_frame.csv and metrics.json into `out`.
+struct TrackCommandOptions {
+  std::string dataset;
+  std::string subject = "S1";
+  std::string action = "Walking";
+  int trial = 1;
+  std::string camera = "C1";
+  std::string model;
+  std::string constraints = "both";  // both|limb|joint|none (ICPF)
+  std::string init = "ground_truth";  // ground_truth|auto
+  std::string out;
+  int max_frames = -1;  // all when < 0
+  core::ParticleFilter::Options filter;
+  core::EvidenceExtractor::Options evidence;
+};
+
+absl::Status RunTrack(const TrackCommandOptions& options);
+
+}  // namespace posestream::client
+
+#endif  // POSESTREAM_CLIENT_TRACK_COMMAND_H_
