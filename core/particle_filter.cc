@@ -174,19 +174,27 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p) {
   }
 }
 
-void ParticleFilter::Resample() {
-  const int n = options_.num_particles;
-  Eigen::MatrixXd next(particles_.rows(), n);
+std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0) {
+  const int n = static_cast<int>(weights.size());
+  std::vector<int> index(n);
   const double step = 1.0 / n;
-  double u = rng_.Uniform() * step, cumulative = weights_[0];
+  double u = u0, cumulative = n > 0 ? weights[0] : 0;
   int j = 0;
   for (int i = 0; i < n; ++i) {
-    while (u > cumulative && j < n - 1) cumulative += weights_[++j];
-    next.col(i) = particles_.col(j);
+    while (u > cumulative && j < n - 1) cumulative += weights[++j];
+    index[i] = j;
     u += step;
   }
+  return index;
+}
+
+void ParticleFilter::Resample() {
+  const int n = options_.num_particles;
+  const std::vector<int> index = SystematicResample(weights_, rng_.Uniform() / n);
+  Eigen::MatrixXd next(particles_.rows(), n);
+  for (int i = 0; i < n; ++i) next.col(i) = particles_.col(index[i]);
   particles_.swap(next);
-  weights_.setConstant(n, step);
+  weights_.setConstant(n, 1.0 / n);
 }
 
 bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p, const ImageEvidence& e, Joints* joints) const {

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -19,6 +20,11 @@ namespace posestream::core {
 enum class Algorithm { kIcpf, kCondensation, kApsopf };
 absl::StatusOr<Algorithm> ParseAlgorithm(const std::string& name);  // icpf|condensation|apsopf
 const char* AlgorithmName(Algorithm a);
+
+// Systematic resampling: for normalised weights and an offset u0 in [0, 1/N), the
+// index of the particle each of the N new particles copies. A particle of weight w is
+// copied floor(N w) or ceil(N w) times.
+std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0);
 
 // One frame's answer (DESIGN §4, Estimate).
 struct Estimate {

@@ -31,6 +31,25 @@ def ms(m, key):
     return f"{m[key]['mean']:.1f} ({m[key]['std']:.1f})"
 
 
+def plot_over_frames(a, column, ylabel, title, filename, bar=None, top=None):
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    for ax, c in zip(axes, CAMERAS):
+        for alg, label in ALGORITHMS:
+            x, y = per_frame(a.runs, f"{c}_{alg}", column)
+            ax.plot(x, y, label=label, lw=1)
+        ax.set_ylabel(f"{c}: {ylabel}")
+        if bar is not None:
+            ax.axhline(bar, color="grey", ls=":", lw=1)
+        if top is not None:
+            ax.set_ylim(0, top)
+    axes[0].legend(loc="upper right")
+    axes[-1].set_xlabel("frame")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.images, filename), dpi=90)
+    plt.close(fig)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--runs", required=True)
@@ -45,34 +64,12 @@ def main():
     rerun = open(os.path.join(a.runs, "rerun.txt")).read().strip()
     train_log = open(os.path.join(a.runs, "train.log")).read().strip()
 
-    # Plots: joint error over frames, position error over frames, per-joint means.
-    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
-    for ax, c in zip(axes, CAMERAS):
-        for alg, label in ALGORITHMS:
-            x, y = per_frame(a.runs, f"{c}_{alg}", "joint_error_mm")
-            ax.plot(x, y, label=label, lw=1)
-        ax.set_ylabel(f"{c}: joint error (mm)")
-        ax.axhline(45, color="grey", ls=":", lw=1)
-        ax.set_ylim(0, 300)
-    axes[0].legend(loc="upper right")
-    axes[-1].set_xlabel("frame")
-    fig.suptitle(f"Joint error per frame, Walking_1, held-out seed {a.seed}, 500 particles")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.images, "results_joint_error.png"), dpi=90)
-    plt.close(fig)
-
-    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
-    for ax, c in zip(axes, CAMERAS):
-        for alg, label in ALGORITHMS:
-            x, y = per_frame(a.runs, f"{c}_{alg}", "position_error_mm")
-            ax.plot(x, y, label=label, lw=1)
-        ax.set_ylabel(f"{c}: position error (mm)")
-    axes[0].legend(loc="upper right")
-    axes[-1].set_xlabel("frame")
-    fig.suptitle(f"Pelvis position error per frame, held-out seed {a.seed}")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.images, "results_position_error.png"), dpi=90)
-    plt.close(fig)
+    # Plots: joint and position error over frames, per-joint means.
+    plot_over_frames(a, "joint_error_mm", "joint error (mm)",
+                     f"Joint error per frame, Walking_1, held-out seed {a.seed}, 500 particles",
+                     "results_joint_error.png", bar=45, top=300)
+    plot_over_frames(a, "position_error_mm", "position error (mm)",
+                     f"Pelvis position error per frame, held-out seed {a.seed}", "results_position_error.png")
 
     fig, ax = plt.subplots(figsize=(11, 4))
     width = 0.27

@@ -127,6 +127,26 @@ TEST(ParticleFilterTest, AutoInitialisationStartsNearTheTruth) {
   EXPECT_FALSE(filter->InitFromEvidence(empty).ok());
 }
 
+TEST(ParticleFilterTest, SystematicResamplingCopiesInProportionToWeight) {
+  Eigen::VectorXd w(5);
+  w << 0.5, 0.0, 0.25, 0.2, 0.05;
+  for (double u0 : {0.0, 0.05, 0.13, 0.1999}) {
+    const std::vector<int> idx = SystematicResample(w, u0);
+    ASSERT_EQ(idx.size(), 5u);
+    std::array<int, 5> copies{};
+    for (int i : idx) ++copies[i];
+    for (int k = 0; k < 5; ++k) {
+      EXPECT_GE(copies[k], std::floor(5 * w[k] - 1e-9)) << k << " at u0 " << u0;
+      EXPECT_LE(copies[k], std::ceil(5 * w[k] + 1e-9)) << k << " at u0 " << u0;
+    }
+    EXPECT_EQ(copies[1], 0);  // a zero weight is never copied
+    EXPECT_TRUE(std::is_sorted(idx.begin(), idx.end()));
+  }
+  // Uniform weights copy every particle once.
+  const std::vector<int> same = SystematicResample(Eigen::VectorXd::Constant(4, 0.25), 0.1);
+  EXPECT_EQ(same, (std::vector<int>{0, 1, 2, 3}));
+}
+
 TEST(ParticleFilterTest, RefusesBadOptions) {
   ParticleFilter::Options o;
   o.num_particles = 0;
