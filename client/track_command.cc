@@ -1,6 +1,5 @@
 #include "client/track_command.h"
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
@@ -10,11 +9,10 @@
 #include "core/metrics.h"
 #include "core/motion_model.h"
 #include "core/text_file.h"
+#include "core/tracking_session.h"
 
 namespace posestream::client {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 std::string Json(const core::MeanStd& m) { return absl::StrFormat("{\"mean\": %.3f, \"std\": %.3f}", m.mean, m.std); }
 
@@ -54,24 +52,24 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   }
   absl::StatusOr<core::MotionModel> model = core::LoadMotionModel(o.model);
   if (!model.ok()) return model.status();
-  absl::StatusOr<core::Camera> camera = core::Camera::Create(trial->calibration);
-  if (!camera.ok()) return camera.status();
   absl::StatusOr<std::vector<cv::Mat>> background =
       core::ReadVideoFrames(trial->background_path, o.evidence.background.max_frames);
   if (!background.ok()) return background.status();
-  absl::StatusOr<std::unique_ptr<core::EvidenceExtractor>> extractor =
-      core::EvidenceExtractor::Create(o.evidence, *background);
-  if (!extractor.ok()) return extractor.status();
-  absl::StatusOr<std::unique_ptr<core::ParticleFilter>> filter =
-      core::ParticleFilter::Create(filter_options, *model, *camera, o.evidence.render_scale);
-  if (!filter.ok()) return filter.status();
+  core::SessionConfig config;
+  config.camera = trial->calibration;
+  config.model = *model;
+  config.filter = filter_options;
+  config.evidence = o.evidence;
+  if (o.init == "ground_truth") config.initial_pose = trial->ground_truth->poses.front();
+  absl::StatusOr<std::unique_ptr<core::TrackingSession>> session = core::TrackingSession::Create(config, *background);
+  if (!session.ok()) return session.status();
   absl::StatusOr<core::VideoReader> video = core::VideoReader::Open(trial->video_path);
   if (!video.ok()) return video.status();
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) return absl::UnavailableError(absl::StrCat(o.out, ": ", ec.message()));
 
-  const core::Likelihood& lik = (*filter)->likelihood();
+  const core::Likelihood& lik = (*session)->filter().likelihood();
   const int64_t first_truth = trial->ground_truth && trial->ground_truth->size() ? trial->ground_truth->frames[0] : 0;
   core::PoseSequence poses;
   core::MetricsAccumulator metrics;
@@ -81,27 +79,15 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms\n";
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0, evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
-  int64_t last_frame = -1;
   cv::Mat frame;
   for (int64_t f = 0; video->Read(&frame); ++f) {
     if (o.max_frames >= 0 && f >= o.max_frames) break;
     if (o.init == "ground_truth" && f < first_truth) continue;
-    const auto t0 = Clock::now();
-    absl::StatusOr<core::ImageEvidence> evidence = (*extractor)->Extract(frame);
-    if (!evidence.ok()) return absl::Status(evidence.status().code(), absl::StrCat("frame ", f, ": ", evidence.status().message()));
-    const auto t1 = Clock::now();
-    int steps = static_cast<int>(f - last_frame);
-    if (!(*filter)->initialised()) {
-      const absl::Status s = o.init == "auto" ? (*filter)->InitFromEvidence(*evidence)
-                                              : (*filter)->InitFromJoints(*trial->ground_truth->Find(f));
-      if (!s.ok()) return absl::Status(s.code(), absl::StrCat("frame ", f, ": ", s.message()));
-      steps = 0;
-    }
-    const core::Estimate est = (*filter)->Step(*evidence, steps);
-    const auto t2 = Clock::now();
-    last_frame = f;
-    evidence_s += std::chrono::duration<double>(t1 - t0).count();
-    filter_s += std::chrono::duration<double>(t2 - t1).count();
+    absl::StatusOr<core::FrameResult> result = (*session)->ProcessFrame(f, frame);
+    if (!result.ok()) return absl::Status(result.status().code(), absl::StrCat("frame ", f, ": ", result.status().message()));
+    const core::Estimate& est = result->estimate;
+    evidence_s += 1e-6 * result->evidence_us;
+    filter_s += 1e-6 * result->filter_us;
     evaluated += est.particles_evaluated;
     pruned += est.particles_pruned;
     poses.Append(f, est.joints);
@@ -113,8 +99,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       metrics.Add(m);
       core::Joints2d px;
       if (lik.ProjectJoints(*truth, &px)) {
-        limb_ok = lik.LimbsInside(px, *evidence);
-        joint_ok = lik.HeadAndFootInBounds(px, *evidence);
+        limb_ok = lik.LimbsInside(px, (*session)->last_evidence());
+        joint_ok = lik.HeadAndFootInBounds(px, (*session)->last_evidence());
       }
       ++truth_frames;
       truth_limb += limb_ok;
@@ -128,9 +114,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
     }
     absl::StrAppendFormat(&row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f\n", est.effective_sample_size,
                           est.particles_evaluated, est.particles_pruned, est.extra_rounds, est.criteria_fallback,
-                          truth ? limb_ok : 0, truth ? joint_ok : 0,
-                          1e3 * std::chrono::duration<double>(t1 - t0).count(),
-                          1e3 * std::chrono::duration<double>(t2 - t1).count());
+                          truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result->evidence_us,
+                          1e-3 * result->filter_us);
     per_frame += row;
   }
   if (poses.size() == 0) return absl::FailedPreconditionError("track: no frame was tracked");

@@ -5,6 +5,7 @@ add_library(posestream_core
   camera.cc
   humaneva.cc
   image_evidence.cc
+  jpeg_decoder.cc
   likelihood.cc
   metrics.cc
   particle_filter.cc
@@ -14,6 +15,7 @@ add_library(posestream_core
   renderer.cc
   skeleton.cc
   synth.cc
+  tracking_session.cc
   synth_motion.cc
   synth_scene.cc
   video_writer.cc

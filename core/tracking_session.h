@@ -1,0 +1,76 @@
+#ifndef POSESTREAM_CORE_TRACKING_SESSION_H_
+#define POSESTREAM_CORE_TRACKING_SESSION_H_
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/camera.h"
+#include "core/image_evidence.h"
+#include "core/jpeg_decoder.h"
+#include "core/motion_model.h"
+#include "core/particle_filter.h"
+
+namespace posestream::core {
+
+// Everything one tracked video needs. The offline `posestream track` and a server
+// session run the same object, so that they give the same answers.
+struct SessionConfig {
+  Calibration camera;
+  MotionModel model;
+  ParticleFilter::Options filter;
+  EvidenceExtractor::Options evidence;
+  JpegDecoder::Options jpeg;
+  std::optional<Joints> initial_pose;  // world mm; without it, auto-initialisation
+};
+
+struct FrameResult {
+  int64_t frame_index = 0;
+  Estimate estimate;
+  Joints2d joints_2d = Joints2d::Zero();  // the estimate projected, px
+  int64_t decode_us = 0, evidence_us = 0, filter_us = 0, total_us = 0;
+};
+
+class TrackingSession {
+ public:
+  // `background` are BGR frames of the empty scene, of the camera's size.
+  static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(const SessionConfig& config,
+                                                                 const std::vector<cv::Mat>& background);
+
+  // One frame. Frame indices must increase; a gap of k frames is k prediction steps.
+  // A refused frame (bad index, not a JPEG of the session's size, corrupt) returns an
+  // error and leaves the filter exactly as it was.
+  absl::StatusOr<FrameResult> ProcessJpeg(int64_t frame_index, std::string_view jpeg);
+  absl::StatusOr<FrameResult> ProcessFrame(int64_t frame_index, const cv::Mat& bgr);
+
+  int64_t frames_processed() const { return frames_processed_; }
+  int64_t frames_failed() const { return frames_failed_; }
+  int64_t last_frame_index() const { return last_frame_index_; }
+  const Camera& camera() const { return camera_; }
+  const ParticleFilter& filter() const { return *filter_; }
+  const EvidenceExtractor& extractor() const { return *extractor_; }
+  // The evidence of the last tracked frame (for checks such as "does the truth pass
+  // the criteria"); empty before the first.
+  const ImageEvidence& last_evidence() const { return last_evidence_; }
+
+ private:
+  TrackingSession(const SessionConfig& config, const Camera& camera, std::unique_ptr<EvidenceExtractor> extractor,
+                  std::unique_ptr<ParticleFilter> filter);
+  absl::Status CheckIndex(int64_t frame_index) const;
+  absl::StatusOr<FrameResult> Track(int64_t frame_index, const cv::Mat& bgr, int64_t decode_us, int64_t start_ns);
+
+  SessionConfig config_;
+  Camera camera_;
+  JpegDecoder decoder_;
+  std::unique_ptr<EvidenceExtractor> extractor_;
+  std::unique_ptr<ParticleFilter> filter_;
+  ImageEvidence last_evidence_;
+  int64_t frames_processed_ = 0, frames_failed_ = 0, last_frame_index_ = -1;
+};
+
+}  // namespace posestream::core
+
+#endif  // POSESTREAM_CORE_TRACKING_SESSION_H_
