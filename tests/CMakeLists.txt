@@ -39,3 +39,6 @@ add_test(NAME npz_to_csv_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/npz_to_csv_test.py $<TARGET_FILE:posestream>
           ${POSESTREAM_SHARED_DIR}/data/humaneva_camera/S1_C1.cal)
 set_tests_properties(npz_to_csv_test PROPERTIES TIMEOUT 60)
+
+posestream_test(server_test posestream_server_lib)
+set_tests_properties(server_test PROPERTIES FIXTURES_REQUIRED synth_dataset)

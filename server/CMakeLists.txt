@@ -1,0 +1,17 @@
+# The tracking service: sessions, limits, the gRPC service, and posestream-server.
+add_library(posestream_server_lib
+  pose_tracker_service.cc
+  proto_conversion.cc
+  session_manager.cc
+  status_mapping.cc
+  tracker_server.cc
+  worker_pool.cc
+)
+target_include_directories(posestream_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(posestream_server_lib PRIVATE ${POSESTREAM_WARNINGS})
+target_link_libraries(posestream_server_lib PUBLIC posestream_core posestream_proto gRPC::grpc++
+  gRPC::grpc++_reflection)
+
+add_executable(posestream-server server_main.cc)
+target_compile_options(posestream-server PRIVATE ${POSESTREAM_WARNINGS})
+target_link_libraries(posestream-server PRIVATE posestream_server_lib absl::flags absl::flags_parse absl::flags_usage)

@@ -1,0 +1,214 @@
+#include "server/pose_tracker_service.h"
+
+#include <optional>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "server/proto_conversion.h"
+#include "server/status_mapping.h"
+
+namespace posestream::server {
+namespace {
+
+grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* ctx, const grpc::Status& status) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(status);
+  return reactor;
+}
+
+std::string SessionIdOf(const grpc::CallbackServerContext* ctx) {
+  const auto& md = ctx->client_metadata();
+  const auto it = md.find("x-session-id");
+  return it == md.end() ? std::string() : std::string(it->second.data(), it->second.size());
+}
+
+}  // namespace
+
+// One Track stream. States: reading (waiting for the client's next frame), working
+// (a worker is tracking it), writing (its answer is on the wire): one at a time.
+// Finish is always called outside mu_, once (guarded by finished_), because OnDone
+// deletes the reactor.
+class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate> {
+ public:
+  TrackReactor(PoseTrackerService* service, std::shared_ptr<SessionEntry> entry)
+      : service_(service), entry_(std::move(entry)) {
+    service_->Register(this);
+    StartRead(&frame_);
+  }
+
+  // For draining: claims the finish of a stream that waits for the client, so that
+  // the caller can Finish it; a stream with a frame in flight answers it first and
+  // then finishes by itself (OnWriteDone sees the drain).
+  bool ClaimForDrain() {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (finished_ || state_ != State::kReading) return false;
+    finished_ = true;
+    return true;
+  }
+
+  void OnReadDone(bool ok) override {
+    std::optional<grpc::Status> finish;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finished_) return;
+      if (!ok) {  // the client half-closed or went away
+        finished_ = true;
+        finish = service_->draining() ? Unavailable() : grpc::Status::OK;
+      } else {
+        state_ = State::kWorking;
+      }
+    }
+    if (finish) {
+      Finish(*finish);
+    } else {
+      service_->workers_->Submit([this] { Work(); });
+    }
+  }
+
+  void OnWriteDone(bool ok) override {
+    std::optional<grpc::Status> finish;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finished_) return;
+      if (!ok || service_->draining()) {
+        finished_ = true;
+        finish = ok ? Unavailable() : grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading");
+      } else {
+        state_ = State::kReading;
+      }
+    }
+    if (finish) {
+      Finish(*finish);
+    } else {
+      StartRead(&frame_);
+    }
+  }
+
+  void OnDone() override {
+    service_->sessions_->ReleaseStream(entry_);
+    service_->Unregister(this);
+    delete this;
+  }
+
+  static grpc::Status Unavailable() { return grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"); }
+
+ private:
+  enum class State { kReading, kWorking, kWriting };
+
+  void Work() {
+    {
+      std::lock_guard<std::mutex> session_lock(entry_->mu);
+      absl::StatusOr<core::FrameResult> result = entry_->tracker->ProcessJpeg(frame_.frame_index(), frame_.jpeg());
+      entry_->last_used = std::chrono::steady_clock::now();
+      if (result.ok()) {
+        FillEstimate(*result, &answer_);
+      } else {
+        answer_.Clear();
+        answer_.set_frame_index(frame_.frame_index());
+        const grpc::Status s = ToGrpcStatus(result.status());
+        answer_.mutable_error()->set_code(static_cast<int>(s.error_code()));
+        answer_.mutable_error()->set_message(s.error_message());
+      }
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      state_ = State::kWriting;
+    }
+    StartWrite(&answer_);
+  }
+
+  PoseTrackerService* service_;
+  std::shared_ptr<SessionEntry> entry_;
+  std::mutex mu_;
+  State state_ = State::kReading;
+  bool finished_ = false;
+  v1::Frame frame_;
+  v1::PoseEstimate answer_;
+};
+
+// A stream that ends at once with a status.
+class RefusedStream final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate> {
+ public:
+  explicit RefusedStream(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
+
+PoseTrackerService::PoseTrackerService(SessionManager* sessions, WorkerPool* workers)
+    : sessions_(sessions), workers_(workers) {}
+
+PoseTrackerService::~PoseTrackerService() = default;
+
+grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(grpc::CallbackServerContext* ctx,
+                                                            const v1::CreateSessionRequest* request,
+                                                            v1::Session* response) {
+  if (draining_) return FinishUnary(ctx, grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Create(*request);
+  if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
+  DescribeSession(**entry, response);
+  return FinishUnary(ctx, grpc::Status::OK);
+}
+
+grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* PoseTrackerService::Track(grpc::CallbackServerContext* ctx) {
+  if (draining_) return new RefusedStream(grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
+  const std::string id = SessionIdOf(ctx);
+  if (id.empty()) {
+    return new RefusedStream(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "metadata x-session-id is required"));
+  }
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->AcquireStream(id);
+  if (!entry.ok()) return new RefusedStream(ToGrpcStatus(entry.status()));
+  return new TrackReactor(this, std::move(*entry));
+}
+
+grpc::ServerUnaryReactor* PoseTrackerService::GetSession(grpc::CallbackServerContext* ctx,
+                                                         const v1::GetSessionRequest* request, v1::Session* response) {
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Get(request->session_id());
+  if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
+  DescribeSession(**entry, response);
+  return FinishUnary(ctx, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(grpc::CallbackServerContext* ctx,
+                                                           const v1::CloseSessionRequest* request,
+                                                           v1::Session* response) {
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Close(request->session_id());
+  if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
+  DescribeSession(**entry, response);
+  return FinishUnary(ctx, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* PoseTrackerService::ListMotionModels(grpc::CallbackServerContext* ctx,
+                                                               const v1::ListMotionModelsRequest*,
+                                                               v1::ListMotionModelsResponse* response) {
+  for (const std::string& name : sessions_->ModelNames()) response->add_names(name);
+  return FinishUnary(ctx, grpc::Status::OK);
+}
+
+void PoseTrackerService::BeginDrain() {
+  draining_ = true;
+  std::vector<TrackReactor*> waiting;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (TrackReactor* r : streams_) {
+      if (r->ClaimForDrain()) waiting.push_back(r);
+    }
+  }
+  // Claimed reactors cannot reach OnDone before their Finish, so they are alive here.
+  for (TrackReactor* r : waiting) r->Finish(TrackReactor::Unavailable());
+}
+
+int PoseTrackerService::open_streams() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return static_cast<int>(streams_.size());
+}
+
+void PoseTrackerService::Register(TrackReactor* r) {
+  std::lock_guard<std::mutex> lock(mu_);
+  streams_.insert(r);
+}
+
+void PoseTrackerService::Unregister(TrackReactor* r) {
+  std::lock_guard<std::mutex> lock(mu_);
+  streams_.erase(r);
+}
+
+}  // namespace posestream::server

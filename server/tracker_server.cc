@@ -1,0 +1,88 @@
+#include "server/tracker_server.h"
+
+#include <filesystem>
+#include <thread>
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include "absl/strings/str_cat.h"
+
+namespace posestream::server {
+
+absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(const std::string& dir) {
+  std::map<std::string, core::MotionModel> models;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return absl::NotFoundError(absl::StrCat(dir, ": not a directory"));
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (e.path().extension() != ".model") continue;
+    absl::StatusOr<core::MotionModel> m = core::LoadMotionModel(e.path().string());
+    if (!m.ok()) return m.status();
+    models[e.path().stem().string()] = std::move(*m);
+  }
+  return models;
+}
+
+absl::Status TrackerServer::Options::Validate() const {
+  if (address.empty()) return absl::InvalidArgumentError("address is empty");
+  if (workers < 0 || workers > 256) return absl::InvalidArgumentError("workers must be in 0..256");
+  if (max_message_bytes < 1024) return absl::InvalidArgumentError("max_message_bytes must be at least 1024");
+  if (reap_interval.count() < 1) return absl::InvalidArgumentError("reap_interval must be positive");
+  return sessions.Validate();
+}
+
+absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(const Options& options,
+                                                                    std::map<std::string, core::MotionModel> models) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  std::unique_ptr<TrackerServer> t(new TrackerServer);
+  t->sessions_ = std::make_unique<SessionManager>(options.sessions, std::move(models));
+  const int workers = options.workers > 0 ? options.workers : std::max(1u, std::thread::hardware_concurrency());
+  t->workers_ = std::make_unique<WorkerPool>(workers);
+  t->service_ = std::make_unique<PoseTrackerService>(t->sessions_.get(), t->workers_.get());
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options.address, grpc::InsecureServerCredentials(), &t->port_);
+  builder.RegisterService(t->service_.get());
+  builder.SetMaxReceiveMessageSize(options.max_message_bytes);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+                             static_cast<int>(options.min_ping_interval.count()));
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 2);
+  t->server_ = builder.BuildAndStart();
+  if (!t->server_ || t->port_ == 0) {
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.address));
+  }
+  t->server_->GetHealthCheckService()->SetServingStatus(true);
+  t->reaper_ = std::thread([raw = t.get(), interval = options.reap_interval] { raw->ReapLoop(interval); });
+  return t;
+}
+
+void TrackerServer::ReapLoop(std::chrono::milliseconds interval) {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!cv_.wait_for(lock, interval, [this] { return stopping_; })) {
+    lock.unlock();
+    sessions_->ReapIdle(std::chrono::steady_clock::now());
+    lock.lock();
+  }
+}
+
+void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (shut_down_) return;
+    shut_down_ = true;
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  server_->GetHealthCheckService()->SetServingStatus(false);
+  service_->BeginDrain();
+  server_->Shutdown(std::chrono::system_clock::now() + grace);
+  if (reaper_.joinable()) reaper_.join();
+}
+
+TrackerServer::~TrackerServer() {
+  Shutdown(std::chrono::milliseconds(0));
+  workers_.reset();  // finish queued frames before the service goes
+}
+
+}  // namespace posestream::server

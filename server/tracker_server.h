@@ -1,0 +1,69 @@
+#ifndef POSESTREAM_SERVER_TRACKER_SERVER_H_
+#define POSESTREAM_SERVER_TRACKER_SERVER_H_
+
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/status/statusor.h"
+#include "server/pose_tracker_service.h"
+#include "server/session_manager.h"
+#include "server/worker_pool.h"
+
+namespace posestream::server {
+
+// Loads every `*.model` in a directory; a model's name is its file name without
+// `.model`. A damaged model file fails the whole load with its path.
+absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(const std::string& dir);
+
+// posestream-server without its flags: the gRPC server, health and reflection, the
+// session reaper and graceful shutdown.
+class TrackerServer {
+ public:
+  struct Options {
+    std::string address = "0.0.0.0:50051";  // port 0 picks a free one
+    SessionManager::Options sessions;
+    int workers = 0;                          // 0: one per core
+    int max_message_bytes = 8 << 20;          // gRPC receive limit per message
+    std::chrono::milliseconds reap_interval{5000};
+    // Keepalive enforcement: pings more often than this without data count as abuse.
+    std::chrono::milliseconds min_ping_interval{10000};
+    absl::Status Validate() const;
+  };
+
+  static absl::StatusOr<std::unique_ptr<TrackerServer>> Start(const Options& options,
+                                                              std::map<std::string, core::MotionModel> models);
+  ~TrackerServer();
+
+  int port() const { return port_; }
+  // NOT_SERVING, open streams answer their frame in flight and end with UNAVAILABLE,
+  // then the server stops; calls still running at the deadline are cancelled.
+  void Shutdown(std::chrono::milliseconds grace);
+  void Wait() { server_->Wait(); }
+  SessionManager& sessions() { return *sessions_; }
+
+ private:
+  TrackerServer() = default;
+  void ReapLoop(std::chrono::milliseconds interval);
+
+  std::unique_ptr<SessionManager> sessions_;
+  std::unique_ptr<WorkerPool> workers_;
+  std::unique_ptr<PoseTrackerService> service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool stopping_ = false;
+  bool shut_down_ = false;
+  std::thread reaper_;
+};
+
+}  // namespace posestream::server
+
+#endif  // POSESTREAM_SERVER_TRACKER_SERVER_H_

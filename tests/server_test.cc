@@ -1,0 +1,336 @@
+// The service on a real channel: an in-process server on 127.0.0.1 and a client stub.
+#include <chrono>
+#include <thread>
+
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/humaneva.h"
+#include "core/tracking_session.h"
+#include "posestream/v1/tracker.grpc.pb.h"
+#include "server/proto_conversion.h"
+#include "server/tracker_server.h"
+
+namespace posestream::server {
+namespace {
+
+using std::chrono::milliseconds;
+const std::string kDataset = POSESTREAM_TEST_DATASET;
+
+std::string Jpeg(const cv::Mat& image) {
+  std::vector<uint8_t> buf;
+  cv::imencode(".jpg", image, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
+  return std::string(buf.begin(), buf.end());
+}
+
+struct Data {
+  core::MotionModel model;
+  core::TrialData trial;
+  std::vector<std::string> frames;      // JPEG
+  std::vector<std::string> background;  // JPEG
+};
+
+const Data& TestData() {
+  static const Data* d = [] {
+    auto* d = new Data;
+    d->model = *core::TrainMotionModel({*core::ReadPoseCsv(core::MotionPath(kDataset, "S1", "Walking", 3))});
+    d->trial = *core::ReadTrial(kDataset, core::TrialId{"S1", "Walking", 1, "C1"});
+    const std::vector<cv::Mat> video = *core::ReadVideoFrames(d->trial.video_path, 100);
+    const std::vector<cv::Mat> background = *core::ReadVideoFrames(d->trial.background_path, 20);
+    for (const cv::Mat& f : video) d->frames.push_back(Jpeg(f));
+    for (const cv::Mat& f : background) d->background.push_back(Jpeg(f));
+    return d;
+  }();
+  return *d;
+}
+
+v1::CreateSessionRequest Request(const std::string& id, int particles = 60) {
+  const Data& d = TestData();
+  v1::CreateSessionRequest r;
+  r.set_session_id(id);
+  *r.mutable_camera() = ToProto(d.trial.calibration);
+  r.set_motion_model("walking");
+  r.mutable_tracker()->set_algorithm(v1::ICPF);
+  r.mutable_tracker()->set_num_particles(particles);
+  r.mutable_tracker()->set_seed(3);
+  for (const std::string& b : d.background) r.add_background_jpeg(b);
+  const core::Joints& pose = d.trial.ground_truth->poses.front();
+  for (int j = 0; j < core::kNumJoints; ++j) {
+    v1::Point3* p = r.mutable_initial_pose()->add_joints();
+    p->set_x(pose(0, j));
+    p->set_y(pose(1, j));
+    p->set_z(pose(2, j));
+  }
+  return r;
+}
+
+// The same session run offline, in-process.
+std::unique_ptr<core::TrackingSession> Offline(int particles = 60) {
+  const Data& d = TestData();
+  core::SessionConfig c;
+  c.camera = d.trial.calibration;
+  c.model = d.model;
+  c.filter.num_particles = particles;
+  c.filter.seed = 3;
+  c.initial_pose = d.trial.ground_truth->poses.front();
+  core::JpegDecoder decoder(c.jpeg);
+  std::vector<cv::Mat> background;
+  for (const std::string& b : d.background) background.push_back(*decoder.Decode(b));
+  return *core::TrackingSession::Create(c, background);
+}
+
+class ServerTest : public testing::Test {
+ protected:
+  void StartServer(TrackerServer::Options o = {}) {
+    o.address = "127.0.0.1:0";
+    server_ = *TrackerServer::Start(o, {{"walking", TestData().model}});
+    channel_ = grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()), grpc::InsecureChannelCredentials());
+    stub_ = v1::PoseTracker::NewStub(channel_);
+  }
+  void SetUp() override { StartServer(); }
+
+  std::string Create(const std::string& id, int particles = 60) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    v1::Session s;
+    const grpc::Status st = stub_->CreateSession(&ctx, Request(id, particles), &s);
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return s.session_id();
+  }
+
+  struct Stream {
+    std::unique_ptr<grpc::ClientContext> ctx;
+    std::unique_ptr<grpc::ClientReaderWriter<v1::Frame, v1::PoseEstimate>> rw;
+  };
+  Stream Open(const std::string& id) {
+    Stream s;
+    s.ctx = std::make_unique<grpc::ClientContext>();
+    s.ctx->AddMetadata("x-session-id", id);
+    s.ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    s.rw = stub_->Track(s.ctx.get());
+    return s;
+  }
+  static v1::PoseEstimate Send(Stream& s, int64_t index, const std::string& jpeg) {
+    v1::Frame f;
+    f.set_frame_index(index);
+    f.set_jpeg(jpeg);
+    EXPECT_TRUE(s.rw->Write(f));
+    v1::PoseEstimate e;
+    EXPECT_TRUE(s.rw->Read(&e));
+    return e;
+  }
+  static grpc::Status Close(Stream& s) {
+    s.rw->WritesDone();
+    return s.rw->Finish();
+  }
+  static void ExpectSame(const v1::PoseEstimate& e, const core::FrameResult& r) {
+    ASSERT_FALSE(e.has_error()) << e.error().message();
+    ASSERT_EQ(e.frame_index(), r.frame_index);
+    ASSERT_EQ(e.pose().joints_size(), core::kNumJoints);
+    for (int j = 0; j < core::kNumJoints; ++j) {
+      EXPECT_EQ(e.pose().joints(j).x(), r.estimate.joints(0, j));
+      EXPECT_EQ(e.pose().joints(j).y(), r.estimate.joints(1, j));
+      EXPECT_EQ(e.pose().joints(j).z(), r.estimate.joints(2, j));
+    }
+  }
+
+  std::unique_ptr<TrackerServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::PoseTracker::Stub> stub_;
+};
+
+TEST_F(ServerTest, HundredFramesInOrderEqualToOffline) {
+  const std::string id = Create("hundred");
+  auto offline = Offline();
+  Stream s = Open(id);
+  for (int f = 0; f < 100; ++f) {
+    const v1::PoseEstimate e = Send(s, f, TestData().frames[f]);
+    ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
+    EXPECT_GT(e.stats().particles_evaluated(), 0);
+  }
+  EXPECT_TRUE(Close(s).ok());
+  grpc::ClientContext ctx;
+  v1::GetSessionRequest get;
+  get.set_session_id(id);
+  v1::Session info;
+  ASSERT_TRUE(stub_->GetSession(&ctx, get, &info).ok());
+  EXPECT_EQ(info.frames_processed(), 100);
+  EXPECT_EQ(info.last_frame_index(), 99);
+}
+
+TEST_F(ServerTest, BadFramesGetErrorsAndLeaveTheFilterAsItWas) {
+  const std::string id = Create("bad");
+  const auto& frames = TestData().frames;
+  cv::Mat small;
+  cv::resize(*core::JpegDecoder({}).Decode(frames[2]), small, {320, 240});
+  std::vector<uint8_t> png;
+  cv::imencode(".png", small, png);
+  // A tiny JPEG whose header declares 16000x16000 (the SOF0 height and width bytes patched).
+  std::string huge = Jpeg(cv::Mat(8, 8, CV_8UC3, cv::Scalar(50, 60, 70)));
+  const std::size_t sof = huge.find("\xff\xc0");
+  ASSERT_NE(sof, std::string::npos);
+  huge[sof + 5] = huge[sof + 7] = static_cast<char>(0x3e);
+  huge[sof + 6] = huge[sof + 8] = static_cast<char>(0x80);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"corrupt", frames[2].substr(0, frames[2].size() / 3)},
+      {"empty", ""},
+      {"not a JPEG", "hello, world"},
+      {"PNG", std::string(png.begin(), png.end())},
+      {"wrong size", Jpeg(small)},
+      {"16000x16000", huge},
+  };
+  auto offline = Offline();
+  Stream s = Open(id);
+  for (int f = 0; f < 2; ++f) ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+  for (const auto& [what, bytes] : bad) {
+    const v1::PoseEstimate e = Send(s, 2, bytes);
+    EXPECT_TRUE(e.has_error()) << what;
+    EXPECT_EQ(e.error().code(), grpc::StatusCode::INVALID_ARGUMENT) << what;
+    EXPECT_FALSE(e.error().message().empty()) << what;
+  }
+  const v1::PoseEstimate repeated = Send(s, 1, frames[2]);  // an index that does not increase
+  EXPECT_TRUE(repeated.has_error());
+  EXPECT_NE(repeated.error().message().find("does not follow"), std::string::npos);
+  for (int f = 2; f < 5; ++f) ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+  EXPECT_TRUE(Close(s).ok());
+}
+
+TEST_F(ServerTest, StreamLevelFailures) {
+  Stream unknown = Open("nobody");
+  v1::Frame f;
+  unknown.rw->Write(f);
+  EXPECT_EQ(Close(unknown).error_code(), grpc::StatusCode::NOT_FOUND);
+
+  const std::string id = Create("busy");
+  Stream first = Open(id);
+  Send(first, 0, TestData().frames[0]);
+  Stream second = Open(id);
+  second.rw->Write(f);
+  EXPECT_EQ(Close(second).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_TRUE(Close(first).ok());
+
+  grpc::ClientContext ctx;
+  v1::Session s;
+  v1::CreateSessionRequest other = Request("busy");
+  other.mutable_tracker()->set_num_particles(61);
+  EXPECT_EQ(stub_->CreateSession(&ctx, other, &s).error_code(), grpc::StatusCode::ALREADY_EXISTS);
+  grpc::ClientContext ctx2;
+  EXPECT_TRUE(stub_->CreateSession(&ctx2, Request("busy"), &s).ok());  // identical: idempotent
+  EXPECT_EQ(s.session_id(), "busy");
+}
+
+TEST_F(ServerTest, SessionLimitGivesResourceExhausted) {
+  TrackerServer::Options o;
+  o.sessions.max_sessions = 2;
+  server_.reset();
+  StartServer(o);
+  Create("a");
+  Create("b");
+  grpc::ClientContext ctx;
+  v1::Session s;
+  EXPECT_EQ(stub_->CreateSession(&ctx, Request("c"), &s).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  grpc::ClientContext close_ctx;
+  v1::CloseSessionRequest close;
+  close.set_session_id("a");
+  ASSERT_TRUE(stub_->CloseSession(&close_ctx, close, &s).ok());
+  Create("c");
+}
+
+TEST_F(ServerTest, ReconnectingContinuesTheSession) {
+  const std::string id = Create("again");
+  auto offline = Offline();
+  const auto& frames = TestData().frames;
+  {
+    Stream s = Open(id);
+    for (int f = 0; f < 5; ++f) ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+    s.ctx->TryCancel();  // the client goes away mid-stream
+    s.rw->Finish();
+  }
+  // The cancelled stream's end reaches the server asynchronously: until then the
+  // session is still busy (FAILED_PRECONDITION), so retry for a bounded time.
+  v1::Frame f;
+  f.set_frame_index(5);
+  f.set_jpeg(frames[5]);
+  v1::PoseEstimate e;
+  Stream s = Open(id);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    if (s.rw->Write(f) && s.rw->Read(&e)) break;
+    const grpc::Status st = s.rw->Finish();
+    ASSERT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << st.error_message();
+    std::this_thread::sleep_for(milliseconds(20));
+    s = Open(id);
+  }
+  ExpectSame(e, *offline->ProcessJpeg(5, frames[5]));
+  for (int k = 6; k < 10; ++k) ExpectSame(Send(s, k, frames[k]), *offline->ProcessJpeg(k, frames[k]));
+  EXPECT_TRUE(Close(s).ok());
+}
+
+TEST_F(ServerTest, IdleSessionIsReaped) {
+  TrackerServer::Options o;
+  o.sessions.session_ttl = milliseconds(200);
+  o.reap_interval = milliseconds(50);
+  server_.reset();
+  StartServer(o);
+  const std::string id = Create("idle");
+  v1::GetSessionRequest get;
+  get.set_session_id(id);
+  v1::Session s;
+  grpc::Status st;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  do {
+    std::this_thread::sleep_for(milliseconds(50));
+    grpc::ClientContext ctx;
+    st = stub_->GetSession(&ctx, get, &s);
+  } while (st.ok() && std::chrono::steady_clock::now() < until);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(ServerTest, EightConcurrentStreams) {
+  std::vector<std::string> ids;
+  for (int i = 0; i < 8; ++i) ids.push_back(Create("many" + std::to_string(i), 30));
+  std::vector<std::thread> clients;
+  std::atomic<int> answered{0}, failed{0};
+  for (const std::string& id : ids) {
+    clients.emplace_back([&, id] {
+      Stream s = Open(id);
+      for (int f = 0; f < 20; ++f) {
+        const v1::PoseEstimate e = Send(s, f, TestData().frames[f]);
+        (e.has_error() ? failed : answered)++;
+      }
+      if (!Close(s).ok()) failed++;
+    });
+  }
+  for (std::thread& t : clients) t.join();
+  EXPECT_EQ(answered, 160);
+  EXPECT_EQ(failed, 0);
+}
+
+TEST_F(ServerTest, ListsModels) {
+  grpc::ClientContext ctx;
+  v1::ListMotionModelsResponse r;
+  ASSERT_TRUE(stub_->ListMotionModels(&ctx, {}, &r).ok());
+  ASSERT_EQ(r.names_size(), 1);
+  EXPECT_EQ(r.names(0), "walking");
+}
+
+TEST_F(ServerTest, ShutdownDrainsOpenStreamsWithinItsGrace) {
+  const std::string id = Create("drain");
+  Stream s = Open(id);
+  Send(s, 0, TestData().frames[0]);
+  const auto start = std::chrono::steady_clock::now();
+  std::thread stopper([this] { server_->Shutdown(std::chrono::milliseconds(2000)); });
+  v1::PoseEstimate e;
+  EXPECT_FALSE(s.rw->Read(&e));  // the stream ends
+  EXPECT_EQ(s.rw->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+  stopper.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(4));
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  v1::Session info;
+  EXPECT_FALSE(stub_->CreateSession(&ctx, Request("late"), &info).ok());
+}
+
+}  // namespace
+}  // namespace posestream::server
