@@ -16,6 +16,21 @@ grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* ctx, const gr
   return reactor;
 }
 
+const char* CodeName(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return "INVALID_ARGUMENT";
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return "FAILED_PRECONDITION";
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return "RESOURCE_EXHAUSTED";
+    case grpc::StatusCode::INTERNAL:
+      return "INTERNAL";
+    default:
+      return "OTHER";
+  }
+}
+
 std::string SessionIdOf(const grpc::CallbackServerContext* ctx) {
   const auto& md = ctx->client_metadata();
   const auto it = md.find("x-session-id");
@@ -102,12 +117,14 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEst
       entry_->last_used = std::chrono::steady_clock::now();
       if (result.ok()) {
         FillEstimate(*result, &answer_);
+        service_->metrics_->RecordFrame(*result);
       } else {
         answer_.Clear();
         answer_.set_frame_index(frame_.frame_index());
         const grpc::Status s = ToGrpcStatus(result.status());
         answer_.mutable_error()->set_code(static_cast<int>(s.error_code()));
         answer_.mutable_error()->set_message(s.error_message());
+        service_->metrics_->RecordFrameError(CodeName(s.error_code()));
       }
     }
     {
@@ -133,8 +150,10 @@ class RefusedStream final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEs
   void OnDone() override { delete this; }
 };
 
-PoseTrackerService::PoseTrackerService(SessionManager* sessions, WorkerPool* workers)
-    : sessions_(sessions), workers_(workers) {}
+PoseTrackerService::PoseTrackerService(SessionManager* sessions, WorkerPool* workers, ServerMetrics* metrics)
+    : sessions_(sessions), workers_(workers), metrics_(metrics) {}
+
+
 
 PoseTrackerService::~PoseTrackerService() = default;
 
@@ -145,6 +164,7 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(grpc::CallbackServer
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Create(*request);
   if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   DescribeSession(**entry, response);
+  metrics_->SetActiveSessions(sessions_->active_sessions());
   return FinishUnary(ctx, grpc::Status::OK);
 }
 
@@ -173,6 +193,7 @@ grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(grpc::CallbackServerC
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Close(request->session_id());
   if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   DescribeSession(**entry, response);
+  metrics_->SetActiveSessions(sessions_->active_sessions());
   return FinishUnary(ctx, grpc::Status::OK);
 }
 
@@ -204,11 +225,13 @@ int PoseTrackerService::open_streams() const {
 void PoseTrackerService::Register(TrackReactor* r) {
   std::lock_guard<std::mutex> lock(mu_);
   streams_.insert(r);
+  metrics_->SetOpenStreams(static_cast<int>(streams_.size()));
 }
 
 void PoseTrackerService::Unregister(TrackReactor* r) {
   std::lock_guard<std::mutex> lock(mu_);
   streams_.erase(r);
+  metrics_->SetOpenStreams(static_cast<int>(streams_.size()));
 }
 
 }  // namespace posestream::server

@@ -9,6 +9,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "posestream/v1/tracker.grpc.pb.h"
+#include "server/server_metrics.h"
 #include "server/session_manager.h"
 #include "server/worker_pool.h"
 
@@ -21,7 +22,7 @@ class TrackReactor;
 // written), so no client can make the server queue frames.
 class PoseTrackerService final : public v1::PoseTracker::CallbackService {
  public:
-  PoseTrackerService(SessionManager* sessions, WorkerPool* workers);
+  PoseTrackerService(SessionManager* sessions, WorkerPool* workers, ServerMetrics* metrics);
   ~PoseTrackerService() override;
 
   grpc::ServerUnaryReactor* CreateSession(grpc::CallbackServerContext* ctx, const v1::CreateSessionRequest* request,
@@ -48,6 +49,7 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
 
   SessionManager* sessions_;
   WorkerPool* workers_;
+  ServerMetrics* metrics_;
   std::atomic<bool> draining_{false};
   mutable std::mutex mu_;
   std::set<TrackReactor*> streams_;

@@ -6,6 +6,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
 #include "server/tracker_server.h"
 
@@ -21,6 +22,7 @@ ABSL_FLAG(int, max_background_frames, 120, "most background JPEGs in CreateSessi
 ABSL_FLAG(int, max_particles, 5000, "most particles a session may ask for");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
 ABSL_FLAG(absl::Duration, shutdown_grace, absl::Seconds(10), "on SIGTERM/SIGINT, time left to open streams");
+ABSL_FLAG(int, metrics_port, 0, "Prometheus text metrics on http://0.0.0.0:PORT/metrics (0: off)");
 ABSL_FLAG(absl::Duration, min_ping_interval, absl::Seconds(10), "keepalive pings faster than this are refused");
 
 namespace {
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
   o.sessions.jpeg.max_height = absl::GetFlag(FLAGS_max_jpeg_height);
   o.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   o.workers = absl::GetFlag(FLAGS_workers);
+  if (absl::GetFlag(FLAGS_metrics_port) > 0) o.metrics_address = absl::StrCat("0.0.0.0:", absl::GetFlag(FLAGS_metrics_port));
   o.min_ping_interval = absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_min_ping_interval));
   const std::size_t model_count = models->size();
   absl::StatusOr<std::unique_ptr<ps::TrackerServer>> server = ps::TrackerServer::Start(o, std::move(*models));
@@ -63,6 +66,7 @@ int main(int argc, char** argv) {
   while (g_signal == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::fprintf(stderr, "posestream-server: signal %d, draining (grace %s)\n", static_cast<int>(g_signal),
                absl::FormatDuration(absl::GetFlag(FLAGS_shutdown_grace)).c_str());
+  (*server)->BeginDrain();
   (*server)->Shutdown(absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_shutdown_grace)));
   std::fprintf(stderr, "posestream-server: stopped\n");
   return 0;

@@ -35,10 +35,13 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(const Option
                                                                     std::map<std::string, core::MotionModel> models) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   std::unique_ptr<TrackerServer> t(new TrackerServer);
+  absl::StatusOr<std::unique_ptr<ServerMetrics>> metrics = ServerMetrics::Create(options.metrics_address);
+  if (!metrics.ok()) return metrics.status();
+  t->metrics_ = std::move(*metrics);
   t->sessions_ = std::make_unique<SessionManager>(options.sessions, std::move(models));
   const int workers = options.workers > 0 ? options.workers : std::max(1u, std::thread::hardware_concurrency());
   t->workers_ = std::make_unique<WorkerPool>(workers);
-  t->service_ = std::make_unique<PoseTrackerService>(t->sessions_.get(), t->workers_.get());
+  t->service_ = std::make_unique<PoseTrackerService>(t->sessions_.get(), t->workers_.get(), t->metrics_.get());
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -62,11 +65,23 @@ void TrackerServer::ReapLoop(std::chrono::milliseconds interval) {
   while (!cv_.wait_for(lock, interval, [this] { return stopping_; })) {
     lock.unlock();
     sessions_->ReapIdle(std::chrono::steady_clock::now());
+    metrics_->SetActiveSessions(sessions_->active_sessions());
     lock.lock();
   }
 }
 
+void TrackerServer::BeginDrain() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (drained_) return;
+    drained_ = true;
+  }
+  server_->GetHealthCheckService()->SetServingStatus(false);
+  service_->BeginDrain();
+}
+
 void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
+  BeginDrain();
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (shut_down_) return;
@@ -74,8 +89,6 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
     stopping_ = true;
   }
   cv_.notify_all();
-  server_->GetHealthCheckService()->SetServingStatus(false);
-  service_->BeginDrain();
   server_->Shutdown(std::chrono::system_clock::now() + grace);
   if (reaper_.joinable()) reaper_.join();
 }

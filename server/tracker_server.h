@@ -34,6 +34,8 @@ class TrackerServer {
     std::chrono::milliseconds reap_interval{5000};
     // Keepalive enforcement: pings more often than this without data count as abuse.
     std::chrono::milliseconds min_ping_interval{10000};
+    // Prometheus text on http://metrics_address/metrics; empty serves none.
+    std::string metrics_address;
     absl::Status Validate() const;
   };
 
@@ -42,16 +44,22 @@ class TrackerServer {
   ~TrackerServer();
 
   int port() const { return port_; }
-  // NOT_SERVING, open streams answer their frame in flight and end with UNAVAILABLE,
-  // then the server stops; calls still running at the deadline are cancelled.
+  // Health turns NOT_SERVING, new streams and sessions get UNAVAILABLE, open streams
+  // answer their frame in flight and end with UNAVAILABLE. The server still answers
+  // health checks and unary calls, so that probes and balancers see the change.
+  void BeginDrain();
+  // BeginDrain, then stop; calls still running after `grace` are cancelled.
   void Shutdown(std::chrono::milliseconds grace);
   void Wait() { server_->Wait(); }
   SessionManager& sessions() { return *sessions_; }
+  ServerMetrics& metrics() { return *metrics_; }
+  int metrics_port() const { return metrics_->port(); }
 
  private:
   TrackerServer() = default;
   void ReapLoop(std::chrono::milliseconds interval);
 
+  std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<WorkerPool> workers_;
   std::unique_ptr<PoseTrackerService> service_;
@@ -61,6 +69,7 @@ class TrackerServer {
   std::condition_variable cv_;
   bool stopping_ = false;
   bool shut_down_ = false;
+  bool drained_ = false;
   std::thread reaper_;
 };
 

@@ -2,6 +2,12 @@
 #include <chrono>
 #include <thread>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -79,6 +85,57 @@ std::unique_ptr<core::TrackingSession> Offline(int particles = 60) {
   std::vector<cv::Mat> background;
   for (const std::string& b : d.background) background.push_back(*decoder.Decode(b));
   return *core::TrackingSession::Create(c, background);
+}
+
+// grpc.health.v1.Health/Check for the whole server, through a generic stub: returns
+// the status enum (1 SERVING, 2 NOT_SERVING) or -1.
+int HealthStatus(const std::shared_ptr<grpc::Channel>& channel) {
+  grpc::GenericStub stub(channel);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  grpc::Slice empty("", 0);
+  grpc::ByteBuffer request(&empty, 1), response;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool done = false;
+  grpc::Status status;
+  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                 [&](grpc::Status s) {
+                   std::lock_guard<std::mutex> lock(mu);
+                   status = s;
+                   done = true;
+                   cv.notify_one();
+                 });
+  std::unique_lock<std::mutex> lock(mu);
+  if (!cv.wait_for(lock, std::chrono::seconds(6), [&] { return done; }) || !status.ok()) return -1;
+  std::vector<grpc::Slice> slices;
+  if (!response.Dump(&slices).ok()) return -1;
+  std::string bytes;
+  for (const grpc::Slice& sl : slices) bytes.append(reinterpret_cast<const char*>(sl.begin()), sl.size());
+  // HealthCheckResponse{status = 1}: field 1, varint.
+  return bytes.size() == 2 && bytes[0] == 0x08 ? bytes[1] : (bytes.empty() ? 0 : -1);
+}
+
+// GET http://127.0.0.1:port/path over a plain socket, with a receive timeout.
+std::string HttpGet(int port, const std::string& path) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  timeval tv{5, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string out;
+  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0) {
+    const std::string req = "GET " + path + " HTTP/1.0\r\nHost: localhost\r\n\r\n";
+    if (write(fd, req.data(), req.size()) == static_cast<ssize_t>(req.size())) {
+      char buf[4096];
+      ssize_t n;
+      while ((n = read(fd, buf, sizeof(buf))) > 0) out.append(buf, n);
+    }
+  }
+  close(fd);
+  return out;
 }
 
 class ServerTest : public testing::Test {
@@ -307,6 +364,72 @@ TEST_F(ServerTest, EightConcurrentStreams) {
   EXPECT_EQ(failed, 0);
 }
 
+TEST_F(ServerTest, MetricsAreServedAsPrometheusText) {
+  TrackerServer::Options o;
+  o.metrics_address = "127.0.0.1:0";
+  server_.reset();
+  StartServer(o);
+  const std::string id = Create("metered");
+  Stream s = Open(id);
+  Send(s, 0, TestData().frames[0]);
+  Send(s, 1, "not a jpeg");
+  Send(s, 1, TestData().frames[1]);
+  EXPECT_TRUE(Close(s).ok());
+  const std::string text = server_->metrics().Text();
+  EXPECT_NE(text.find("posestream_frames_total 2"), std::string::npos) << text;
+  EXPECT_NE(text.find("posestream_frame_errors_total{reason=\"INVALID_ARGUMENT\"} 1"), std::string::npos) << text;
+  EXPECT_NE(text.find("posestream_active_sessions 1"), std::string::npos);
+  EXPECT_NE(text.find("posestream_stage_latency_seconds_bucket{stage=\"filter\""), std::string::npos);
+  const int port = server_->metrics_port();
+  ASSERT_GT(port, 0);
+  const std::string http = HttpGet(port, "/metrics");
+  EXPECT_NE(http.find("200 OK"), std::string::npos) << http.substr(0, 200);
+  EXPECT_NE(http.find("posestream_particles_evaluated_total"), std::string::npos);
+}
+
+TEST_F(ServerTest, RefusesOversizedMessagesAndTooManyBackgroundFrames) {
+  TrackerServer::Options o;
+  o.max_message_bytes = 64 * 1024;
+  o.sessions.max_background_frames = 5;
+  server_.reset();
+  StartServer(o);
+  grpc::ClientContext ctx;
+  v1::Session s;
+  // 20 background frames of ~30 KB: over the message limit.
+  EXPECT_EQ(stub_->CreateSession(&ctx, Request("big"), &s).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  v1::CreateSessionRequest six = Request("six");
+  six.mutable_background_jpeg()->DeleteSubrange(1, six.background_jpeg_size() - 1);
+  for (int i = 0; i < 5; ++i) six.add_background_jpeg(six.background_jpeg(0).substr(0, 10));
+  grpc::ClientContext ctx2;
+  const grpc::Status st = stub_->CreateSession(&ctx2, six, &s);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("background JPEGs"), std::string::npos) << st.error_message();
+}
+
+TEST_F(ServerTest, KeepalivePingFloodsAreCutOff) {
+  TrackerServer::Options o;
+  o.min_ping_interval = std::chrono::milliseconds(5000);
+  server_.reset();
+  StartServer(o);
+  const std::string id = Create("pinger");
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 100);
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 1000);
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  auto channel = grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(server_->port()),
+                                           grpc::InsecureChannelCredentials(), args);
+  auto stub = v1::PoseTracker::NewStub(channel);
+  grpc::ClientContext ctx;
+  ctx.AddMetadata("x-session-id", id);
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+  auto rw = stub->Track(&ctx);
+  // An idle stream with a ping every 100 ms: the server answers with GOAWAY.
+  v1::PoseEstimate e;
+  EXPECT_FALSE(rw->Read(&e));
+  EXPECT_EQ(rw->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+}
+
 TEST_F(ServerTest, ListsModels) {
   grpc::ClientContext ctx;
   v1::ListMotionModelsResponse r;
@@ -316,14 +439,23 @@ TEST_F(ServerTest, ListsModels) {
 }
 
 TEST_F(ServerTest, ShutdownDrainsOpenStreamsWithinItsGrace) {
+  EXPECT_EQ(HealthStatus(channel_), 1);  // SERVING
   const std::string id = Create("drain");
   Stream s = Open(id);
   Send(s, 0, TestData().frames[0]);
   const auto start = std::chrono::steady_clock::now();
-  std::thread stopper([this] { server_->Shutdown(std::chrono::milliseconds(2000)); });
+  server_->BeginDrain();
+  EXPECT_EQ(HealthStatus(channel_), 2);  // NOT_SERVING while draining
   v1::PoseEstimate e;
-  EXPECT_FALSE(s.rw->Read(&e));  // the stream ends
+  EXPECT_FALSE(s.rw->Read(&e));  // the open stream ends
   EXPECT_EQ(s.rw->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+  Stream late = Open(id);
+  v1::Frame f;
+  late.rw->Write(f);
+  EXPECT_EQ(Close(late).error_code(), grpc::StatusCode::UNAVAILABLE);
+  // A stream still open when the server stops: Shutdown returns within its grace.
+  Stream stuck = Open("nobody-but-open");
+  std::thread stopper([this] { server_->Shutdown(std::chrono::milliseconds(2000)); });
   stopper.join();
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(4));
   grpc::ClientContext ctx;

@@ -1,0 +1,53 @@
+#ifndef POSESTREAM_SERVER_SERVER_METRICS_H_
+#define POSESTREAM_SERVER_SERVER_METRICS_H_
+
+#include <memory>
+#include <string>
+
+#include <prometheus/counter.h>
+#include <prometheus/exposer.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+
+#include "absl/status/statusor.h"
+#include "core/tracking_session.h"
+
+namespace posestream::server {
+
+// Prometheus metrics of the service, served as text on /metrics when a port is given.
+// Latencies are in seconds, as Prometheus expects.
+class ServerMetrics {
+ public:
+  // `bind` like "0.0.0.0:9100"; empty serves nothing (the metrics are still counted).
+  static absl::StatusOr<std::unique_ptr<ServerMetrics>> Create(const std::string& bind);
+
+  void RecordFrame(const core::FrameResult& result);
+  // `reason` is the gRPC status code's name, e.g. INVALID_ARGUMENT.
+  void RecordFrameError(const std::string& reason);
+  void SetActiveSessions(int n);
+  void SetOpenStreams(int n);
+  // The port /metrics is served on, or 0.
+  int port() const;
+  // The text exposition, for tests and logs.
+  std::string Text() const;
+
+ private:
+  ServerMetrics();
+  std::shared_ptr<prometheus::Registry> registry_;
+  std::unique_ptr<prometheus::Exposer> exposer_;
+  prometheus::Counter* frames_;
+  prometheus::Family<prometheus::Counter>* errors_;
+  prometheus::Gauge* sessions_;
+  prometheus::Gauge* streams_;
+  prometheus::Counter* evaluated_;
+  prometheus::Counter* pruned_;
+  prometheus::Histogram* decode_;
+  prometheus::Histogram* evidence_;
+  prometheus::Histogram* filter_;
+  prometheus::Histogram* total_;
+};
+
+}  // namespace posestream::server
+
+#endif  // POSESTREAM_SERVER_SERVER_METRICS_H_
