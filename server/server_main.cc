@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
                absl::FormatDuration(absl::GetFlag(FLAGS_shutdown_grace)).c_str());
   (*server)->BeginDrain();
   (*server)->Shutdown(absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_shutdown_grace)));
+  (*server).reset();  // finishes queued frames and frees every session
   std::fprintf(stderr, "posestream-server: stopped\n");
   return 0;
 }

@@ -89,7 +89,14 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
     stopping_ = true;
   }
   cv_.notify_all();
-  server_->Shutdown(std::chrono::system_clock::now() + grace);
+  // Give open streams the grace to answer their frame in flight and end; then stop at
+  // once. (gRPC's own Shutdown(deadline) waits for the whole deadline with callback
+  // services even when nothing is open.)
+  const auto deadline = std::chrono::steady_clock::now() + grace;
+  while (service_->open_streams() > 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  server_->Shutdown(std::chrono::system_clock::now());
   if (reaper_.joinable()) reaper_.join();
 }
 
