@@ -12,7 +12,9 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/overlay.h"
+#include "client/load_command.h"
 #include "client/project_command.h"
+#include "client/replay_command.h"
 #include "client/track_command.h"
 #include "client/train_command.h"
 #include "core/synth.h"
@@ -20,7 +22,7 @@
 // synth
 ABSL_FLAG(std::string, out, "", "Output: dataset root (synth), CSV (project), PNG dir or .avi (overlay)");
 ABSL_FLAG(uint64_t, seed, 1, "Random seed; the same seed gives the same result");
-ABSL_FLAG(int, frames, 600, "synth: frames of each Walking_1 video");
+ABSL_FLAG(std::string, frames, "", "synth: frames of each Walking_1 video (600); replay: A:B (inclusive); load: frames per session (300)");
 ABSL_FLAG(int, train_frames, 1500, "synth: frames of the Walking_3 training motion and videos");
 ABSL_FLAG(int, background_frames, 60, "synth: frames of each background video");
 ABSL_FLAG(std::string, cameras, "C1,C2,C3", "synth: comma-separated cameras (C1, C2, C3)");
@@ -52,6 +54,12 @@ ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
 ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
 ABSL_FLAG(double, min_survivors, 0.8, "track: ICPF re-draws while fewer than this fraction of particles pass");
 ABSL_FLAG(int, max_extra_rounds, 8, "track: at most this many ICPF re-draw rounds per frame");
+// replay / load
+ABSL_FLAG(std::string, server, "localhost:50051", "replay, load: the posestream-server address");
+ABSL_FLAG(std::string, rate, "max", "replay, load: frames per second per session, or max");
+ABSL_FLAG(int, window, 4, "replay, load: frames in flight per session");
+ABSL_FLAG(int, sessions, 4, "load: concurrent sessions");
+ABSL_FLAG(std::string, json, "", "load: the summary file");
 ABSL_FLAG(double, render_scale, 0.25, "track: scale at which the body model is rendered");
 
 namespace {
@@ -65,7 +73,10 @@ constexpr char kUsage[] =
     "  train    --ground_truth CSV[,CSV] [--dataset ROOT --subject S1 --cameras C1,C2,C3] --out FILE.model\n"
     "  track    --dataset ROOT --subject S1 --action Walking --trial 1 --camera C1 --model FILE.model\n"
     "           --algorithm icpf|condensation|apsopf [--particles 500] [--seed S] [--constraints both|limb|joint|none]\n"
-    "           [--init ground_truth|auto] --out DIR\n";
+    "           [--init ground_truth|auto] --out DIR\n"
+    "  replay   --server HOST:PORT --dataset ROOT --camera C1 --model NAME [--rate 60|max] [--frames A:B] --out DIR\n"
+    "  load     --server HOST:PORT --dataset ROOT --camera C1 --model NAME --sessions N --frames M [--rate R|max]\n"
+    "           --json FILE\n";
 
 int Fail(const absl::Status& status) {
   std::fprintf(stderr, "posestream: %s\n", std::string(status.message()).c_str());
@@ -76,7 +87,9 @@ int RunSynth() {
   posestream::core::SynthOptions o;
   o.out_dir = absl::GetFlag(FLAGS_out);
   o.seed = absl::GetFlag(FLAGS_seed);
-  o.frames = absl::GetFlag(FLAGS_frames);
+  if (!absl::GetFlag(FLAGS_frames).empty() && !absl::SimpleAtoi(absl::GetFlag(FLAGS_frames), &o.frames)) {
+    return Fail(absl::InvalidArgumentError("synth: --frames must be a number"));
+  }
   o.train_frames = absl::GetFlag(FLAGS_train_frames);
   o.background_frames = absl::GetFlag(FLAGS_background_frames);
   o.cameras = absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
@@ -164,6 +177,66 @@ int RunTrackCommand() {
   return 0;
 }
 
+absl::Status ReadSource(posestream::client::ReplaySource* s) {
+  s->server = absl::GetFlag(FLAGS_server);
+  s->dataset = absl::GetFlag(FLAGS_dataset);
+  s->subject = absl::GetFlag(FLAGS_subject);
+  s->action = absl::GetFlag(FLAGS_action);
+  s->trial = absl::GetFlag(FLAGS_trial) >= 0 ? absl::GetFlag(FLAGS_trial) : 1;
+  s->camera = absl::GetFlag(FLAGS_camera);
+  s->model = absl::GetFlag(FLAGS_model);
+  s->window = absl::GetFlag(FLAGS_window);
+  s->init = absl::GetFlag(FLAGS_init) == "ground_truth" ? "" : absl::GetFlag(FLAGS_init);
+  const std::string rate = absl::GetFlag(FLAGS_rate);
+  if (rate != "max" && (!absl::SimpleAtod(rate, &s->rate_fps) || s->rate_fps <= 0)) {
+    return absl::InvalidArgumentError(absl::StrCat("--rate must be a positive number or max, got '", rate, "'"));
+  }
+  const std::string algorithm = absl::GetFlag(FLAGS_algorithm);
+  posestream::v1::Algorithm a;
+  if (algorithm == "icpf") {
+    a = posestream::v1::ICPF;
+  } else if (algorithm == "condensation") {
+    a = posestream::v1::CONDENSATION;
+  } else if (algorithm == "apsopf") {
+    a = posestream::v1::APSOPF;
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat("unknown algorithm '", algorithm, "'"));
+  }
+  s->tracker.set_algorithm(a);
+  s->tracker.set_num_particles(absl::GetFlag(FLAGS_particles));
+  s->tracker.set_seed(absl::GetFlag(FLAGS_seed));
+  if (absl::GetFlag(FLAGS_window) < 1) return absl::InvalidArgumentError("--window must be at least 1");
+  return absl::OkStatus();
+}
+
+int RunReplayCommand() {
+  posestream::client::ReplayOptions o;
+  if (absl::Status s = ReadSource(&o.source); !s.ok()) return Fail(s);
+  const std::string range = absl::GetFlag(FLAGS_frames);
+  if (!range.empty()) {
+    const std::vector<std::string> parts = absl::StrSplit(range, ':');
+    if (parts.size() != 2 || (!parts[0].empty() && !absl::SimpleAtoi(parts[0], &o.source.first_frame)) ||
+        (!parts[1].empty() && !absl::SimpleAtoi(parts[1], &o.source.last_frame))) {
+      return Fail(absl::InvalidArgumentError(absl::StrCat("replay: --frames must be A:B, got '", range, "'")));
+    }
+  }
+  o.out = absl::GetFlag(FLAGS_out);
+  if (absl::Status s = posestream::client::RunReplay(o); !s.ok()) return Fail(s);
+  return 0;
+}
+
+int RunLoadCommand() {
+  posestream::client::LoadOptions o;
+  if (absl::Status s = ReadSource(&o.source); !s.ok()) return Fail(s);
+  o.sessions = absl::GetFlag(FLAGS_sessions);
+  if (!absl::GetFlag(FLAGS_frames).empty() && !absl::SimpleAtoi(absl::GetFlag(FLAGS_frames), &o.frames)) {
+    return Fail(absl::InvalidArgumentError("load: --frames must be a number"));
+  }
+  o.json = absl::GetFlag(FLAGS_json);
+  if (absl::Status s = posestream::client::RunLoad(o); !s.ok()) return Fail(s);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -179,6 +252,8 @@ int main(int argc, char** argv) {
   if (command == "overlay") return RunOverlay();
   if (command == "train") return RunTrainCommand();
   if (command == "track") return RunTrackCommand();
+  if (command == "replay") return RunReplayCommand();
+  if (command == "load") return RunLoadCommand();
   std::fprintf(stderr, "posestream: unknown command '%s'\n%s", command.c_str(), kUsage);
   return 2;
 }

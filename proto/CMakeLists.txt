@@ -10,3 +10,9 @@ protobuf_generate(TARGET posestream_proto LANGUAGE grpc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+
+# Wire messages <-> core types, shared by the server and the client.
+add_library(posestream_proto_conversion proto_conversion.cc)
+target_include_directories(posestream_proto_conversion PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(posestream_proto_conversion PRIVATE ${POSESTREAM_WARNINGS})
+target_link_libraries(posestream_proto_conversion PUBLIC posestream_proto posestream_core)

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "server/proto_conversion.h"
+#include "proto/proto_conversion.h"
 #include "server/status_mapping.h"
 
 namespace posestream::server {
@@ -116,7 +116,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEst
       absl::StatusOr<core::FrameResult> result = entry_->tracker->ProcessJpeg(frame_.frame_index(), frame_.jpeg());
       entry_->last_used = std::chrono::steady_clock::now();
       if (result.ok()) {
-        FillEstimate(*result, &answer_);
+        wire::FillEstimate(*result, &answer_);
         service_->metrics_->RecordFrame(*result);
       } else {
         answer_.Clear();

@@ -5,7 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/jpeg_decoder.h"
-#include "server/proto_conversion.h"
+#include "proto/proto_conversion.h"
 
 namespace posestream::server {
 namespace {
@@ -59,9 +59,9 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(const v1::C
   if (model == models_.end()) {
     return absl::InvalidArgumentError(absl::StrCat("unknown motion model '", request.motion_model().substr(0, 64), "'"));
   }
-  absl::StatusOr<core::Calibration> camera = FromProto(request.camera());
+  absl::StatusOr<core::Calibration> camera = wire::FromProto(request.camera());
   if (!camera.ok()) return camera.status();
-  absl::StatusOr<core::ParticleFilter::Options> filter = FilterOptionsFromProto(request.tracker(), options_.max_particles);
+  absl::StatusOr<core::ParticleFilter::Options> filter = wire::FilterOptionsFromProto(request.tracker(), options_.max_particles);
   if (!filter.ok()) return filter.status();
   if (request.background_jpeg_size() < 1 || request.background_jpeg_size() > options_.max_background_frames) {
     return absl::InvalidArgumentError(
@@ -81,7 +81,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(const v1::C
   config.jpeg = options_.jpeg;
   config.evidence.background.max_frames = options_.max_background_frames;
   if (request.has_initial_pose()) {
-    absl::StatusOr<core::Joints> pose = JointsFromProto(request.initial_pose());
+    absl::StatusOr<core::Joints> pose = wire::JointsFromProto(request.initial_pose());
     if (!pose.ok()) return absl::InvalidArgumentError(absl::StrCat("initial_pose: ", pose.status().message()));
     config.initial_pose = *pose;
   }
@@ -181,7 +181,7 @@ int SessionManager::active_sessions() const {
 void DescribeSession(SessionEntry& entry, v1::Session* out) {
   std::lock_guard<std::mutex> lock(entry.mu);
   out->set_session_id(entry.id);
-  out->set_algorithm(AlgorithmToProto(entry.algorithm));
+  out->set_algorithm(wire::AlgorithmToProto(entry.algorithm));
   out->set_frames_processed(entry.tracker->frames_processed());
   out->set_frames_failed(entry.tracker->frames_failed());
   out->set_last_frame_index(entry.tracker->last_frame_index());

@@ -16,7 +16,7 @@
 #include "core/humaneva.h"
 #include "core/tracking_session.h"
 #include "posestream/v1/tracker.grpc.pb.h"
-#include "server/proto_conversion.h"
+#include "proto/proto_conversion.h"
 #include "server/tracker_server.h"
 
 namespace posestream::server {
@@ -56,7 +56,7 @@ v1::CreateSessionRequest Request(const std::string& id, int particles = 60) {
   const Data& d = TestData();
   v1::CreateSessionRequest r;
   r.set_session_id(id);
-  *r.mutable_camera() = ToProto(d.trial.calibration);
+  *r.mutable_camera() = wire::ToProto(d.trial.calibration);
   r.set_motion_model("walking");
   r.mutable_tracker()->set_algorithm(v1::ICPF);
   r.mutable_tracker()->set_num_particles(particles);

@@ -1,10 +1,10 @@
-#include "server/proto_conversion.h"
+#include "proto/proto_conversion.h"
 
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
 
-namespace posestream::server {
+namespace posestream::wire {
 
 absl::StatusOr<core::Calibration> FromProto(const v1::Calibration& p) {
   if (p.distortion_size() != 5) return absl::InvalidArgumentError("camera.distortion must have 5 values (k1 k2 p1 p2 k3)");
@@ -123,4 +123,4 @@ void FillEstimate(const core::FrameResult& r, v1::PoseEstimate* out) {
   s->set_total_us(r.total_us);
 }
 
-}  // namespace posestream::server
+}  // namespace posestream::wire

@@ -1,5 +1,5 @@
-#ifndef POSESTREAM_SERVER_PROTO_CONVERSION_H_
-#define POSESTREAM_SERVER_PROTO_CONVERSION_H_
+#ifndef POSESTREAM_PROTO_PROTO_CONVERSION_H_
+#define POSESTREAM_PROTO_PROTO_CONVERSION_H_
 
 #include "absl/status/statusor.h"
 #include "core/camera.h"
@@ -7,7 +7,7 @@
 #include "core/tracking_session.h"
 #include "posestream/v1/tracker.pb.h"
 
-namespace posestream::server {
+namespace posestream::wire {
 
 // Wire messages <-> core types. Every conversion from the wire checks what it reads.
 absl::StatusOr<core::Calibration> FromProto(const v1::Calibration& c);
@@ -20,6 +20,6 @@ absl::StatusOr<core::ParticleFilter::Options> FilterOptionsFromProto(const v1::T
 v1::Algorithm AlgorithmToProto(core::Algorithm a);
 void FillEstimate(const core::FrameResult& result, v1::PoseEstimate* out);
 
-}  // namespace posestream::server
+}  // namespace posestream::wire
 
-#endif  // POSESTREAM_SERVER_PROTO_CONVERSION_H_
+#endif  // POSESTREAM_PROTO_PROTO_CONVERSION_H_
