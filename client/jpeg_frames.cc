@@ -6,6 +6,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "core/jpeg_decoder.h"
 
 namespace posestream::client {
 namespace {
@@ -56,6 +57,17 @@ absl::StatusOr<JpegFrames> ReadJpegFrames(const std::string& video, int64_t firs
     return absl::InvalidArgumentError(absl::StrCat(video, ": ", e.what()));
   }
   if (out.jpeg.empty()) return absl::InvalidArgumentError(absl::StrCat(video, ": no frame in the requested range"));
+  return out;
+}
+
+absl::StatusOr<std::vector<cv::Mat>> DecodeJpegFrames(const JpegFrames& frames) {
+  core::JpegDecoder decoder({});
+  std::vector<cv::Mat> out;
+  for (std::size_t i = 0; i < frames.jpeg.size(); ++i) {
+    absl::StatusOr<cv::Mat> image = decoder.Decode(frames.jpeg[i]);
+    if (!image.ok()) return absl::InvalidArgumentError(absl::StrCat("frame ", frames.indices[i], ": ", image.status().message()));
+    out.push_back(std::move(*image));
+  }
   return out;
 }
 

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "absl/status/statusor.h"
 
 namespace posestream::client {
@@ -19,6 +21,9 @@ struct JpegFrames {
 
 // Frames first..last (inclusive; last < 0 for the end), at most max_frames.
 absl::StatusOr<JpegFrames> ReadJpegFrames(const std::string& video, int64_t first, int64_t last, int quality = 90);
+
+// Decodes every frame (8-bit BGR) the way the server does (libturbojpeg).
+absl::StatusOr<std::vector<cv::Mat>> DecodeJpegFrames(const JpegFrames& frames);
 
 }  // namespace posestream::client
 

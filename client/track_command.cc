@@ -1,5 +1,8 @@
 #include "client/track_command.h"
 
+#include "client/jpeg_frames.h"
+#include "client/replay_command.h"
+
 #include <cstdio>
 #include <filesystem>
 
@@ -52,8 +55,11 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   }
   absl::StatusOr<core::MotionModel> model = core::LoadMotionModel(o.model);
   if (!model.ok()) return model.status();
-  absl::StatusOr<std::vector<cv::Mat>> background =
-      core::ReadVideoFrames(trial->background_path, o.evidence.background.max_frames);
+  // The background as a replay sends it: the first frames as JPEG, decoded like the server does.
+  absl::StatusOr<JpegFrames> background_jpeg =
+      ReadJpegFrames(trial->background_path, 0, ReplaySource{}.background_frames - 1);
+  if (!background_jpeg.ok()) return background_jpeg.status();
+  absl::StatusOr<std::vector<cv::Mat>> background = DecodeJpegFrames(*background_jpeg);
   if (!background.ok()) return background.status();
   core::SessionConfig config;
   config.camera = trial->calibration;
@@ -63,7 +69,9 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   if (o.init == "ground_truth") config.initial_pose = trial->ground_truth->poses.front();
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> session = core::TrackingSession::Create(config, *background);
   if (!session.ok()) return session.status();
-  absl::StatusOr<core::VideoReader> video = core::VideoReader::Open(trial->video_path);
+  // The frames as the server receives them: the same JPEG bytes through the same
+  // decoder, so that `track` and a replay through the server agree exactly.
+  absl::StatusOr<JpegFrames> video = ReadJpegFrames(trial->video_path, 0, o.max_frames >= 0 ? o.max_frames - 1 : -1);
   if (!video.ok()) return video.status();
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
@@ -79,11 +87,10 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms\n";
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0, evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
-  cv::Mat frame;
-  for (int64_t f = 0; video->Read(&frame); ++f) {
-    if (o.max_frames >= 0 && f >= o.max_frames) break;
+  for (std::size_t i = 0; i < video->jpeg.size(); ++i) {
+    const int64_t f = video->indices[i];
     if (o.init == "ground_truth" && f < first_truth) continue;
-    absl::StatusOr<core::FrameResult> result = (*session)->ProcessFrame(f, frame);
+    absl::StatusOr<core::FrameResult> result = (*session)->ProcessJpeg(f, video->jpeg[i]);
     if (!result.ok()) return absl::Status(result.status().code(), absl::StrCat("frame ", f, ": ", result.status().message()));
     const core::Estimate& est = result->estimate;
     evidence_s += 1e-6 * result->evidence_us;
