@@ -1,6 +1,7 @@
 # The user's side: the `posestream` CLI and what it is built from.
 add_library(posestream_client_lib
   frame_streamer.cc
+  health_check.cc
   html_report.cc
   jpeg_frames.cc
   latency_summary.cc

@@ -12,6 +12,7 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/overlay.h"
+#include "client/health_check.h"
 #include "client/load_command.h"
 #include "client/project_command.h"
 #include "client/replay_command.h"
@@ -76,7 +77,8 @@ constexpr char kUsage[] =
     "           [--init ground_truth|auto] --out DIR\n"
     "  replay   --server HOST:PORT --dataset ROOT --camera C1 --model NAME [--rate 60|max] [--frames A:B] --out DIR\n"
     "  load     --server HOST:PORT --dataset ROOT --camera C1 --model NAME --sessions N --frames M [--rate R|max]\n"
-    "           --json FILE\n";
+    "           --json FILE\n"
+    "  health   --server HOST:PORT                                          exit 0 when the server is SERVING\n";
 
 int Fail(const absl::Status& status) {
   std::fprintf(stderr, "posestream: %s\n", std::string(status.message()).c_str());
@@ -237,6 +239,14 @@ int RunLoadCommand() {
   return 0;
 }
 
+int RunHealth() {
+  absl::StatusOr<bool> serving =
+      posestream::client::CheckServing(absl::GetFlag(FLAGS_server), std::chrono::milliseconds(3000));
+  if (!serving.ok()) return Fail(serving.status());
+  std::printf("%s\n", *serving ? "SERVING" : "NOT_SERVING");
+  return *serving ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -254,6 +264,7 @@ int main(int argc, char** argv) {
   if (command == "track") return RunTrackCommand();
   if (command == "replay") return RunReplayCommand();
   if (command == "load") return RunLoadCommand();
+  if (command == "health") return RunHealth();
   std::fprintf(stderr, "posestream: unknown command '%s'\n%s", command.c_str(), kUsage);
   return 2;
 }

@@ -128,19 +128,44 @@ def main():
         r = ablation[c]
         L.append(f"| {c} | {ms(r, 'joint_error_mm')} | {ms(r, 'max_joint_error_mm')} | {ms(r, 'position_error_mm')} | "
                  f"{r['rotation_error_deg']['z']['mean']:.1f} | {r['particles_pruned_per_frame']:.0f} |")
-    L.append("\n## Against the bars\n")
+    # Tracker seeds 1-3 for ICPF and CONDENSATION (seed 1 is the main run above).
+    seeds = {(c, alg, k): (m[(c, alg)] if k == 1 else load(a.runs, f"{c}_{alg}_s{k}"))
+             for c in CAMERAS for alg in ("icpf", "condensation") for k in (1, 2, 3)}
+    mean = lambda c, alg, key: sum(seeds[(c, alg, k)][key]["mean"] for k in (1, 2, 3)) / 3
+    L.append("\n## Across tracker seeds 1-3 (ICPF and CONDENSATION)\n")
+    L.append("A single run is noisy: whether a CONDENSATION cloud drifts away in depth varies from run to run. "
+             "Joint error / max joint error / position error, mm:\n")
+    L.append("| camera | seed | ICPF | CONDENSATION | position lower by |")
+    L.append("|---|---|---|---|---|")
+    for c in CAMERAS:
+        for k in (1, 2, 3):
+            i, d = seeds[(c, "icpf", k)], seeds[(c, "condensation", k)]
+            cell = lambda r: (f"{r['joint_error_mm']['mean']:.1f} / {r['max_joint_error_mm']['mean']:.1f} / "
+                              f"{r['position_error_mm']['mean']:.1f}")
+            gain = 1 - i["position_error_mm"]["mean"] / d["position_error_mm"]["mean"]
+            L.append(f"| {c} | {k} | {cell(i)} | {cell(d)} | {100 * gain:.0f} % |")
+        L.append(f"| {c} | mean | {mean(c, 'icpf', 'joint_error_mm'):.1f} / {mean(c, 'icpf', 'max_joint_error_mm'):.1f} / "
+                 f"{mean(c, 'icpf', 'position_error_mm'):.1f} | {mean(c, 'condensation', 'joint_error_mm'):.1f} / "
+                 f"{mean(c, 'condensation', 'max_joint_error_mm'):.1f} / {mean(c, 'condensation', 'position_error_mm'):.1f} | "
+                 f"{100 * (1 - mean(c, 'icpf', 'position_error_mm') / mean(c, 'condensation', 'position_error_mm')):.0f} % |")
+    L.append("\n## Against the bars (means over tracker seeds 1-3; the worst single ICPF run in brackets)\n")
     L.append("| camera | ICPF joint <= 45 | ICPF max <= 130 | position >= 30 % below CONDENSATION | "
              "joint not above CONDENSATION | no run > 30 frames above 150 mm |")
     L.append("|---|---|---|---|---|---|")
+    yes = lambda b: "yes" if b else "**no**"
     for c in CAMERAS:
-        i, k = m[(c, "icpf")], m[(c, "condensation")]
-        gain = 1 - i["position_error_mm"]["mean"] / k["position_error_mm"]["mean"]
-        jgain = 1 - i["joint_error_mm"]["mean"] / k["joint_error_mm"]["mean"]
-        yes = lambda b: "yes" if b else "**no**"
-        L.append(f"| {c} | {yes(i['joint_error_mm']['mean'] <= 45)} ({i['joint_error_mm']['mean']:.1f}) | "
-                 f"{yes(i['max_joint_error_mm']['mean'] <= 130)} ({i['max_joint_error_mm']['mean']:.1f}) | "
-                 f"{yes(gain >= 0.3)} ({100 * gain:.0f} % lower) | {yes(jgain >= 0)} ({100 * jgain:.0f} % lower) | "
-                 f"{yes(i['longest_run_above_150mm'] <= 30)} ({i['longest_run_above_150mm']}) |")
+        runs_i = [seeds[(c, "icpf", k)] for k in (1, 2, 3)]
+        j, mx = mean(c, "icpf", "joint_error_mm"), mean(c, "icpf", "max_joint_error_mm")
+        worst_j = max(r["joint_error_mm"]["mean"] for r in runs_i)
+        worst_mx = max(r["max_joint_error_mm"]["mean"] for r in runs_i)
+        gain = 1 - mean(c, "icpf", "position_error_mm") / mean(c, "condensation", "position_error_mm")
+        worst_gain = min(1 - seeds[(c, "icpf", k)]["position_error_mm"]["mean"] /
+                         seeds[(c, "condensation", k)]["position_error_mm"]["mean"] for k in (1, 2, 3))
+        jgain = 1 - j / mean(c, "condensation", "joint_error_mm")
+        longest = max(r["longest_run_above_150mm"] for r in runs_i)
+        L.append(f"| {c} | {yes(j <= 45)} ({j:.1f}; {worst_j:.1f}) | {yes(mx <= 130)} ({mx:.1f}; {worst_mx:.1f}) | "
+                 f"{yes(gain >= 0.3)} ({100 * gain:.0f} % lower; {100 * worst_gain:.0f} %) | "
+                 f"{yes(jgain >= 0)} ({100 * jgain:.0f} % lower) | {yes(longest <= 30)} ({longest}) |")
     L.append("\nThe paper reports 33-52 % lower joint error than CONDENSATION; the joint-error column above is "
              "the figure to compare.\n")
     L.append("## Auto-initialisation (C1, no pose given)\n")

@@ -1,0 +1,27 @@
+# posestream: build with the project's own scripts, run with the runtime libraries only.
+#   docker build -f docker/Dockerfile -t posestream .
+#   docker run -p 50051:50051 -p 9100:9100 -v $PWD/models:/models:ro posestream
+FROM debian:bookworm AS build
+COPY . /src
+WORKDIR /src
+# The same scripts that CI runs: setup installs the Debian packages, test builds and
+# runs the whole suite (it needs ../shared for the camera tests; without it they fail,
+# so the image build uses scripts/build and runs the tests that need no shared data).
+RUN scripts/setup && POSESTREAM_BUILD_DIR=/build scripts/build \
+    && cd /build && ctest --output-on-failure -j"$(nproc)" -E "camera_test|npz_to_csv_test"
+
+FROM debian:bookworm-slim AS runtime
+RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+      libgrpc++1.51 libprotobuf32 libabsl20220623 libturbojpeg0 \
+      libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 libopencv-videoio406 \
+      libprometheus-cpp-pull1.0 libprometheus-cpp-core1.0 \
+    && rm -rf /var/lib/apt/lists/* \
+    && useradd --system --uid 10001 --home-dir /nonexistent --shell /usr/sbin/nologin posestream
+COPY --from=build /build/server/posestream-server /build/client/posestream /usr/local/bin/
+# Models are mounted (or baked in with a COPY into /models in a derived image).
+VOLUME /models
+USER posestream
+EXPOSE 50051 9100
+HEALTHCHECK --interval=10s --timeout=4s --start-period=5s --retries=3 \
+  CMD ["posestream", "health", "--server", "127.0.0.1:50051"]
+ENTRYPOINT ["posestream-server", "--model_dir", "/models", "--address", "0.0.0.0:50051", "--metrics_port", "9100"]
