@@ -1,5 +1,6 @@
 # The tracking service: sessions, limits, the gRPC service, and posestream-server.
 add_library(posestream_server_lib
+  log.cc
   pose_tracker_service.cc
   server_metrics.cc
   session_manager.cc
@@ -10,7 +11,7 @@ add_library(posestream_server_lib
 target_include_directories(posestream_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(posestream_server_lib PRIVATE ${POSESTREAM_WARNINGS})
 target_link_libraries(posestream_server_lib PUBLIC posestream_core posestream_proto posestream_proto_conversion gRPC::grpc++
-  gRPC::grpc++_reflection prometheus-cpp::pull)
+  gRPC::grpc++_reflection prometheus-cpp::pull absl::time)
 
 add_executable(posestream-server server_main.cc)
 target_compile_options(posestream-server PRIVATE ${POSESTREAM_WARNINGS})

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "proto/proto_conversion.h"
+#include "server/log.h"
 #include "server/status_mapping.h"
 
 namespace posestream::server {
@@ -100,6 +101,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEst
   }
 
   void OnDone() override {
+    LogLine(absl::StrCat("stream on session ", entry_->id, " ended after frame ", frame_.frame_index()));
     service_->sessions_->ReleaseStream(entry_);
     service_->Unregister(this);
     delete this;
@@ -162,8 +164,13 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(grpc::CallbackServer
                                                             v1::Session* response) {
   if (draining_) return FinishUnary(ctx, grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Create(*request);
-  if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
+  if (!entry.ok()) {
+    LogLine(absl::StrCat("CreateSession refused: ", entry.status().ToString()));
+    return FinishUnary(ctx, ToGrpcStatus(entry.status()));
+  }
   DescribeSession(**entry, response);
+  LogLine(absl::StrCat("session ", response->session_id(), " ready (", core::AlgorithmName((*entry)->algorithm),
+                       ", model ", request->motion_model(), ")"));
   metrics_->SetActiveSessions(sessions_->active_sessions());
   return FinishUnary(ctx, grpc::Status::OK);
 }
@@ -176,6 +183,7 @@ grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* PoseTrackerService::Track(
   }
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->AcquireStream(id);
   if (!entry.ok()) return new RefusedStream(ToGrpcStatus(entry.status()));
+  LogLine(absl::StrCat("stream opened on session ", id));
   return new TrackReactor(this, std::move(*entry));
 }
 
@@ -194,6 +202,8 @@ grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(grpc::CallbackServerC
   if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   DescribeSession(**entry, response);
   metrics_->SetActiveSessions(sessions_->active_sessions());
+  LogLine(absl::StrCat("session ", response->session_id(), " closed after ", response->frames_processed(),
+                       " frames (", response->frames_failed(), " refused)"));
   return FinishUnary(ctx, grpc::Status::OK);
 }
 

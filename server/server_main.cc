@@ -8,6 +8,7 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
+#include "server/log.h"
 #include "server/tracker_server.h"
 
 ABSL_FLAG(std::string, address, "0.0.0.0:50051", "host:port to listen on (port 0 picks a free one)");
@@ -61,14 +62,13 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGINT, OnSignal);
-  std::fprintf(stderr, "posestream-server: listening on port %d with %zu motion model(s)\n", (*server)->port(),
-               model_count);
+  ps::LogLine(absl::StrCat("listening on port ", (*server)->port(), " with ", model_count, " motion model(s)"));
   while (g_signal == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  std::fprintf(stderr, "posestream-server: signal %d, draining (grace %s)\n", static_cast<int>(g_signal),
-               absl::FormatDuration(absl::GetFlag(FLAGS_shutdown_grace)).c_str());
+  ps::LogLine(absl::StrCat("signal ", static_cast<int>(g_signal), ", draining (grace ",
+                           absl::FormatDuration(absl::GetFlag(FLAGS_shutdown_grace)), ")"));
   (*server)->BeginDrain();
   (*server)->Shutdown(absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_shutdown_grace)));
   (*server).reset();  // finishes queued frames and frees every session
-  std::fprintf(stderr, "posestream-server: stopped\n");
+  ps::LogLine("stopped");
   return 0;
 }

@@ -7,6 +7,7 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include "absl/strings/str_cat.h"
+#include "server/log.h"
 
 namespace posestream::server {
 
@@ -64,7 +65,9 @@ void TrackerServer::ReapLoop(std::chrono::milliseconds interval) {
   std::unique_lock<std::mutex> lock(mu_);
   while (!cv_.wait_for(lock, interval, [this] { return stopping_; })) {
     lock.unlock();
-    sessions_->ReapIdle(std::chrono::steady_clock::now());
+    if (const int reaped = sessions_->ReapIdle(std::chrono::steady_clock::now()); reaped > 0) {
+      LogLine(absl::StrCat("dropped ", reaped, " idle session(s)"));
+    }
     metrics_->SetActiveSessions(sessions_->active_sessions());
     lock.lock();
   }
