@@ -16,7 +16,8 @@ struct StreamOptions {
   double rate_fps = 0;  // 0: as fast as the server answers
   int window = 4;       // frames sent and not yet answered, at most
   std::chrono::seconds deadline{3600};
-  std::function<void(int done, int total)> progress;  // optional, called per answer
+  std::function<void(int done, int total)>
+      progress;  // optional, called per answer
 };
 
 struct FrameOutcome {
@@ -30,10 +31,13 @@ struct StreamResult {
   double seconds = 0;  // wall time of the whole stream
 };
 
-// Streams frames to a session on one Track call (metadata x-session-id) and collects
-// one answer per frame. A stream-level failure is returned as the error.
-absl::StatusOr<StreamResult> StreamFrames(v1::PoseTracker::Stub* stub, const std::string& session_id,
-                                          const JpegFrames& frames, const StreamOptions& options);
+// Streams frames to a session on one Track call (metadata x-session-id) and
+// collects one answer per frame. A stream-level failure is returned as the
+// error.
+absl::StatusOr<StreamResult> StreamFrames(v1::PoseTracker::Stub* stub,
+                                          const std::string& session_id,
+                                          const JpegFrames& frames,
+                                          const StreamOptions& options);
 
 }  // namespace posestream::client
 

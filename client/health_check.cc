@@ -1,43 +1,51 @@
 #include "client/health_check.h"
 
-#include <condition_variable>
-#include <mutex>
-
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
+
+#include <condition_variable>
+#include <mutex>
 
 #include "absl/strings/str_cat.h"
 
 namespace posestream::client {
 
-absl::StatusOr<bool> CheckServing(const std::string& server, std::chrono::milliseconds timeout) {
-  grpc::GenericStub stub(grpc::CreateChannel(server, grpc::InsecureChannelCredentials()));
+absl::StatusOr<bool> CheckServing(const std::string& server,
+                                  std::chrono::milliseconds timeout) {
+  grpc::GenericStub stub(
+      grpc::CreateChannel(server, grpc::InsecureChannelCredentials()));
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + timeout);
-  // HealthCheckRequest{service: ""} encodes to no bytes; the response is field 1, a varint.
+  // HealthCheckRequest{service: ""} encodes to no bytes; the response is field
+  // 1, a varint.
   grpc::Slice empty("", 0);
   grpc::ByteBuffer request(&empty, 1), response;
   std::mutex mu;
   std::condition_variable cv;
   bool done = false;
   grpc::Status status;
-  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response, [&](grpc::Status s) {
-    std::lock_guard<std::mutex> lock(mu);
-    status = std::move(s);
-    done = true;
-    cv.notify_one();
-  });
+  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(),
+                 &request, &response, [&](grpc::Status s) {
+                   std::lock_guard<std::mutex> lock(mu);
+                   status = std::move(s);
+                   done = true;
+                   cv.notify_one();
+                 });
   {
     std::unique_lock<std::mutex> lock(mu);
-    cv.wait(lock, [&] { return done; });  // the call's deadline bounds this wait
+    cv.wait(lock,
+            [&] { return done; });  // the call's deadline bounds this wait
   }
   if (!status.ok()) {
-    return absl::UnavailableError(absl::StrCat("health check of ", server, ": ", status.error_message()));
+    return absl::UnavailableError(
+        absl::StrCat("health check of ", server, ": ", status.error_message()));
   }
   std::vector<grpc::Slice> slices;
-  if (!response.Dump(&slices).ok()) return absl::InternalError("health check: unreadable response");
+  if (!response.Dump(&slices).ok())
+    return absl::InternalError("health check: unreadable response");
   std::string bytes;
-  for (const grpc::Slice& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  for (const grpc::Slice& s : slices)
+    bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
   return bytes.size() == 2 && bytes[0] == 0x08 && bytes[1] == 0x01;
 }
 

@@ -8,9 +8,10 @@
 
 namespace posestream::client {
 
-// grpc.health.v1.Health/Check for the whole server (service ""): true when SERVING.
-// Used by `posestream health` (the container's HEALTHCHECK).
-absl::StatusOr<bool> CheckServing(const std::string& server, std::chrono::milliseconds timeout);
+// grpc.health.v1.Health/Check for the whole server (service ""): true when
+// SERVING. Used by `posestream health` (the container's HEALTHCHECK).
+absl::StatusOr<bool> CheckServing(const std::string& server,
+                                  std::chrono::milliseconds timeout);
 
 }  // namespace posestream::client
 

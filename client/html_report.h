@@ -7,16 +7,21 @@
 
 namespace posestream::client {
 
-// One self-contained HTML page (no external files): summary tables, line plots as
-// inline SVG, and images embedded as data URIs.
+// One self-contained HTML page (no external files): summary tables, line plots
+// as inline SVG, and images embedded as data URIs.
 class HtmlReport {
  public:
   explicit HtmlReport(std::string title) : title_(std::move(title)) {}
   void Paragraph(const std::string& text);
-  void Table(const std::string& caption, const std::vector<std::pair<std::string, std::string>>& rows);
-  // One or more series over x; `limit` draws a dashed horizontal line (ignored if < 0).
-  void LinePlot(const std::string& caption, const std::string& y_label, const std::vector<double>& x,
-                const std::vector<std::pair<std::string, std::vector<double>>>& series, double limit = -1);
+  void Table(const std::string& caption,
+             const std::vector<std::pair<std::string, std::string>>& rows);
+  // One or more series over x; `limit` draws a dashed horizontal line (ignored
+  // if < 0).
+  void LinePlot(
+      const std::string& caption, const std::string& y_label,
+      const std::vector<double>& x,
+      const std::vector<std::pair<std::string, std::vector<double>>>& series,
+      double limit = -1);
   void Image(const std::string& caption, const std::string& jpeg_bytes);
   std::string Html() const;
 

@@ -23,7 +23,9 @@ LatencySummary LatencySummary::Of(std::vector<double> ms) {
 }
 
 std::string LatencySummary::Json() const {
-  return absl::StrFormat("{\"p50\": %.3f, \"p90\": %.3f, \"p99\": %.3f, \"max\": %.3f}", p50, p90, p99, max);
+  return absl::StrFormat(
+      "{\"p50\": %.3f, \"p90\": %.3f, \"p99\": %.3f, \"max\": %.3f}", p50, p90,
+      p99, max);
 }
 
 }  // namespace posestream::client

@@ -16,9 +16,12 @@
 namespace posestream::client {
 
 absl::Status RunLoad(const LoadOptions& o) {
-  if (o.sessions < 1 || o.sessions > 1000) return absl::InvalidArgumentError("load: --sessions must be in 1..1000");
-  if (o.frames < 1) return absl::InvalidArgumentError("load: --frames must be positive");
-  if (o.json.empty()) return absl::InvalidArgumentError("load: --json is required");
+  if (o.sessions < 1 || o.sessions > 1000)
+    return absl::InvalidArgumentError("load: --sessions must be in 1..1000");
+  if (o.frames < 1)
+    return absl::InvalidArgumentError("load: --frames must be positive");
+  if (o.json.empty())
+    return absl::InvalidArgumentError("load: --json is required");
   absl::StatusOr<PreparedReplay> prepared = PrepareReplay(o.source);
   if (!prepared.ok()) return prepared.status();
   JpegFrames& frames = prepared->frames;
@@ -48,7 +51,8 @@ absl::Status RunLoad(const LoadOptions& o) {
       StreamOptions so;
       so.rate_fps = o.source.rate_fps;
       so.window = o.source.window;
-      absl::StatusOr<StreamResult> r = StreamFrames(stub.get(), *id, frames, so);
+      absl::StatusOr<StreamResult> r =
+          StreamFrames(stub.get(), *id, frames, so);
       if (r.ok()) {
         runs[k].result = std::move(*r);
       } else {
@@ -58,13 +62,16 @@ absl::Status RunLoad(const LoadOptions& o) {
     });
   }
   for (std::thread& t : threads) t.join();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
 
   std::vector<double> all;
   std::map<int, int> errors;
   int64_t total = 0, failed = 0;
   std::string per_session;
-  std::printf("%-22s %8s %8s %10s %9s %9s\n", "session", "frames", "failed", "frames/s", "p50 ms", "p99 ms");
+  std::printf("%-22s %8s %8s %10s %9s %9s\n", "session", "frames", "failed",
+              "frames/s", "p50 ms", "p99 ms");
   for (const PerSession& r : runs) {
     std::vector<double> lat;
     int bad = 0;
@@ -78,34 +85,50 @@ absl::Status RunLoad(const LoadOptions& o) {
     }
     if (!r.status.ok()) {
       ++errors[static_cast<int>(r.status.code())];
-      bad += static_cast<int>(frames.jpeg.size() - r.result.frames.size());  // frames never answered
+      bad += static_cast<int>(frames.jpeg.size() -
+                              r.result.frames.size());  // frames never answered
     }
     total += static_cast<int64_t>(r.result.frames.size());
     failed += bad;
     const LatencySummary s = LatencySummary::Of(lat);
-    const double fps = r.result.seconds > 0 ? r.result.frames.size() / r.result.seconds : 0;
-    std::printf("%-22s %8zu %8d %10.1f %9.2f %9.2f%s\n", r.id.c_str(), r.result.frames.size(), bad, fps, s.p50, s.p99,
-                r.status.ok() ? "" : absl::StrCat("  ", r.status.message()).c_str());
-    absl::StrAppendFormat(&per_session,
-                          "%s{\"session_id\": \"%s\", \"frames\": %d, \"frames_failed\": %d, \"frames_per_second\": "
-                          "%.2f, \"latency_ms\": %s, \"status\": \"%s\"}",
-                          per_session.empty() ? "" : ",\n    ", r.id, r.result.frames.size(), bad, fps, s.Json(),
-                          r.status.ok() ? "OK" : absl::StatusCodeToString(r.status.code()));
+    const double fps =
+        r.result.seconds > 0 ? r.result.frames.size() / r.result.seconds : 0;
+    std::printf(
+        "%-22s %8zu %8d %10.1f %9.2f %9.2f%s\n", r.id.c_str(),
+        r.result.frames.size(), bad, fps, s.p50, s.p99,
+        r.status.ok() ? "" : absl::StrCat("  ", r.status.message()).c_str());
+    absl::StrAppendFormat(
+        &per_session,
+        "%s{\"session_id\": \"%s\", \"frames\": %d, \"frames_failed\": %d, "
+        "\"frames_per_second\": "
+        "%.2f, \"latency_ms\": %s, \"status\": \"%s\"}",
+        per_session.empty() ? "" : ",\n    ", r.id, r.result.frames.size(), bad,
+        fps, s.Json(),
+        r.status.ok() ? "OK" : absl::StatusCodeToString(r.status.code()));
   }
   std::string errors_json;
-  for (const auto& [code, n] : errors) absl::StrAppendFormat(&errors_json, "%s\"%d\": %d", errors_json.empty() ? "" : ", ", code, n);
+  for (const auto& [code, n] : errors)
+    absl::StrAppendFormat(&errors_json, "%s\"%d\": %d",
+                          errors_json.empty() ? "" : ", ", code, n);
   const LatencySummary s = LatencySummary::Of(all);
   const std::string json = absl::StrFormat(
-      "{\n  \"sessions\": %d,\n  \"frames_total\": %d,\n  \"frames_failed\": %d,\n  \"frames_per_second\": %.2f,\n"
-      "  \"rate_per_session\": %s,\n  \"latency_ms\": %s,\n  \"errors_by_code\": {%s},\n  \"per_session\": [\n    %s\n  ]\n}\n",
-      o.sessions, total, failed, total / seconds, o.source.rate_fps > 0 ? absl::StrFormat("%.1f", o.source.rate_fps) : "\"max\"",
+      "{\n  \"sessions\": %d,\n  \"frames_total\": %d,\n  \"frames_failed\": "
+      "%d,\n  \"frames_per_second\": %.2f,\n"
+      "  \"rate_per_session\": %s,\n  \"latency_ms\": %s,\n  "
+      "\"errors_by_code\": {%s},\n  \"per_session\": [\n    %s\n  ]\n}\n",
+      o.sessions, total, failed, total / seconds,
+      o.source.rate_fps > 0 ? absl::StrFormat("%.1f", o.source.rate_fps)
+                            : "\"max\"",
       s.Json(), errors_json, per_session);
   if (absl::Status st = core::WriteTextFile(o.json, json); !st.ok()) return st;
-  std::printf("%d sessions, %lld frames (%lld failed) in %.1f s: %.1f frames/s, latency p50 %.2f p90 %.2f p99 %.2f max %.2f ms -> %s\n",
-              o.sessions, static_cast<long long>(total), static_cast<long long>(failed), seconds, total / seconds,
-              s.p50, s.p90, s.p99, s.max, o.json.c_str());
+  std::printf(
+      "%d sessions, %lld frames (%lld failed) in %.1f s: %.1f frames/s, "
+      "latency p50 %.2f p90 %.2f p99 %.2f max %.2f ms -> %s\n",
+      o.sessions, static_cast<long long>(total), static_cast<long long>(failed),
+      seconds, total / seconds, s.p50, s.p90, s.p99, s.max, o.json.c_str());
   return failed == 0 ? absl::OkStatus()
-                     : absl::UnavailableError(absl::StrCat("load: ", failed, " frames failed"));
+                     : absl::UnavailableError(
+                           absl::StrCat("load: ", failed, " frames failed"));
 }
 
 }  // namespace posestream::client

@@ -8,8 +8,8 @@
 
 namespace posestream::client {
 
-// `posestream load`: N concurrent sessions replaying the same video. The frames are
-// read once, up front, so that the generator spends little CPU.
+// `posestream load`: N concurrent sessions replaying the same video. The frames
+// are read once, up front, so that the generator spends little CPU.
 struct LoadOptions {
   ReplaySource source;
   int sessions = 4;

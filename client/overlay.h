@@ -2,10 +2,9 @@
 #define POSESTREAM_CLIENT_OVERLAY_H_
 
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "absl/status/status.h"
 #include "core/camera.h"
@@ -13,16 +12,18 @@
 
 namespace posestream::client {
 
-// Draws the HumanEva-15 skeleton of a pose (world mm) projected through `camera`
-// onto a BGR image of the camera's size: bones as lines, joints as dots.
-void DrawSkeleton(const core::Camera& camera, const core::Joints& world_joints, const cv::Scalar& colour,
-                  cv::Mat* image);
+// Draws the HumanEva-15 skeleton of a pose (world mm) projected through
+// `camera` onto a BGR image of the camera's size: bones as lines, joints as
+// dots.
+void DrawSkeleton(const core::Camera& camera, const core::Joints& world_joints,
+                  const cv::Scalar& colour, cv::Mat* image);
 
 // `posestream overlay`: poses drawn over a video.
 struct OverlayOptions {
   std::string video;
   std::string calibration;
-  // Pose CSVs (world mm) drawn in turn in green, red, blue, yellow: truth first.
+  // Pose CSVs (world mm) drawn in turn in green, red, blue, yellow: truth
+  // first.
   std::vector<std::string> poses;
   // A path ending in .avi writes an MJPG video; anything else is a directory of
   // frame_NNNNNN.png files.
@@ -34,7 +35,8 @@ struct OverlayOptions {
 };
 
 // Returns the number of frames written through `written` (optional).
-absl::Status RenderOverlay(const OverlayOptions& options, int64_t* written = nullptr);
+absl::Status RenderOverlay(const OverlayOptions& options,
+                           int64_t* written = nullptr);
 
 }  // namespace posestream::client
 

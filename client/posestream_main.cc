@@ -11,9 +11,9 @@
 #include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
-#include "client/overlay.h"
 #include "client/health_check.h"
 #include "client/load_command.h"
+#include "client/overlay.h"
 #include "client/project_command.h"
 #include "client/replay_command.h"
 #include "client/track_command.h"
@@ -21,67 +21,102 @@
 #include "core/synth.h"
 
 // synth
-ABSL_FLAG(std::string, out, "", "Output: dataset root (synth), CSV (project), PNG dir or .avi (overlay)");
-ABSL_FLAG(uint64_t, seed, 1, "Random seed; the same seed gives the same result");
-ABSL_FLAG(std::string, frames, "", "synth: frames of each Walking_1 video (600); replay: A:B (inclusive); load: frames per session (300)");
-ABSL_FLAG(int, train_frames, 1500, "synth: frames of the Walking_3 training motion and videos");
+ABSL_FLAG(
+    std::string, out, "",
+    "Output: dataset root (synth), CSV (project), PNG dir or .avi (overlay)");
+ABSL_FLAG(uint64_t, seed, 1,
+          "Random seed; the same seed gives the same result");
+ABSL_FLAG(std::string, frames, "",
+          "synth: frames of each Walking_1 video (600); replay: A:B "
+          "(inclusive); load: frames per session (300)");
+ABSL_FLAG(int, train_frames, 1500,
+          "synth: frames of the Walking_3 training motion and videos");
 ABSL_FLAG(int, background_frames, 60, "synth: frames of each background video");
-ABSL_FLAG(std::string, cameras, "C1,C2,C3", "synth: comma-separated cameras (C1, C2, C3)");
-ABSL_FLAG(bool, training_videos, true, "synth: also render the Walking_3 videos");
+ABSL_FLAG(std::string, cameras, "C1,C2,C3",
+          "synth: comma-separated cameras (C1, C2, C3)");
+ABSL_FLAG(bool, training_videos, true,
+          "synth: also render the Walking_3 videos");
 // project / overlay
-ABSL_FLAG(std::string, calibration, "", "project, overlay: a HumanEva .cal file");
+ABSL_FLAG(std::string, calibration, "",
+          "project, overlay: a HumanEva .cal file");
 ABSL_FLAG(std::string, joints, "", "project: pose CSV (world mm)");
 ABSL_FLAG(std::string, video, "", "overlay: the video to draw on");
-ABSL_FLAG(std::vector<std::string>, poses, {}, "overlay: pose CSVs, truth first (green, red, blue, yellow)");
-ABSL_FLAG(std::string, range, "", "overlay: frames A:B (inclusive; either side may be empty)");
+ABSL_FLAG(std::vector<std::string>, poses, {},
+          "overlay: pose CSVs, truth first (green, red, blue, yellow)");
+ABSL_FLAG(std::string, range, "",
+          "overlay: frames A:B (inclusive; either side may be empty)");
 ABSL_FLAG(int, every, 1, "overlay: draw every n-th frame");
 // train
-ABSL_FLAG(std::vector<std::string>, ground_truth, {}, "train: pose CSVs of the training motion");
-ABSL_FLAG(std::string, dataset, "", "train, track: HumanEva-layout dataset root");
+ABSL_FLAG(std::vector<std::string>, ground_truth, {},
+          "train: pose CSVs of the training motion");
+ABSL_FLAG(std::string, dataset, "",
+          "train, track: HumanEva-layout dataset root");
 ABSL_FLAG(std::string, subject, "S1", "train, track: subject");
 ABSL_FLAG(std::string, action, "Walking", "train, track: action");
-ABSL_FLAG(int, trial, -1, "train, track: trial (default 3 for train, 1 for track)");
+ABSL_FLAG(int, trial, -1,
+          "train, track: trial (default 3 for train, 1 for track)");
 ABSL_FLAG(std::string, camera, "C1", "track: camera");
-ABSL_FLAG(double, bounds_margin, 0.02, "train: widening of criterion II's learned bounds (box fractions)");
+ABSL_FLAG(double, bounds_margin, 0.02,
+          "train: widening of criterion II's learned bounds (box fractions)");
 // track
 ABSL_FLAG(std::string, model, "", "track: FILE.model from posestream train");
-ABSL_FLAG(std::string, algorithm, "icpf", "track: icpf, condensation or apsopf");
+ABSL_FLAG(std::string, algorithm, "icpf",
+          "track: icpf, condensation or apsopf");
 ABSL_FLAG(int, particles, 500, "track: number of particles");
-ABSL_FLAG(std::string, constraints, "both", "track: ICPF's criteria: both, limb, joint or none");
+ABSL_FLAG(std::string, constraints, "both",
+          "track: ICPF's criteria: both, limb, joint or none");
 ABSL_FLAG(std::string, init, "ground_truth", "track: ground_truth or auto");
-ABSL_FLAG(int, max_frames, -1, "track: stop after this many video frames (all when < 0)");
-ABSL_FLAG(double, diffusion_scale, 8.0, "track: multiplies every dynamics sigma");
+ABSL_FLAG(int, max_frames, -1,
+          "track: stop after this many video frames (all when < 0)");
+ABSL_FLAG(double, diffusion_scale, 8.0,
+          "track: multiplies every dynamics sigma");
 ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
 ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
-ABSL_FLAG(double, min_survivors, 0.8, "track: ICPF re-draws while fewer than this fraction of particles pass");
-ABSL_FLAG(int, max_extra_rounds, 8, "track: at most this many ICPF re-draw rounds per frame");
+ABSL_FLAG(
+    double, min_survivors, 0.8,
+    "track: ICPF re-draws while fewer than this fraction of particles pass");
+ABSL_FLAG(int, max_extra_rounds, 8,
+          "track: at most this many ICPF re-draw rounds per frame");
 // replay / load
-ABSL_FLAG(std::string, server, "localhost:50051", "replay, load: the posestream-server address");
-ABSL_FLAG(std::string, rate, "max", "replay, load: frames per second per session, or max");
+ABSL_FLAG(std::string, server, "localhost:50051",
+          "replay, load: the posestream-server address");
+ABSL_FLAG(std::string, rate, "max",
+          "replay, load: frames per second per session, or max");
 ABSL_FLAG(int, window, 4, "replay, load: frames in flight per session");
 ABSL_FLAG(int, sessions, 4, "load: concurrent sessions");
 ABSL_FLAG(std::string, json, "", "load: the summary file");
-ABSL_FLAG(double, render_scale, 0.25, "track: scale at which the body model is rendered");
+ABSL_FLAG(double, render_scale, 0.25,
+          "track: scale at which the body model is rendered");
 
 namespace {
 
 constexpr char kUsage[] =
     "posestream COMMAND [flags]\n"
     "commands:\n"
-    "  synth    --out DIR [--seed N] [--frames N] [--cameras C1,C2,C3]   write a HumanEva-style dataset\n"
-    "  project  --calibration CAL --joints CSV --out CSV2D               project poses to pixels\n"
-    "  overlay  --video AVI --calibration CAL --poses CSV[,CSV] --out DIR|FILE.avi [--range A:B] [--every N]\n"
-    "  train    --ground_truth CSV[,CSV] [--dataset ROOT --subject S1 --cameras C1,C2,C3] --out FILE.model\n"
-    "  track    --dataset ROOT --subject S1 --action Walking --trial 1 --camera C1 --model FILE.model\n"
-    "           --algorithm icpf|condensation|apsopf [--particles 500] [--seed S] [--constraints both|limb|joint|none]\n"
+    "  synth    --out DIR [--seed N] [--frames N] [--cameras C1,C2,C3]   write "
+    "a HumanEva-style dataset\n"
+    "  project  --calibration CAL --joints CSV --out CSV2D               "
+    "project poses to pixels\n"
+    "  overlay  --video AVI --calibration CAL --poses CSV[,CSV] --out "
+    "DIR|FILE.avi [--range A:B] [--every N]\n"
+    "  train    --ground_truth CSV[,CSV] [--dataset ROOT --subject S1 "
+    "--cameras C1,C2,C3] --out FILE.model\n"
+    "  track    --dataset ROOT --subject S1 --action Walking --trial 1 "
+    "--camera C1 --model FILE.model\n"
+    "           --algorithm icpf|condensation|apsopf [--particles 500] [--seed "
+    "S] [--constraints both|limb|joint|none]\n"
     "           [--init ground_truth|auto] --out DIR\n"
-    "  replay   --server HOST:PORT --dataset ROOT --camera C1 --model NAME [--rate 60|max] [--frames A:B] --out DIR\n"
-    "  load     --server HOST:PORT --dataset ROOT --camera C1 --model NAME --sessions N --frames M [--rate R|max]\n"
+    "  replay   --server HOST:PORT --dataset ROOT --camera C1 --model NAME "
+    "[--rate 60|max] [--frames A:B] --out DIR\n"
+    "  load     --server HOST:PORT --dataset ROOT --camera C1 --model NAME "
+    "--sessions N --frames M [--rate R|max]\n"
     "           --json FILE\n"
-    "  health   --server HOST:PORT                                          exit 0 when the server is SERVING\n";
+    "  health   --server HOST:PORT                                          "
+    "exit 0 when the server is SERVING\n";
 
 int Fail(const absl::Status& status) {
-  std::fprintf(stderr, "posestream: %s\n", std::string(status.message()).c_str());
+  std::fprintf(stderr, "posestream: %s\n",
+               std::string(status.message()).c_str());
   return status.code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
 }
 
@@ -89,29 +124,38 @@ int RunSynth() {
   posestream::core::SynthOptions o;
   o.out_dir = absl::GetFlag(FLAGS_out);
   o.seed = absl::GetFlag(FLAGS_seed);
-  if (!absl::GetFlag(FLAGS_frames).empty() && !absl::SimpleAtoi(absl::GetFlag(FLAGS_frames), &o.frames)) {
+  if (!absl::GetFlag(FLAGS_frames).empty() &&
+      !absl::SimpleAtoi(absl::GetFlag(FLAGS_frames), &o.frames)) {
     return Fail(absl::InvalidArgumentError("synth: --frames must be a number"));
   }
   o.train_frames = absl::GetFlag(FLAGS_train_frames);
   o.background_frames = absl::GetFlag(FLAGS_background_frames);
-  o.cameras = absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
+  o.cameras =
+      absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
   o.training_videos = absl::GetFlag(FLAGS_training_videos);
   const absl::Time start = absl::Now();
-  const absl::Status s = posestream::core::GenerateDataset(o, [&](const std::string& path) {
-    std::fprintf(stderr, "[%6.1f s] wrote %s\n", absl::ToDoubleSeconds(absl::Now() - start), path.c_str());
-  });
+  const absl::Status s =
+      posestream::core::GenerateDataset(o, [&](const std::string& path) {
+        std::fprintf(stderr, "[%6.1f s] wrote %s\n",
+                     absl::ToDoubleSeconds(absl::Now() - start), path.c_str());
+      });
   if (!s.ok()) return Fail(s);
-  std::printf("dataset written to %s in %.1f s\n", o.out_dir.c_str(), absl::ToDoubleSeconds(absl::Now() - start));
+  std::printf("dataset written to %s in %.1f s\n", o.out_dir.c_str(),
+              absl::ToDoubleSeconds(absl::Now() - start));
   return 0;
 }
 
 int RunProject() {
-  const std::string cal = absl::GetFlag(FLAGS_calibration), joints = absl::GetFlag(FLAGS_joints),
+  const std::string cal = absl::GetFlag(FLAGS_calibration),
+                    joints = absl::GetFlag(FLAGS_joints),
                     out = absl::GetFlag(FLAGS_out);
   if (cal.empty() || joints.empty() || out.empty()) {
-    return Fail(absl::InvalidArgumentError("project: --calibration, --joints and --out are required"));
+    return Fail(absl::InvalidArgumentError(
+        "project: --calibration, --joints and --out are required"));
   }
-  if (absl::Status s = posestream::client::ProjectPoseFile(cal, joints, out); !s.ok()) return Fail(s);
+  if (absl::Status s = posestream::client::ProjectPoseFile(cal, joints, out);
+      !s.ok())
+    return Fail(s);
   std::printf("wrote %s\n", out.c_str());
   return 0;
 }
@@ -126,14 +170,18 @@ int RunOverlay() {
   const std::string range = absl::GetFlag(FLAGS_range);
   if (!range.empty()) {
     const std::vector<std::string> parts = absl::StrSplit(range, ':');
-    if (parts.size() != 2 || (!parts[0].empty() && !absl::SimpleAtoi(parts[0], &o.first_frame)) ||
+    if (parts.size() != 2 ||
+        (!parts[0].empty() && !absl::SimpleAtoi(parts[0], &o.first_frame)) ||
         (!parts[1].empty() && !absl::SimpleAtoi(parts[1], &o.last_frame))) {
-      return Fail(absl::InvalidArgumentError(absl::StrCat("overlay: --range must be A:B, got '", range, "'")));
+      return Fail(absl::InvalidArgumentError(
+          absl::StrCat("overlay: --range must be A:B, got '", range, "'")));
     }
   }
   int64_t written = 0;
-  if (absl::Status s = posestream::client::RenderOverlay(o, &written); !s.ok()) return Fail(s);
-  std::printf("wrote %lld frames to %s\n", static_cast<long long>(written), o.out.c_str());
+  if (absl::Status s = posestream::client::RenderOverlay(o, &written); !s.ok())
+    return Fail(s);
+  std::printf("wrote %lld frames to %s\n", static_cast<long long>(written),
+              o.out.c_str());
   return 0;
 }
 
@@ -144,7 +192,9 @@ int RunTrainCommand() {
   o.subject = absl::GetFlag(FLAGS_subject);
   o.action = absl::GetFlag(FLAGS_action);
   o.trial = absl::GetFlag(FLAGS_trial) >= 0 ? absl::GetFlag(FLAGS_trial) : 3;
-  if (!o.dataset.empty()) o.cameras = absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
+  if (!o.dataset.empty())
+    o.cameras =
+        absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
   o.out = absl::GetFlag(FLAGS_out);
   o.bounds_margin = absl::GetFlag(FLAGS_bounds_margin);
   if (absl::Status s = posestream::client::RunTrain(o); !s.ok()) return Fail(s);
@@ -188,10 +238,14 @@ absl::Status ReadSource(posestream::client::ReplaySource* s) {
   s->camera = absl::GetFlag(FLAGS_camera);
   s->model = absl::GetFlag(FLAGS_model);
   s->window = absl::GetFlag(FLAGS_window);
-  s->init = absl::GetFlag(FLAGS_init) == "ground_truth" ? "" : absl::GetFlag(FLAGS_init);
+  s->init = absl::GetFlag(FLAGS_init) == "ground_truth"
+                ? ""
+                : absl::GetFlag(FLAGS_init);
   const std::string rate = absl::GetFlag(FLAGS_rate);
-  if (rate != "max" && (!absl::SimpleAtod(rate, &s->rate_fps) || s->rate_fps <= 0)) {
-    return absl::InvalidArgumentError(absl::StrCat("--rate must be a positive number or max, got '", rate, "'"));
+  if (rate != "max" &&
+      (!absl::SimpleAtod(rate, &s->rate_fps) || s->rate_fps <= 0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--rate must be a positive number or max, got '", rate, "'"));
   }
   const std::string algorithm = absl::GetFlag(FLAGS_algorithm);
   posestream::v1::Algorithm a;
@@ -202,12 +256,14 @@ absl::Status ReadSource(posestream::client::ReplaySource* s) {
   } else if (algorithm == "apsopf") {
     a = posestream::v1::APSOPF;
   } else {
-    return absl::InvalidArgumentError(absl::StrCat("unknown algorithm '", algorithm, "'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown algorithm '", algorithm, "'"));
   }
   s->tracker.set_algorithm(a);
   s->tracker.set_num_particles(absl::GetFlag(FLAGS_particles));
   s->tracker.set_seed(absl::GetFlag(FLAGS_seed));
-  if (absl::GetFlag(FLAGS_window) < 1) return absl::InvalidArgumentError("--window must be at least 1");
+  if (absl::GetFlag(FLAGS_window) < 1)
+    return absl::InvalidArgumentError("--window must be at least 1");
   return absl::OkStatus();
 }
 
@@ -217,13 +273,18 @@ int RunReplayCommand() {
   const std::string range = absl::GetFlag(FLAGS_frames);
   if (!range.empty()) {
     const std::vector<std::string> parts = absl::StrSplit(range, ':');
-    if (parts.size() != 2 || (!parts[0].empty() && !absl::SimpleAtoi(parts[0], &o.source.first_frame)) ||
-        (!parts[1].empty() && !absl::SimpleAtoi(parts[1], &o.source.last_frame))) {
-      return Fail(absl::InvalidArgumentError(absl::StrCat("replay: --frames must be A:B, got '", range, "'")));
+    if (parts.size() != 2 ||
+        (!parts[0].empty() &&
+         !absl::SimpleAtoi(parts[0], &o.source.first_frame)) ||
+        (!parts[1].empty() &&
+         !absl::SimpleAtoi(parts[1], &o.source.last_frame))) {
+      return Fail(absl::InvalidArgumentError(
+          absl::StrCat("replay: --frames must be A:B, got '", range, "'")));
     }
   }
   o.out = absl::GetFlag(FLAGS_out);
-  if (absl::Status s = posestream::client::RunReplay(o); !s.ok()) return Fail(s);
+  if (absl::Status s = posestream::client::RunReplay(o); !s.ok())
+    return Fail(s);
   return 0;
 }
 
@@ -231,7 +292,8 @@ int RunLoadCommand() {
   posestream::client::LoadOptions o;
   if (absl::Status s = ReadSource(&o.source); !s.ok()) return Fail(s);
   o.sessions = absl::GetFlag(FLAGS_sessions);
-  if (!absl::GetFlag(FLAGS_frames).empty() && !absl::SimpleAtoi(absl::GetFlag(FLAGS_frames), &o.frames)) {
+  if (!absl::GetFlag(FLAGS_frames).empty() &&
+      !absl::SimpleAtoi(absl::GetFlag(FLAGS_frames), &o.frames)) {
     return Fail(absl::InvalidArgumentError("load: --frames must be a number"));
   }
   o.json = absl::GetFlag(FLAGS_json);
@@ -240,8 +302,8 @@ int RunLoadCommand() {
 }
 
 int RunHealth() {
-  absl::StatusOr<bool> serving =
-      posestream::client::CheckServing(absl::GetFlag(FLAGS_server), std::chrono::milliseconds(3000));
+  absl::StatusOr<bool> serving = posestream::client::CheckServing(
+      absl::GetFlag(FLAGS_server), std::chrono::milliseconds(3000));
   if (!serving.ok()) return Fail(serving.status());
   std::printf("%s\n", *serving ? "SERVING" : "NOT_SERVING");
   return *serving ? 0 : 1;
@@ -265,6 +327,7 @@ int main(int argc, char** argv) {
   if (command == "replay") return RunReplayCommand();
   if (command == "load") return RunLoadCommand();
   if (command == "health") return RunHealth();
-  std::fprintf(stderr, "posestream: unknown command '%s'\n%s", command.c_str(), kUsage);
+  std::fprintf(stderr, "posestream: unknown command '%s'\n%s", command.c_str(),
+               kUsage);
   return 2;
 }

@@ -6,7 +6,8 @@
 
 namespace posestream::client {
 
-absl::Status ProjectPoseFile(const std::string& calibration_path, const std::string& joints_csv,
+absl::Status ProjectPoseFile(const std::string& calibration_path,
+                             const std::string& joints_csv,
                              const std::string& out_csv) {
   absl::StatusOr<core::Calibration> cal = core::ReadCalFile(calibration_path);
   if (!cal.ok()) return cal.status();
@@ -23,7 +24,8 @@ absl::Status ProjectPoseFile(const std::string& calibration_path, const std::str
       pixels[i].col(j) = px.value_or(Eigen::Vector2d::Zero());
     }
   }
-  return core::WriteTextFile(out_csv, core::FormatProjectionCsv(poses->frames, pixels, valid));
+  return core::WriteTextFile(
+      out_csv, core::FormatProjectionCsv(poses->frames, pixels, valid));
 }
 
 }  // namespace posestream::client

@@ -7,9 +7,10 @@
 
 namespace posestream::client {
 
-// `posestream project`: projects every row of a pose CSV (world mm) through a .cal
-// and writes `frame,pelvis_u,pelvis_v,...` (px) to out_csv.
-absl::Status ProjectPoseFile(const std::string& calibration_path, const std::string& joints_csv,
+// `posestream project`: projects every row of a pose CSV (world mm) through a
+// .cal and writes `frame,pelvis_u,pelvis_v,...` (px) to out_csv.
+absl::Status ProjectPoseFile(const std::string& calibration_path,
+                             const std::string& joints_csv,
                              const std::string& out_csv);
 
 }  // namespace posestream::client

@@ -17,11 +17,12 @@ struct ReplaySource {
   std::string action = "Walking";
   int trial = 1;
   std::string camera = "C1";
-  std::string model;                  // a name from ListMotionModels
-  v1::TrackerConfig tracker;          // algorithm, particles, seed
-  double rate_fps = 0;                // 0: as fast as the server answers
+  std::string model;          // a name from ListMotionModels
+  v1::TrackerConfig tracker;  // algorithm, particles, seed
+  double rate_fps = 0;        // 0: as fast as the server answers
   int64_t first_frame = 0, last_frame = -1;
-  std::string init;                   // ground_truth|auto; empty: ground_truth when the dataset has it
+  std::string
+      init;  // ground_truth|auto; empty: ground_truth when the dataset has it
   int window = 4;
   int background_frames = 60;
 };
@@ -32,7 +33,8 @@ struct ReplayOptions {
   bool progress = true;
 };
 
-// `posestream replay`: one session through the server, measured against the ground truth.
+// `posestream replay`: one session through the server, measured against the
+// ground truth.
 absl::Status RunReplay(const ReplayOptions& options);
 
 }  // namespace posestream::client

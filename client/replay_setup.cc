@@ -8,25 +8,34 @@
 namespace posestream::client {
 
 absl::StatusOr<PreparedReplay> PrepareReplay(const ReplaySource& s) {
-  if (s.dataset.empty() || s.model.empty()) return absl::InvalidArgumentError("--dataset and --model are required");
+  if (s.dataset.empty() || s.model.empty())
+    return absl::InvalidArgumentError("--dataset and --model are required");
   PreparedReplay p;
-  absl::StatusOr<core::TrialData> trial = core::ReadTrial(s.dataset, core::TrialId{s.subject, s.action, s.trial, s.camera});
+  absl::StatusOr<core::TrialData> trial = core::ReadTrial(
+      s.dataset, core::TrialId{s.subject, s.action, s.trial, s.camera});
   if (!trial.ok()) return trial.status();
   p.trial = std::move(*trial);
-  const bool has_truth = p.trial.ground_truth && p.trial.ground_truth->size() > 0;
-  const std::string init = s.init.empty() ? (has_truth ? "ground_truth" : "auto") : s.init;
+  const bool has_truth =
+      p.trial.ground_truth && p.trial.ground_truth->size() > 0;
+  const std::string init =
+      s.init.empty() ? (has_truth ? "ground_truth" : "auto") : s.init;
   if (init != "ground_truth" && init != "auto") {
-    return absl::InvalidArgumentError(absl::StrCat("--init must be ground_truth or auto, got '", init, "'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--init must be ground_truth or auto, got '", init, "'"));
   }
   int64_t first = s.first_frame;
   if (init == "ground_truth") {
-    if (!has_truth) return absl::FailedPreconditionError("--init ground_truth needs the video's ground truth");
+    if (!has_truth)
+      return absl::FailedPreconditionError(
+          "--init ground_truth needs the video's ground truth");
     first = std::max(first, p.trial.ground_truth->frames.front());
   }
-  absl::StatusOr<JpegFrames> frames = ReadJpegFrames(p.trial.video_path, first, s.last_frame);
+  absl::StatusOr<JpegFrames> frames =
+      ReadJpegFrames(p.trial.video_path, first, s.last_frame);
   if (!frames.ok()) return frames.status();
   p.frames = std::move(*frames);
-  absl::StatusOr<JpegFrames> background = ReadJpegFrames(p.trial.background_path, 0, s.background_frames - 1);
+  absl::StatusOr<JpegFrames> background =
+      ReadJpegFrames(p.trial.background_path, 0, s.background_frames - 1);
   if (!background.ok()) return background.status();
 
   v1::CreateSessionRequest& r = p.request;
@@ -35,8 +44,11 @@ absl::StatusOr<PreparedReplay> PrepareReplay(const ReplaySource& s) {
   *r.mutable_tracker() = s.tracker;
   for (const std::string& b : background->jpeg) r.add_background_jpeg(b);
   if (init == "ground_truth") {
-    const core::Joints* pose = p.trial.ground_truth->Find(p.frames.indices.front());
-    if (!pose) return absl::FailedPreconditionError("the first streamed frame has no ground truth to start from");
+    const core::Joints* pose =
+        p.trial.ground_truth->Find(p.frames.indices.front());
+    if (!pose)
+      return absl::FailedPreconditionError(
+          "the first streamed frame has no ground truth to start from");
     for (int j = 0; j < core::kNumJoints; ++j) {
       v1::Point3* q = r.mutable_initial_pose()->add_joints();
       q->set_x((*pose)(0, j));
@@ -47,26 +59,32 @@ absl::StatusOr<PreparedReplay> PrepareReplay(const ReplaySource& s) {
   return p;
 }
 
-std::unique_ptr<v1::PoseTracker::Stub> ConnectTo(const std::string& server, int max_message_bytes) {
+std::unique_ptr<v1::PoseTracker::Stub> ConnectTo(const std::string& server,
+                                                 int max_message_bytes) {
   grpc::ChannelArguments args;
   args.SetMaxSendMessageSize(max_message_bytes);
   args.SetMaxReceiveMessageSize(max_message_bytes);
-  return v1::PoseTracker::NewStub(grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args));
+  return v1::PoseTracker::NewStub(grpc::CreateCustomChannel(
+      server, grpc::InsecureChannelCredentials(), args));
 }
 
-absl::StatusOr<std::string> CreateRemoteSession(v1::PoseTracker::Stub* stub, const v1::CreateSessionRequest& request) {
+absl::StatusOr<std::string> CreateRemoteSession(
+    v1::PoseTracker::Stub* stub, const v1::CreateSessionRequest& request) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
-  if (!request.session_id().empty()) ctx.AddMetadata("x-session-id", request.session_id());
+  if (!request.session_id().empty())
+    ctx.AddMetadata("x-session-id", request.session_id());
   v1::Session session;
   const grpc::Status st = stub->CreateSession(&ctx, request, &session);
   if (!st.ok()) {
-    return absl::Status(static_cast<absl::StatusCode>(st.error_code()), absl::StrCat("CreateSession: ", st.error_message()));
+    return absl::Status(static_cast<absl::StatusCode>(st.error_code()),
+                        absl::StrCat("CreateSession: ", st.error_message()));
   }
   return session.session_id();
 }
 
-absl::Status CloseRemoteSession(v1::PoseTracker::Stub* stub, const std::string& id) {
+absl::Status CloseRemoteSession(v1::PoseTracker::Stub* stub,
+                                const std::string& id) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
   ctx.AddMetadata("x-session-id", id);
@@ -74,7 +92,9 @@ absl::Status CloseRemoteSession(v1::PoseTracker::Stub* stub, const std::string& 
   req.set_session_id(id);
   v1::Session session;
   const grpc::Status st = stub->CloseSession(&ctx, req, &session);
-  if (!st.ok()) return absl::Status(static_cast<absl::StatusCode>(st.error_code()), absl::StrCat("CloseSession: ", st.error_message()));
+  if (!st.ok())
+    return absl::Status(static_cast<absl::StatusCode>(st.error_code()),
+                        absl::StrCat("CloseSession: ", st.error_message()));
   return absl::OkStatus();
 }
 

@@ -13,8 +13,8 @@
 namespace posestream::client {
 
 // A video of the dataset made ready to stream: its JPEG frames and the
-// CreateSessionRequest (camera from the .cal, background from the background video,
-// initial pose from the ground truth when asked).
+// CreateSessionRequest (camera from the .cal, background from the background
+// video, initial pose from the ground truth when asked).
 struct PreparedReplay {
   core::TrialData trial;
   JpegFrames frames;
@@ -23,10 +23,14 @@ struct PreparedReplay {
 
 absl::StatusOr<PreparedReplay> PrepareReplay(const ReplaySource& source);
 
-std::unique_ptr<v1::PoseTracker::Stub> ConnectTo(const std::string& server, int max_message_bytes = 64 << 20);
+std::unique_ptr<v1::PoseTracker::Stub> ConnectTo(const std::string& server,
+                                                 int max_message_bytes = 64
+                                                                         << 20);
 // CreateSession with a deadline; the session's id.
-absl::StatusOr<std::string> CreateRemoteSession(v1::PoseTracker::Stub* stub, const v1::CreateSessionRequest& request);
-absl::Status CloseRemoteSession(v1::PoseTracker::Stub* stub, const std::string& id);
+absl::StatusOr<std::string> CreateRemoteSession(
+    v1::PoseTracker::Stub* stub, const v1::CreateSessionRequest& request);
+absl::Status CloseRemoteSession(v1::PoseTracker::Stub* stub,
+                                const std::string& id);
 
 }  // namespace posestream::client
 

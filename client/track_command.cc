@@ -1,13 +1,12 @@
 #include "client/track_command.h"
 
-#include "client/jpeg_frames.h"
-#include "client/replay_command.h"
-
 #include <cstdio>
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "client/jpeg_frames.h"
+#include "client/replay_command.h"
 #include "core/humaneva.h"
 #include "core/metrics.h"
 #include "core/motion_model.h"
@@ -17,9 +16,12 @@
 namespace posestream::client {
 namespace {
 
-std::string Json(const core::MeanStd& m) { return absl::StrFormat("{\"mean\": %.3f, \"std\": %.3f}", m.mean, m.std); }
+std::string Json(const core::MeanStd& m) {
+  return absl::StrFormat("{\"mean\": %.3f, \"std\": %.3f}", m.mean, m.std);
+}
 
-absl::Status ApplyConstraints(const std::string& c, core::ParticleFilter::Options* f) {
+absl::Status ApplyConstraints(const std::string& c,
+                              core::ParticleFilter::Options* f) {
   if (c == "both") {
     f->limb_constraint = f->joint_constraint = true;
   } else if (c == "limb") {
@@ -31,7 +33,9 @@ absl::Status ApplyConstraints(const std::string& c, core::ParticleFilter::Option
   } else if (c == "none") {
     f->limb_constraint = f->joint_constraint = false;
   } else {
-    return absl::InvalidArgumentError(absl::StrCat("track: --constraints must be both, limb, joint or none, got '", c, "'"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "track: --constraints must be both, limb, joint or none, got '", c,
+        "'"));
   }
   return absl::OkStatus();
 }
@@ -40,58 +44,80 @@ absl::Status ApplyConstraints(const std::string& c, core::ParticleFilter::Option
 
 absl::Status RunTrack(const TrackCommandOptions& o) {
   if (o.dataset.empty() || o.model.empty() || o.out.empty()) {
-    return absl::InvalidArgumentError("track: --dataset, --model and --out are required");
+    return absl::InvalidArgumentError(
+        "track: --dataset, --model and --out are required");
   }
   if (o.init != "ground_truth" && o.init != "auto") {
-    return absl::InvalidArgumentError(absl::StrCat("track: --init must be ground_truth or auto, got '", o.init, "'"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "track: --init must be ground_truth or auto, got '", o.init, "'"));
   }
   core::ParticleFilter::Options filter_options = o.filter;
-  if (absl::Status s = ApplyConstraints(o.constraints, &filter_options); !s.ok()) return s;
+  if (absl::Status s = ApplyConstraints(o.constraints, &filter_options);
+      !s.ok())
+    return s;
   const core::TrialId id{o.subject, o.action, o.trial, o.camera};
   absl::StatusOr<core::TrialData> trial = core::ReadTrial(o.dataset, id);
   if (!trial.ok()) return trial.status();
-  if (o.init == "ground_truth" && (!trial->ground_truth || trial->ground_truth->size() == 0)) {
-    return absl::FailedPreconditionError("track: --init ground_truth needs the video's ground truth");
+  if (o.init == "ground_truth" &&
+      (!trial->ground_truth || trial->ground_truth->size() == 0)) {
+    return absl::FailedPreconditionError(
+        "track: --init ground_truth needs the video's ground truth");
   }
   absl::StatusOr<core::MotionModel> model = core::LoadMotionModel(o.model);
   if (!model.ok()) return model.status();
-  // The background as a replay sends it: the first frames as JPEG, decoded like the server does.
-  absl::StatusOr<JpegFrames> background_jpeg =
-      ReadJpegFrames(trial->background_path, 0, ReplaySource{}.background_frames - 1);
+  // The background as a replay sends it: the first frames as JPEG, decoded like
+  // the server does.
+  absl::StatusOr<JpegFrames> background_jpeg = ReadJpegFrames(
+      trial->background_path, 0, ReplaySource{}.background_frames - 1);
   if (!background_jpeg.ok()) return background_jpeg.status();
-  absl::StatusOr<std::vector<cv::Mat>> background = DecodeJpegFrames(*background_jpeg);
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      DecodeJpegFrames(*background_jpeg);
   if (!background.ok()) return background.status();
   core::SessionConfig config;
   config.camera = trial->calibration;
   config.model = *model;
   config.filter = filter_options;
   config.evidence = o.evidence;
-  if (o.init == "ground_truth") config.initial_pose = trial->ground_truth->poses.front();
-  absl::StatusOr<std::unique_ptr<core::TrackingSession>> session = core::TrackingSession::Create(config, *background);
+  if (o.init == "ground_truth")
+    config.initial_pose = trial->ground_truth->poses.front();
+  absl::StatusOr<std::unique_ptr<core::TrackingSession>> session =
+      core::TrackingSession::Create(config, *background);
   if (!session.ok()) return session.status();
-  // The frames as the server receives them: the same JPEG bytes through the same
-  // decoder, so that `track` and a replay through the server agree exactly.
-  absl::StatusOr<JpegFrames> video = ReadJpegFrames(trial->video_path, 0, o.max_frames >= 0 ? o.max_frames - 1 : -1);
+  // The frames as the server receives them: the same JPEG bytes through the
+  // same decoder, so that `track` and a replay through the server agree
+  // exactly.
+  absl::StatusOr<JpegFrames> video = ReadJpegFrames(
+      trial->video_path, 0, o.max_frames >= 0 ? o.max_frames - 1 : -1);
   if (!video.ok()) return video.status();
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
-  if (ec) return absl::UnavailableError(absl::StrCat(o.out, ": ", ec.message()));
+  if (ec)
+    return absl::UnavailableError(absl::StrCat(o.out, ": ", ec.message()));
 
   const core::Likelihood& lik = (*session)->filter().likelihood();
-  const int64_t first_truth = trial->ground_truth && trial->ground_truth->size() ? trial->ground_truth->frames[0] : 0;
+  const int64_t first_truth = trial->ground_truth && trial->ground_truth->size()
+                                  ? trial->ground_truth->frames[0]
+                                  : 0;
   core::PoseSequence poses;
   core::MetricsAccumulator metrics;
   std::string per_frame =
-      "frame,joint_error_mm,max_joint_error_mm,position_error_mm,rot_x_deg,rot_y_deg,rot_z_deg,mpjpe_mm,"
-      "effective_sample_size,particles_evaluated,particles_pruned,extra_rounds,criteria_fallback,"
+      "frame,joint_error_mm,max_joint_error_mm,position_error_mm,rot_x_deg,rot_"
+      "y_deg,rot_z_deg,mpjpe_mm,"
+      "effective_sample_size,particles_evaluated,particles_pruned,extra_rounds,"
+      "criteria_fallback,"
       "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms\n";
-  int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0, evaluated = 0, pruned = 0;
+  int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0,
+          evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
   for (std::size_t i = 0; i < video->jpeg.size(); ++i) {
     const int64_t f = video->indices[i];
     if (o.init == "ground_truth" && f < first_truth) continue;
-    absl::StatusOr<core::FrameResult> result = (*session)->ProcessJpeg(f, video->jpeg[i]);
-    if (!result.ok()) return absl::Status(result.status().code(), absl::StrCat("frame ", f, ": ", result.status().message()));
+    absl::StatusOr<core::FrameResult> result =
+        (*session)->ProcessJpeg(f, video->jpeg[i]);
+    if (!result.ok())
+      return absl::Status(
+          result.status().code(),
+          absl::StrCat("frame ", f, ": ", result.status().message()));
     const core::Estimate& est = result->estimate;
     evidence_s += 1e-6 * result->evidence_us;
     filter_s += 1e-6 * result->filter_us;
@@ -99,7 +125,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
     pruned += est.particles_pruned;
     poses.Append(f, est.joints);
     std::string row = absl::StrCat(f);
-    const core::Joints* truth = trial->ground_truth ? trial->ground_truth->Find(f) : nullptr;
+    const core::Joints* truth =
+        trial->ground_truth ? trial->ground_truth->Find(f) : nullptr;
     bool limb_ok = false, joint_ok = false;
     if (truth) {
       const core::FrameMeasures m = core::MeasureFrame(est.joints, *truth);
@@ -113,53 +140,76 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       truth_limb += limb_ok;
       truth_joint += joint_ok;
       truth_both += limb_ok && joint_ok;
-      absl::StrAppendFormat(&row, ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f", m.joint_error, m.max_joint_error,
-                            m.position_error, m.rotation_error_deg[0], m.rotation_error_deg[1],
+      absl::StrAppendFormat(&row, ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f",
+                            m.joint_error, m.max_joint_error, m.position_error,
+                            m.rotation_error_deg[0], m.rotation_error_deg[1],
                             m.rotation_error_deg[2], m.mpjpe);
     } else {
       row += ",,,,,,,";
     }
-    absl::StrAppendFormat(&row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f\n", est.effective_sample_size,
-                          est.particles_evaluated, est.particles_pruned, est.extra_rounds, est.criteria_fallback,
-                          truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result->evidence_us,
-                          1e-3 * result->filter_us);
+    absl::StrAppendFormat(
+        &row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f\n", est.effective_sample_size,
+        est.particles_evaluated, est.particles_pruned, est.extra_rounds,
+        est.criteria_fallback, truth ? limb_ok : 0, truth ? joint_ok : 0,
+        1e-3 * result->evidence_us, 1e-3 * result->filter_us);
     per_frame += row;
   }
-  if (poses.size() == 0) return absl::FailedPreconditionError("track: no frame was tracked");
+  if (poses.size() == 0)
+    return absl::FailedPreconditionError("track: no frame was tracked");
   const std::string dir = o.out;
-  if (absl::Status s = core::WritePoseCsv(dir + "/poses.csv", poses); !s.ok()) return s;
-  if (absl::Status s = core::WriteTextFile(dir + "/per_frame.csv", per_frame); !s.ok()) return s;
+  if (absl::Status s = core::WritePoseCsv(dir + "/poses.csv", poses); !s.ok())
+    return s;
+  if (absl::Status s = core::WriteTextFile(dir + "/per_frame.csv", per_frame);
+      !s.ok())
+    return s;
 
   const double frames = static_cast<double>(poses.size());
   const auto rot = metrics.RotationErrorDeg();
   const auto per_joint = metrics.PerJoint();
   std::string joints_json;
   for (int j = 1; j < core::kNumJoints; ++j) {
-    absl::StrAppendFormat(&joints_json, "%s\"%s\": %.3f", j > 1 ? ", " : "", core::kJointNames[j],
-                          per_joint[j - 1].mean);
+    absl::StrAppendFormat(&joints_json, "%s\"%s\": %.3f", j > 1 ? ", " : "",
+                          core::kJointNames[j], per_joint[j - 1].mean);
   }
-  auto fraction = [truth_frames](int64_t k) { return truth_frames ? static_cast<double>(k) / truth_frames : 0.0; };
+  auto fraction = [truth_frames](int64_t k) {
+    return truth_frames ? static_cast<double>(k) / truth_frames : 0.0;
+  };
   const std::string json = absl::StrFormat(
-      "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": \"%s\",\n  \"init\": \"%s\",\n"
-      "  \"particles\": %d,\n  \"seed\": %d,\n  \"frames\": %d,\n  \"frames_with_truth\": %d,\n"
-      "  \"joint_error_mm\": %s,\n  \"max_joint_error_mm\": %s,\n  \"position_error_mm\": %s,\n"
-      "  \"rotation_error_deg\": {\"x\": %s, \"y\": %s, \"z\": %s},\n  \"mpjpe_mm\": %s,\n"
+      "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": "
+      "\"%s\",\n  \"init\": \"%s\",\n"
+      "  \"particles\": %d,\n  \"seed\": %d,\n  \"frames\": %d,\n  "
+      "\"frames_with_truth\": %d,\n"
+      "  \"joint_error_mm\": %s,\n  \"max_joint_error_mm\": %s,\n  "
+      "\"position_error_mm\": %s,\n"
+      "  \"rotation_error_deg\": {\"x\": %s, \"y\": %s, \"z\": %s},\n  "
+      "\"mpjpe_mm\": %s,\n"
       "  \"per_joint_error_mm\": {%s},\n  \"longest_run_above_150mm\": %d,\n"
       "  \"truth_passes\": {\"limb\": %.4f, \"joint\": %.4f, \"both\": %.4f},\n"
-      "  \"particles_evaluated_per_frame\": %.1f,\n  \"particles_pruned_per_frame\": %.1f,\n"
-      "  \"frames_per_second\": %.2f,\n  \"evidence_ms_per_frame\": %.3f,\n  \"filter_ms_per_frame\": %.3f\n}\n",
-      id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints, o.init, filter_options.num_particles,
-      filter_options.seed, poses.size(), metrics.count(), Json(metrics.JointError()), Json(metrics.MaxJointError()),
-      Json(metrics.PositionError()), Json(rot[0]), Json(rot[1]), Json(rot[2]), Json(metrics.Mpjpe()), joints_json,
-      metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint), fraction(truth_both),
-      evaluated / frames, pruned / frames, frames / (evidence_s + filter_s), 1e3 * evidence_s / frames,
-      1e3 * filter_s / frames);
-  if (absl::Status s = core::WriteTextFile(dir + "/metrics.json", json); !s.ok()) return s;
-  std::printf("%s %s: %d frames, joint error %.1f mm (max %.1f), position %.1f mm, heading %.1f deg, "
-              "truth passes criteria %.1f %%, %.1f frames/s -> %s\n",
-              id.Stem().c_str(), core::AlgorithmName(filter_options.algorithm), static_cast<int>(poses.size()),
-              metrics.JointError().mean, metrics.MaxJointError().mean, metrics.PositionError().mean, rot[2].mean,
-              100 * fraction(truth_both), frames / (evidence_s + filter_s), dir.c_str());
+      "  \"particles_evaluated_per_frame\": %.1f,\n  "
+      "\"particles_pruned_per_frame\": %.1f,\n"
+      "  \"frames_per_second\": %.2f,\n  \"evidence_ms_per_frame\": %.3f,\n  "
+      "\"filter_ms_per_frame\": %.3f\n}\n",
+      id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints,
+      o.init, filter_options.num_particles, filter_options.seed, poses.size(),
+      metrics.count(), Json(metrics.JointError()),
+      Json(metrics.MaxJointError()), Json(metrics.PositionError()),
+      Json(rot[0]), Json(rot[1]), Json(rot[2]), Json(metrics.Mpjpe()),
+      joints_json, metrics.LongestRunAbove(150), fraction(truth_limb),
+      fraction(truth_joint), fraction(truth_both), evaluated / frames,
+      pruned / frames, frames / (evidence_s + filter_s),
+      1e3 * evidence_s / frames, 1e3 * filter_s / frames);
+  if (absl::Status s = core::WriteTextFile(dir + "/metrics.json", json);
+      !s.ok())
+    return s;
+  std::printf(
+      "%s %s: %d frames, joint error %.1f mm (max %.1f), position %.1f mm, "
+      "heading %.1f deg, "
+      "truth passes criteria %.1f %%, %.1f frames/s -> %s\n",
+      id.Stem().c_str(), core::AlgorithmName(filter_options.algorithm),
+      static_cast<int>(poses.size()), metrics.JointError().mean,
+      metrics.MaxJointError().mean, metrics.PositionError().mean, rot[2].mean,
+      100 * fraction(truth_both), frames / (evidence_s + filter_s),
+      dir.c_str());
   return absl::OkStatus();
 }
 

@@ -8,8 +8,9 @@
 
 namespace posestream::client {
 
-// `posestream track`: runs a tracker in-process over one video of a HumanEva-layout
-// dataset and writes poses.csv, per_frame.csv and metrics.json into `out`.
+// `posestream track`: runs a tracker in-process over one video of a
+// HumanEva-layout dataset and writes poses.csv, per_frame.csv and metrics.json
+// into `out`.
 struct TrackCommandOptions {
   std::string dataset;
   std::string subject = "S1";
@@ -17,7 +18,7 @@ struct TrackCommandOptions {
   int trial = 1;
   std::string camera = "C1";
   std::string model;
-  std::string constraints = "both";  // both|limb|joint|none (ICPF)
+  std::string constraints = "both";   // both|limb|joint|none (ICPF)
   std::string init = "ground_truth";  // ground_truth|auto
   std::string out;
   int max_frames = -1;  // all when < 0

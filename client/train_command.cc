@@ -22,31 +22,38 @@ double Quantile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
-// Every tenth training frame's evidence with its true pose, for fitting the body shape.
+// Every tenth training frame's evidence with its true pose, for fitting the
+// body shape.
 struct ShapeSample {
   core::ImageEvidence evidence;
   core::Joints truth;
   int camera;
 };
 
-// Head and lower-ankle positions in the real silhouette's box of every training frame,
-// and a sample of frames for the shape fit.
-absl::Status CollectHeadFoot(const TrainCommandOptions& o, const std::string& camera, std::vector<double>* head,
-                             std::vector<double>* foot, std::vector<core::Camera>* cameras,
+// Head and lower-ankle positions in the real silhouette's box of every training
+// frame, and a sample of frames for the shape fit.
+absl::Status CollectHeadFoot(const TrainCommandOptions& o,
+                             const std::string& camera,
+                             std::vector<double>* head,
+                             std::vector<double>* foot,
+                             std::vector<core::Camera>* cameras,
                              std::vector<ShapeSample>* shape_samples) {
   core::TrialReadOptions need_truth;
   need_truth.require_ground_truth = true;
-  absl::StatusOr<core::TrialData> trial =
-      core::ReadTrial(o.dataset, core::TrialId{o.subject, o.action, o.trial, camera}, need_truth);
+  absl::StatusOr<core::TrialData> trial = core::ReadTrial(
+      o.dataset, core::TrialId{o.subject, o.action, o.trial, camera},
+      need_truth);
   if (!trial.ok()) return trial.status();
   absl::StatusOr<core::Camera> cam = core::Camera::Create(trial->calibration);
   if (!cam.ok()) return cam.status();
-  absl::StatusOr<std::vector<cv::Mat>> background = core::ReadVideoFrames(trial->background_path, 300);
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      core::ReadVideoFrames(trial->background_path, 300);
   if (!background.ok()) return background.status();
   absl::StatusOr<std::unique_ptr<core::EvidenceExtractor>> extractor =
       core::EvidenceExtractor::Create({}, *background);
   if (!extractor.ok()) return extractor.status();
-  absl::StatusOr<core::VideoReader> video = core::VideoReader::Open(trial->video_path);
+  absl::StatusOr<core::VideoReader> video =
+      core::VideoReader::Open(trial->video_path);
   if (!video.ok()) return video.status();
   cameras->push_back(*cam);
   cv::Mat frame;
@@ -56,9 +63,12 @@ absl::Status CollectHeadFoot(const TrainCommandOptions& o, const std::string& ca
     if (f % 10 == 0) {
       absl::StatusOr<core::ImageEvidence> e = (*extractor)->Extract(frame);
       if (!e.ok()) return e.status();
-      if (e->has_person) shape_samples->push_back({std::move(*e), *truth, static_cast<int>(cameras->size()) - 1});
+      if (e->has_person)
+        shape_samples->push_back(
+            {std::move(*e), *truth, static_cast<int>(cameras->size()) - 1});
     }
-    absl::StatusOr<core::Silhouette> s = (*extractor)->background().Extract(frame);
+    absl::StatusOr<core::Silhouette> s =
+        (*extractor)->background().Extract(frame);
     if (!s.ok()) return s.status();
     if (s->area == 0) continue;
     core::Joints2d px;
@@ -88,26 +98,31 @@ core::BodyShape ScaledShape(const core::BodyShape& shape, double k) {
   return out;
 }
 
-// The cross-section scale of the body model whose rendered silhouettes of the true
-// poses best match the training videos' silhouettes (least mean E_sil): people are
-// wider than the default model in clothes, and a too-thin model is pulled towards
-// the camera.
-absl::StatusOr<double> FitShapeScale(const core::MotionModel& model, const std::vector<core::Camera>& cameras,
-                                     const std::vector<ShapeSample>& samples, std::string* report) {
+// The cross-section scale of the body model whose rendered silhouettes of the
+// true poses best match the training videos' silhouettes (least mean E_sil):
+// people are wider than the default model in clothes, and a too-thin model is
+// pulled towards the camera.
+absl::StatusOr<double> FitShapeScale(const core::MotionModel& model,
+                                     const std::vector<core::Camera>& cameras,
+                                     const std::vector<ShapeSample>& samples,
+                                     std::string* report) {
   double best_scale = 1, best_cost = 1e30;
   for (double k = 0.8; k <= 1.6001; k += 0.05) {
     const core::BodyShape shape = ScaledShape(model.shape, k);
     std::vector<std::unique_ptr<core::Likelihood>> lik;
     for (const core::Camera& c : cameras) {
       absl::StatusOr<std::unique_ptr<core::Likelihood>> l =
-          core::Likelihood::Create({}, c, shape, model.joint_bounds, samples.front().evidence.scale);
+          core::Likelihood::Create({}, c, shape, model.joint_bounds,
+                                   samples.front().evidence.scale);
       if (!l.ok()) return l.status();
       lik.push_back(std::move(*l));
     }
     double sum = 0;
-    for (const ShapeSample& s : samples) sum += lik[s.camera]->Evaluate(s.truth, s.evidence).e_sil;
+    for (const ShapeSample& s : samples)
+      sum += lik[s.camera]->Evaluate(s.truth, s.evidence).e_sil;
     const double mean = sum / samples.size();
-    absl::StrAppendFormat(report, "%s%.2f:%.4f", report->empty() ? "" : " ", k, mean);
+    absl::StrAppendFormat(report, "%s%.2f:%.4f", report->empty() ? "" : " ", k,
+                          mean);
     if (mean < best_cost) {
       best_cost = mean;
       best_scale = k;
@@ -120,11 +135,15 @@ absl::StatusOr<double> FitShapeScale(const core::MotionModel& model, const std::
 
 absl::Status RunTrain(const TrainCommandOptions& o) {
   if (o.ground_truth.empty() || o.out.empty()) {
-    return absl::InvalidArgumentError("train: --ground_truth and --out are required");
+    return absl::InvalidArgumentError(
+        "train: --ground_truth and --out are required");
   }
-  if (!o.dataset.empty() && o.cameras.empty()) return absl::InvalidArgumentError("train: --dataset needs --cameras");
-  if (!(o.bounds_quantile >= 0 && o.bounds_quantile < 0.5) || !(o.bounds_margin >= 0 && o.bounds_margin < 1)) {
-    return absl::InvalidArgumentError("train: bounds quantile must be in [0, 0.5) and margin in [0, 1)");
+  if (!o.dataset.empty() && o.cameras.empty())
+    return absl::InvalidArgumentError("train: --dataset needs --cameras");
+  if (!(o.bounds_quantile >= 0 && o.bounds_quantile < 0.5) ||
+      !(o.bounds_margin >= 0 && o.bounds_margin < 1)) {
+    return absl::InvalidArgumentError(
+        "train: bounds quantile must be in [0, 0.5) and margin in [0, 1)");
   }
   std::vector<core::PoseSequence> sequences;
   for (const std::string& path : o.ground_truth) {
@@ -139,35 +158,46 @@ absl::Status RunTrain(const TrainCommandOptions& o) {
     std::vector<core::Camera> cameras;
     std::vector<ShapeSample> shape_samples;
     for (const std::string& camera : o.cameras) {
-      if (absl::Status s = CollectHeadFoot(o, camera, &head, &foot, &cameras, &shape_samples); !s.ok()) return s;
+      if (absl::Status s = CollectHeadFoot(o, camera, &head, &foot, &cameras,
+                                           &shape_samples);
+          !s.ok())
+        return s;
     }
     if (!shape_samples.empty()) {
       std::string report;
-      absl::StatusOr<double> scale = FitShapeScale(*model, cameras, shape_samples, &report);
+      absl::StatusOr<double> scale =
+          FitShapeScale(*model, cameras, shape_samples, &report);
       if (!scale.ok()) return scale.status();
       model->shape = ScaledShape(model->shape, *scale);
-      std::printf("body shape: cross-sections scaled by %.2f (mean E_sil of the true poses over %zu frames: %s)\n",
-                  *scale, shape_samples.size(), report.c_str());
+      std::printf(
+          "body shape: cross-sections scaled by %.2f (mean E_sil of the true "
+          "poses over %zu frames: %s)\n",
+          *scale, shape_samples.size(), report.c_str());
     }
     if (head.size() < 20) {
       return absl::FailedPreconditionError(
-          absl::StrCat("train: only ", head.size(), " training frames had a silhouette; need at least 20"));
+          absl::StrCat("train: only ", head.size(),
+                       " training frames had a silhouette; need at least 20"));
     }
     core::JointBounds& b = model->joint_bounds;
     b.head_min = Quantile(head, o.bounds_quantile) - o.bounds_margin;
     b.head_max = Quantile(head, 1 - o.bounds_quantile) + o.bounds_margin;
     b.foot_min = Quantile(foot, o.bounds_quantile) - o.bounds_margin;
     b.foot_max = Quantile(foot, 1 - o.bounds_quantile) + o.bounds_margin;
-    b.source = absl::StrCat("silhouettes of ", head.size(), " training frames (", o.action, "_", o.trial, ", cameras ",
-                            absl::StrJoin(o.cameras, ","), "), quantiles ", o.bounds_quantile, "/",
-                            1 - o.bounds_quantile, " widened by ", o.bounds_margin);
+    b.source = absl::StrCat(
+        "silhouettes of ", head.size(), " training frames (", o.action, "_",
+        o.trial, ", cameras ", absl::StrJoin(o.cameras, ","), "), quantiles ",
+        o.bounds_quantile, "/", 1 - o.bounds_quantile, " widened by ",
+        o.bounds_margin);
   }
   if (absl::Status s = core::SaveMotionModel(o.out, *model); !s.ok()) return s;
   const core::JointBounds& b = model->joint_bounds;
-  std::printf("motion model: %d components keep %.1f %% of the variance; criterion II head y in [%.3f, %.3f], "
-              "foot y in [%.3f, %.3f] (%s)\nwrote %s\n",
-              model->dims(), 100 * model->explained_variance, b.head_min, b.head_max, b.foot_min, b.foot_max,
-              b.source.c_str(), o.out.c_str());
+  std::printf(
+      "motion model: %d components keep %.1f %% of the variance; criterion II "
+      "head y in [%.3f, %.3f], "
+      "foot y in [%.3f, %.3f] (%s)\nwrote %s\n",
+      model->dims(), 100 * model->explained_variance, b.head_min, b.head_max,
+      b.foot_min, b.foot_max, b.source.c_str(), o.out.c_str());
   return absl::OkStatus();
 }
 

@@ -8,17 +8,18 @@
 
 namespace posestream::client {
 
-// `posestream train`: a motion model from pose CSVs and, with a dataset, criterion II's
-// bounds from the training videos' real silhouettes.
+// `posestream train`: a motion model from pose CSVs and, with a dataset,
+// criterion II's bounds from the training videos' real silhouettes.
 struct TrainCommandOptions {
   std::vector<std::string> ground_truth;  // pose CSVs of one activity
   std::string dataset;                    // optional HumanEva-layout root
   std::string subject = "S1";
   std::string action = "Walking";
-  int trial = 3;                          // the training trial's videos
-  std::vector<std::string> cameras;       // e.g. C1,C2,C3
-  std::string out;                        // FILE.model
-  // Criterion II bounds: the [q, 1 - q] quantiles of the measured positions, widened by margin.
+  int trial = 3;                     // the training trial's videos
+  std::vector<std::string> cameras;  // e.g. C1,C2,C3
+  std::string out;                   // FILE.model
+  // Criterion II bounds: the [q, 1 - q] quantiles of the measured positions,
+  // widened by margin.
   double bounds_quantile = 0.005;
   double bounds_margin = 0.02;
 };

@@ -1,7 +1,6 @@
 #include "core/background_model.h"
 
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -10,36 +9,46 @@
 namespace posestream::core {
 
 absl::Status BackgroundModel::Options::Validate() const {
-  if (max_frames < 1 || max_frames > 10000) return absl::InvalidArgumentError("max_frames must be in 1..10000");
+  if (max_frames < 1 || max_frames > 10000)
+    return absl::InvalidArgumentError("max_frames must be in 1..10000");
   if (!(threshold_sigmas > 0) || !(min_spread >= 0)) {
-    return absl::InvalidArgumentError("threshold_sigmas must be positive and min_spread not negative");
+    return absl::InvalidArgumentError(
+        "threshold_sigmas must be positive and min_spread not negative");
   }
-  if (!(shadow_min_ratio > 0 && shadow_min_ratio < 1) || !(shadow_max_chroma >= 0)) {
-    return absl::InvalidArgumentError("shadow_min_ratio must be in (0,1), shadow_max_chroma >= 0");
+  if (!(shadow_min_ratio > 0 && shadow_min_ratio < 1) ||
+      !(shadow_max_chroma >= 0)) {
+    return absl::InvalidArgumentError(
+        "shadow_min_ratio must be in (0,1), shadow_max_chroma >= 0");
   }
   if (open_size < 0 || close_size < 0 || open_size > 31 || close_size > 31) {
-    return absl::InvalidArgumentError("open_size and close_size must be in 0..31");
+    return absl::InvalidArgumentError(
+        "open_size and close_size must be in 0..31");
   }
-  if (min_area < 0) return absl::InvalidArgumentError("min_area must not be negative");
+  if (min_area < 0)
+    return absl::InvalidArgumentError("min_area must not be negative");
   return absl::OkStatus();
 }
 
 absl::StatusOr<std::unique_ptr<BackgroundModel>> BackgroundModel::Create(
     const Options& options, const std::vector<cv::Mat>& frames) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
-  if (frames.empty()) return absl::InvalidArgumentError("background: no frames");
+  if (frames.empty())
+    return absl::InvalidArgumentError("background: no frames");
   if (static_cast<int>(frames.size()) > options.max_frames) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "background: %d frames, more than the limit of %d", frames.size(), options.max_frames));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("background: %d frames, more than the limit of %d",
+                        frames.size(), options.max_frames));
   }
   const cv::Size size = frames[0].size();
-  cv::Mat sum = cv::Mat::zeros(size, CV_64FC3), sum_sq = cv::Mat::zeros(size, CV_64FC3);
+  cv::Mat sum = cv::Mat::zeros(size, CV_64FC3),
+          sum_sq = cv::Mat::zeros(size, CV_64FC3);
   try {
     cv::Mat f64;
     for (std::size_t i = 0; i < frames.size(); ++i) {
       if (frames[i].type() != CV_8UC3 || frames[i].size() != size) {
         return absl::InvalidArgumentError(absl::StrFormat(
-            "background: frame %d is not 8-bit BGR of size %dx%d", i, size.width, size.height));
+            "background: frame %d is not 8-bit BGR of size %dx%d", i,
+            size.width, size.height));
       }
       frames[i].convertTo(f64, CV_64FC3);
       sum += f64;
@@ -54,23 +63,26 @@ absl::StatusOr<std::unique_ptr<BackgroundModel>> BackgroundModel::Create(
     cv::Mat mean32, spread32;
     mean.convertTo(mean32, CV_32FC3);
     spread.convertTo(spread32, CV_32FC3);
-    return std::unique_ptr<BackgroundModel>(new BackgroundModel(options, mean32, spread32));
+    return std::unique_ptr<BackgroundModel>(
+        new BackgroundModel(options, mean32, spread32));
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat("background model: ", e.what()));
   }
 }
 
-BackgroundModel::BackgroundModel(const Options& options, cv::Mat mean, cv::Mat spread)
+BackgroundModel::BackgroundModel(const Options& options, cv::Mat mean,
+                                 cv::Mat spread)
     : options_(options), mean_(std::move(mean)), spread_(std::move(spread)) {
   cv::max(spread_, options_.min_spread, threshold_);
   threshold_ *= options_.threshold_sigmas;
 }
 
-absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(const cv::Mat& frame) const {
+absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(
+    const cv::Mat& frame) const {
   if (frame.type() != CV_8UC3 || frame.size() != mean_.size()) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "frame is %dx%d of type %d, the background model is %dx%d BGR", frame.cols, frame.rows,
-        frame.type(), mean_.cols, mean_.rows));
+        "frame is %dx%d of type %d, the background model is %dx%d BGR",
+        frame.cols, frame.rows, frame.type(), mean_.cols, mean_.rows));
   }
   cv::Mat fg(frame.size(), CV_8U);
   const double min_ratio = options_.shadow_min_ratio;
@@ -82,7 +94,8 @@ absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(const cv::Mat& frame) con
     uint8_t* out = fg.ptr<uint8_t>(y);
     for (int x = 0; x < frame.cols; ++x) {
       bool differs = false;
-      for (int c = 0; c < 3; ++c) differs |= std::abs(px[x][c] - mu[x][c]) > th[x][c];
+      for (int c = 0; c < 3; ++c)
+        differs |= std::abs(px[x][c] - mu[x][c]) > th[x][c];
       if (differs && options_.suppress_shadows) {
         const float bright_fg = px[x][0] + px[x][1] + px[x][2] + 1.0f;
         const float bright_bg = mu[x][0] + mu[x][1] + mu[x][2] + 1.0f;
@@ -90,7 +103,8 @@ absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(const cv::Mat& frame) con
         if (ratio >= min_ratio && ratio < 1.0f) {
           float chroma = 0;
           for (int c = 0; c < 3; ++c) {
-            chroma = std::max(chroma, std::abs(px[x][c] / bright_fg - mu[x][c] / bright_bg));
+            chroma = std::max(
+                chroma, std::abs(px[x][c] / bright_fg - mu[x][c] / bright_bg));
           }
           if (chroma <= max_chroma) differs = false;
         }
@@ -101,22 +115,28 @@ absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(const cv::Mat& frame) con
   return fg;
 }
 
-absl::StatusOr<Silhouette> BackgroundModel::Extract(const cv::Mat& frame) const {
+absl::StatusOr<Silhouette> BackgroundModel::Extract(
+    const cv::Mat& frame) const {
   absl::StatusOr<cv::Mat> raw = RawForeground(frame);
   if (!raw.ok()) return raw.status();
   Silhouette s;
   try {
     cv::Mat fg = *raw;
     if (options_.open_size > 1) {
-      cv::morphologyEx(fg, fg, cv::MORPH_OPEN,
-                       cv::getStructuringElement(cv::MORPH_ELLIPSE, {options_.open_size, options_.open_size}));
+      cv::morphologyEx(
+          fg, fg, cv::MORPH_OPEN,
+          cv::getStructuringElement(cv::MORPH_ELLIPSE,
+                                    {options_.open_size, options_.open_size}));
     }
     if (options_.close_size > 1) {
-      cv::morphologyEx(fg, fg, cv::MORPH_CLOSE,
-                       cv::getStructuringElement(cv::MORPH_ELLIPSE, {options_.close_size, options_.close_size}));
+      cv::morphologyEx(
+          fg, fg, cv::MORPH_CLOSE,
+          cv::getStructuringElement(
+              cv::MORPH_ELLIPSE, {options_.close_size, options_.close_size}));
     }
     cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
+    const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids,
+                                                   8, CV_32S);
     int best = 0, best_area = 0;
     for (int i = 1; i < n; ++i) {
       const int area = stats.at<int>(i, cv::CC_STAT_AREA);
@@ -128,12 +148,15 @@ absl::StatusOr<Silhouette> BackgroundModel::Extract(const cv::Mat& frame) const 
     s.mask = cv::Mat::zeros(frame.size(), CV_8U);
     if (best > 0 && best_area >= options_.min_area) {
       s.mask.setTo(255, labels == best);
-      s.bounds = cv::Rect(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
-                          stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
+      s.bounds = cv::Rect(stats.at<int>(best, cv::CC_STAT_LEFT),
+                          stats.at<int>(best, cv::CC_STAT_TOP),
+                          stats.at<int>(best, cv::CC_STAT_WIDTH),
+                          stats.at<int>(best, cv::CC_STAT_HEIGHT));
       s.area = best_area;
     }
   } catch (const cv::Exception& e) {
-    return absl::InternalError(absl::StrCat("foreground extraction: ", e.what()));
+    return absl::InternalError(
+        absl::StrCat("foreground extraction: ", e.what()));
   }
   return s;
 }

@@ -2,9 +2,8 @@
 #define POSESTREAM_CORE_BACKGROUND_MODEL_H_
 
 #include <memory>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -18,19 +17,20 @@ struct Silhouette {
   int area = 0;     // px
 };
 
-// Per-pixel colour mean and spread of an empty scene, and background subtraction
-// against it (DESIGN §4, image evidence).
+// Per-pixel colour mean and spread of an empty scene, and background
+// subtraction against it (DESIGN §4, image evidence).
 class BackgroundModel {
  public:
   struct Options {
     // At most this many background frames are used (hostile-input limit).
     int max_frames = 300;
-    // A pixel is foreground when some channel differs from the mean by more than
-    // threshold_sigmas spreads (each spread at least min_spread grey levels).
+    // A pixel is foreground when some channel differs from the mean by more
+    // than threshold_sigmas spreads (each spread at least min_spread grey
+    // levels).
     double threshold_sigmas = 4.0;
     double min_spread = 5.0;
-    // Pixels darker than the background by a factor in [shadow_min_ratio, 1) with
-    // little change in chromaticity are shadow, not person.
+    // Pixels darker than the background by a factor in [shadow_min_ratio, 1)
+    // with little change in chromaticity are shadow, not person.
     bool suppress_shadows = true;
     double shadow_min_ratio = 0.45;
     double shadow_max_chroma = 0.04;
@@ -43,10 +43,11 @@ class BackgroundModel {
   };
 
   // Learns the model from 1..max_frames BGR frames of one size.
-  static absl::StatusOr<std::unique_ptr<BackgroundModel>> Create(const Options& options,
-                                                                 const std::vector<cv::Mat>& frames);
+  static absl::StatusOr<std::unique_ptr<BackgroundModel>> Create(
+      const Options& options, const std::vector<cv::Mat>& frames);
 
-  // The largest connected foreground component of a BGR frame of the model's size.
+  // The largest connected foreground component of a BGR frame of the model's
+  // size.
   absl::StatusOr<Silhouette> Extract(const cv::Mat& frame) const;
   // The raw per-pixel foreground decision (before clean-up), CV_8U 0/255.
   absl::StatusOr<cv::Mat> RawForeground(const cv::Mat& frame) const;

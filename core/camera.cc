@@ -1,12 +1,11 @@
 #include "core/camera.h"
 
+#include <Eigen/Dense>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -17,7 +16,8 @@ namespace posestream::core {
 namespace {
 
 constexpr int kCalNumbers = 22;
-// Largest image side we accept in a calibration (px); far above any real camera.
+// Largest image side we accept in a calibration (px); far above any real
+// camera.
 constexpr int kMaxImageSide = 16384;
 
 }  // namespace
@@ -25,28 +25,36 @@ constexpr int kMaxImageSide = 16384;
 absl::Status Calibration::Validate() const {
   const double scalars[] = {fx, fy, cx, cy, skew};
   for (double v : scalars) {
-    if (!std::isfinite(v)) return absl::InvalidArgumentError("calibration: non-finite intrinsic");
+    if (!std::isfinite(v))
+      return absl::InvalidArgumentError("calibration: non-finite intrinsic");
   }
   for (double v : distortion) {
-    if (!std::isfinite(v)) return absl::InvalidArgumentError("calibration: non-finite distortion");
+    if (!std::isfinite(v))
+      return absl::InvalidArgumentError("calibration: non-finite distortion");
   }
   if (!rotation.allFinite() || !translation.allFinite()) {
-    return absl::InvalidArgumentError("calibration: non-finite rotation or translation");
+    return absl::InvalidArgumentError(
+        "calibration: non-finite rotation or translation");
   }
   if (fx <= 0 || fy <= 0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "calibration: focal lengths must be positive (fx=%g, fy=%g)", fx, fy));
+  }
+  if (width <= 0 || height <= 0 || width > kMaxImageSide ||
+      height > kMaxImageSide) {
     return absl::InvalidArgumentError(
-        absl::StrFormat("calibration: focal lengths must be positive (fx=%g, fy=%g)", fx, fy));
+        absl::StrFormat("calibration: image size %dx%d outside 1..%d", width,
+                        height, kMaxImageSide));
   }
-  if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "calibration: image size %dx%d outside 1..%d", width, height, kMaxImageSide));
-  }
-  const double orthogonality = (rotation.transpose() * rotation -
-                                Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double orthogonality =
+      (rotation.transpose() * rotation - Eigen::Matrix3d::Identity())
+          .cwiseAbs()
+          .maxCoeff();
   if (orthogonality > 1e-3 || std::abs(rotation.determinant() - 1.0) > 1e-3) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "calibration: rotation is not a rotation matrix (|R^T R - I| = %g, det = %g)",
-        orthogonality, rotation.determinant()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("calibration: rotation is not a rotation matrix (|R^T "
+                        "R - I| = %g, det = %g)",
+                        orthogonality, rotation.determinant()));
   }
   return absl::OkStatus();
 }
@@ -56,18 +64,20 @@ absl::StatusOr<Calibration> ParseCal(const std::string& text) {
   for (absl::string_view token :
        absl::StrSplit(text, absl::ByAnyChar(" \t\r\n"), absl::SkipEmpty())) {
     double v = 0;
-    const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+    const auto [end, ec] =
+        std::from_chars(token.data(), token.data() + token.size(), v);
     if (ec != std::errc() || end != token.data() + token.size()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          ".cal: number ", values.size() + 1, " is not a number: '",
-          token.substr(0, 32), "'"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(".cal: number ", values.size() + 1,
+                       " is not a number: '", token.substr(0, 32), "'"));
     }
     values.push_back(v);
     if (values.size() > kCalNumbers) break;
   }
   if (values.size() != kCalNumbers) {
     return absl::InvalidArgumentError(absl::StrCat(
-        ".cal: expected ", kCalNumbers, " numbers (fx fy cx cy skew k1 k2 p1 p2 k3 R T), found ",
+        ".cal: expected ", kCalNumbers,
+        " numbers (fx fy cx cy skew k1 k2 p1 p2 k3 R T), found ",
         values.size() > kCalNumbers ? "more" : absl::StrCat(values.size())));
   }
   Calibration cal;
@@ -90,7 +100,8 @@ absl::StatusOr<Calibration> ReadCalFile(const std::string& path) {
   if (!text.ok()) return text.status();
   absl::StatusOr<Calibration> cal = ParseCal(*text);
   if (!cal.ok()) {
-    return absl::Status(cal.status().code(), absl::StrCat(path, ": ", cal.status().message()));
+    return absl::Status(cal.status().code(),
+                        absl::StrCat(path, ": ", cal.status().message()));
   }
   return cal;
 }
@@ -121,9 +132,12 @@ absl::StatusOr<Camera> Camera::Create(const Calibration& cal) {
 }
 
 Camera::Camera(const Calibration& cal)
-    : cal_(cal), rotation_inverse_(cal.rotation.inverse()), centre_(-rotation_inverse_ * cal.translation) {}
+    : cal_(cal),
+      rotation_inverse_(cal.rotation.inverse()),
+      centre_(-rotation_inverse_ * cal.translation) {}
 
-bool Camera::ProjectCameraPoint(const Eigen::Vector3d& cam, Eigen::Vector2d* pixel) const {
+bool Camera::ProjectCameraPoint(const Eigen::Vector3d& cam,
+                                Eigen::Vector2d* pixel) const {
   if (cam.z() <= 1.0) return false;
   const double x = cam.x() / cam.z();
   const double y = cam.y() / cam.z();
@@ -136,7 +150,8 @@ bool Camera::ProjectCameraPoint(const Eigen::Vector3d& cam, Eigen::Vector2d* pix
   return true;
 }
 
-std::optional<Eigen::Vector2d> Camera::Project(const Eigen::Vector3d& world) const {
+std::optional<Eigen::Vector2d> Camera::Project(
+    const Eigen::Vector3d& world) const {
   Eigen::Vector2d pixel;
   if (!ProjectCameraPoint(WorldToCamera(world), &pixel)) return std::nullopt;
   return pixel;
@@ -146,8 +161,8 @@ Eigen::Vector3d Camera::PixelToCameraRay(const Eigen::Vector2d& pixel) const {
   const auto& d = cal_.distortion;
   const double yd = (pixel.y() - cal_.cy) / cal_.fy;
   const double xd = (pixel.x() - cal_.cx) / cal_.fx - cal_.skew * yd;
-  // Fixed-point inversion of the distortion; converges in a few steps for lenses
-  // like HumanEva's inside the image.
+  // Fixed-point inversion of the distortion; converges in a few steps for
+  // lenses like HumanEva's inside the image.
   double x = xd, y = yd;
   for (int i = 0; i < 50; ++i) {
     const double r2 = x * x + y * y;
@@ -168,8 +183,8 @@ Eigen::Vector3d Camera::PixelToWorldRay(const Eigen::Vector2d& pixel) const {
   return (rotation_inverse_ * PixelToCameraRay(pixel)).normalized();
 }
 
-std::optional<Eigen::Vector3d> Camera::IntersectGround(const Eigen::Vector2d& pixel,
-                                                       double plane_z) const {
+std::optional<Eigen::Vector3d> Camera::IntersectGround(
+    const Eigen::Vector2d& pixel, double plane_z) const {
   const Eigen::Vector3d dir = PixelToWorldRay(pixel);
   if (std::abs(dir.z()) < 1e-12) return std::nullopt;
   const double t = (plane_z - centre_.z()) / dir.z();

@@ -1,11 +1,10 @@
 #ifndef POSESTREAM_CORE_CAMERA_H_
 #define POSESTREAM_CORE_CAMERA_H_
 
+#include <Eigen/Core>
 #include <array>
 #include <optional>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -18,7 +17,7 @@ struct Calibration {
   double fx = 0, fy = 0;  // focal lengths, px
   double cx = 0, cy = 0;  // principal point, px
   double skew = 0;        // dimensionless, as in the .cal file
-  std::array<double, 5> distortion = {0, 0, 0, 0, 0};  // k1 k2 p1 p2 k3
+  std::array<double, 5> distortion = {0, 0, 0, 0, 0};      // k1 k2 p1 p2 k3
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // world -> camera
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();   // mm, camera frame
   int width = 640, height = 480;                           // px
@@ -30,11 +29,12 @@ struct Calibration {
 };
 
 // Parses the 22 whitespace-separated numbers of a .cal file
-// (fx fy cx cy skew k1 k2 p1 p2 k3 R11..R33 Tx Ty Tz). The image size is not in the
-// file and is set to 640x480 (HumanEva-I).
+// (fx fy cx cy skew k1 k2 p1 p2 k3 R11..R33 Tx Ty Tz). The image size is not in
+// the file and is set to 640x480 (HumanEva-I).
 absl::StatusOr<Calibration> ParseCal(const std::string& text);
 absl::StatusOr<Calibration> ReadCalFile(const std::string& path);
-// Writes every number with enough digits that ReadCalFile returns it bit-exactly.
+// Writes every number with enough digits that ReadCalFile returns it
+// bit-exactly.
 std::string FormatCal(const Calibration& cal);
 absl::Status WriteCalFile(const std::string& path, const Calibration& cal);
 
@@ -58,24 +58,26 @@ class Camera {
   double Depth(const Eigen::Vector3d& world) const {
     return cal_.rotation.row(2).dot(world) + cal_.translation.z();
   }
-  // Distorted pixel (px) of a camera-frame point; false when it is not in front of
-  // the camera (Zc <= 1 mm).
-  bool ProjectCameraPoint(const Eigen::Vector3d& cam, Eigen::Vector2d* pixel) const;
+  // Distorted pixel (px) of a camera-frame point; false when it is not in front
+  // of the camera (Zc <= 1 mm).
+  bool ProjectCameraPoint(const Eigen::Vector3d& cam,
+                          Eigen::Vector2d* pixel) const;
   // Distorted pixel (px) of a world point (mm); nullopt behind the camera.
   std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& world) const;
 
-  // Unit direction (camera frame) of the ray through a distorted pixel (px); the
-  // distortion is inverted iteratively.
+  // Unit direction (camera frame) of the ray through a distorted pixel (px);
+  // the distortion is inverted iteratively.
   Eigen::Vector3d PixelToCameraRay(const Eigen::Vector2d& pixel) const;
   // The same ray's direction in the world frame (unit).
   Eigen::Vector3d PixelToWorldRay(const Eigen::Vector2d& pixel) const;
   // World point (mm) where the ray through `pixel` meets the horizontal plane
-  // z = plane_z (world mm); nullopt when it meets it behind the camera or never.
+  // z = plane_z (world mm); nullopt when it meets it behind the camera or
+  // never.
   std::optional<Eigen::Vector3d> IntersectGround(const Eigen::Vector2d& pixel,
                                                  double plane_z = 0.0) const;
 
-  // The same camera for an image resampled by `scale` (e.g. 0.25 for 160x120 from
-  // 640x480); pixel centres map as u' = scale (u + 0.5) - 0.5.
+  // The same camera for an image resampled by `scale` (e.g. 0.25 for 160x120
+  // from 640x480); pixel centres map as u' = scale (u + 0.5) - 0.5.
   Camera Scaled(double scale) const;
 
  private:

@@ -13,9 +13,11 @@ namespace posestream::core {
 namespace fs = std::filesystem;
 namespace {
 
-absl::Status Missing(const std::string& root, const std::string& path, const char* what) {
-  return absl::NotFoundError(absl::StrCat("dataset ", root, ": missing ", what, " ",
-                                          fs::path(path).lexically_relative(root).string()));
+absl::Status Missing(const std::string& root, const std::string& path,
+                     const char* what) {
+  return absl::NotFoundError(
+      absl::StrCat("dataset ", root, ": missing ", what, " ",
+                   fs::path(path).lexically_relative(root).string()));
 }
 
 bool IsFile(const std::string& path) {
@@ -26,7 +28,8 @@ bool IsFile(const std::string& path) {
 std::vector<fs::path> SortedEntries(const fs::path& dir) {
   std::vector<fs::path> out;
   std::error_code ec;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end;
+       it.increment(ec)) {
     out.push_back(it->path());
   }
   std::sort(out.begin(), out.end());
@@ -35,27 +38,38 @@ std::vector<fs::path> SortedEntries(const fs::path& dir) {
 
 }  // namespace
 
-std::string TrialId::Stem() const { return absl::StrCat(action, "_", trial, "_(", camera, ")"); }
+std::string TrialId::Stem() const {
+  return absl::StrCat(action, "_", trial, "_(", camera, ")");
+}
 
 std::string VideoPath(const std::string& root, const TrialId& id) {
-  return (fs::path(root) / id.subject / "Image_Data" / (id.Stem() + ".avi")).string();
+  return (fs::path(root) / id.subject / "Image_Data" / (id.Stem() + ".avi"))
+      .string();
 }
 std::string GroundTruthPath(const std::string& root, const TrialId& id) {
-  return (fs::path(root) / id.subject / "Mocap_Data" / (id.Stem() + ".csv")).string();
+  return (fs::path(root) / id.subject / "Mocap_Data" / (id.Stem() + ".csv"))
+      .string();
 }
 std::string SyncPath(const std::string& root, const TrialId& id) {
-  return (fs::path(root) / id.subject / "Sync_Data" / (id.Stem() + ".ofs")).string();
+  return (fs::path(root) / id.subject / "Sync_Data" / (id.Stem() + ".ofs"))
+      .string();
 }
 std::string CalibrationPath(const std::string& root, const std::string& subject,
                             const std::string& camera) {
-  return (fs::path(root) / subject / "Calibration_Data" / (camera + ".cal")).string();
+  return (fs::path(root) / subject / "Calibration_Data" / (camera + ".cal"))
+      .string();
 }
-std::string BackgroundVideoPath(const std::string& root, const std::string& camera) {
-  return (fs::path(root) / "Background" / absl::StrCat("Background_1_(", camera, ").avi")).string();
+std::string BackgroundVideoPath(const std::string& root,
+                                const std::string& camera) {
+  return (fs::path(root) / "Background" /
+          absl::StrCat("Background_1_(", camera, ").avi"))
+      .string();
 }
 std::string MotionPath(const std::string& root, const std::string& subject,
                        const std::string& action, int trial) {
-  return (fs::path(root) / subject / "Mocap_Data" / absl::StrCat(action, "_", trial, ".csv")).string();
+  return (fs::path(root) / subject / "Mocap_Data" /
+          absl::StrCat(action, "_", trial, ".csv"))
+      .string();
 }
 
 absl::StatusOr<SyncOffsets> ReadSyncFile(const std::string& path) {
@@ -65,18 +79,24 @@ absl::StatusOr<SyncOffsets> ReadSyncFile(const std::string& path) {
   for (absl::string_view token :
        absl::StrSplit(*text, absl::ByAnyChar(" \t\r\n"), absl::SkipEmpty())) {
     double x = 0;
-    const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), x);
+    const auto [end, ec] =
+        std::from_chars(token.data(), token.data() + token.size(), x);
     if (ec != std::errc() || end != token.data() + token.size()) {
-      return absl::InvalidArgumentError(absl::StrCat(path, ": '", token.substr(0, 20), "' is not a number"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": '", token.substr(0, 20), "' is not a number"));
     }
     v.push_back(x);
   }
   if (v.size() != 2 && v.size() != 3) {
     return absl::InvalidArgumentError(absl::StrCat(
-        path, ": expected 2 or 3 numbers (image start, mocap start[, scale]), found ", v.size()));
+        path,
+        ": expected 2 or 3 numbers (image start, mocap start[, scale]), found ",
+        v.size()));
   }
   SyncOffsets s{v[0], v[1], v.size() == 3 ? v[2] : 1.0};
-  if (s.mocap_scale <= 0) return absl::InvalidArgumentError(absl::StrCat(path, ": scale must be positive"));
+  if (s.mocap_scale <= 0)
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": scale must be positive"));
   return s;
 }
 
@@ -90,7 +110,8 @@ absl::StatusOr<TrialData> ReadTrial(const std::string& root, const TrialId& id,
   const std::string gt_path = GroundTruthPath(root, id);
   const std::string sync_path = SyncPath(root, id);
   if (!IsFile(data.video_path)) return Missing(root, data.video_path, "video");
-  if (!IsFile(data.background_path)) return Missing(root, data.background_path, "background video");
+  if (!IsFile(data.background_path))
+    return Missing(root, data.background_path, "background video");
   if (!IsFile(cal_path)) return Missing(root, cal_path, "calibration");
   absl::StatusOr<Calibration> cal = ReadCalFile(cal_path);
   if (!cal.ok()) return cal.status();
@@ -112,7 +133,9 @@ absl::StatusOr<TrialData> ReadTrial(const std::string& root, const TrialId& id,
 
 absl::StatusOr<DatasetIndex> ScanDataset(const std::string& root) {
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) return absl::NotFoundError(absl::StrCat("dataset ", root, ": not a directory"));
+  if (!fs::is_directory(root, ec))
+    return absl::NotFoundError(
+        absl::StrCat("dataset ", root, ": not a directory"));
   DatasetIndex index;
   const std::regex video_re(R"(([A-Za-z]+)_(\d+)_\((C\d+)\)\.avi)");
   const std::regex motion_re(R"([A-Za-z]+_\d+\.csv)");
@@ -121,11 +144,14 @@ absl::StatusOr<DatasetIndex> ScanDataset(const std::string& root) {
   for (const fs::path& p : SortedEntries(fs::path(root) / "Background")) {
     std::smatch m;
     const std::string name = p.filename().string();
-    if (std::regex_match(name, m, background_re)) index.background_cameras.push_back(m[1]);
+    if (std::regex_match(name, m, background_re))
+      index.background_cameras.push_back(m[1]);
   }
   for (const fs::path& subject_dir : SortedEntries(root)) {
     const std::string subject = subject_dir.filename().string();
-    if (subject.empty() || subject[0] != 'S' || !fs::is_directory(subject_dir, ec)) continue;
+    if (subject.empty() || subject[0] != 'S' ||
+        !fs::is_directory(subject_dir, ec))
+      continue;
     for (const fs::path& p : SortedEntries(subject_dir / "Image_Data")) {
       std::smatch m;
       const std::string name = p.filename().string();
@@ -139,36 +165,44 @@ absl::StatusOr<DatasetIndex> ScanDataset(const std::string& root) {
     for (const fs::path& p : SortedEntries(subject_dir / "Mocap_Data")) {
       const std::string name = p.filename().string();
       if (std::regex_match(name, motion_re)) {
-        index.motion_files.push_back((fs::path(subject) / "Mocap_Data" / name).string());
+        index.motion_files.push_back(
+            (fs::path(subject) / "Mocap_Data" / name).string());
       }
     }
     for (const fs::path& p : SortedEntries(subject_dir / "Calibration_Data")) {
       std::smatch m;
       const std::string name = p.filename().string();
-      if (std::regex_match(name, m, cal_re)) index.calibrations.push_back(subject + "/" + m[1].str());
+      if (std::regex_match(name, m, cal_re))
+        index.calibrations.push_back(subject + "/" + m[1].str());
     }
   }
   return index;
 }
 
 absl::StatusOr<VideoReader> VideoReader::Open(const std::string& path) {
-  if (!IsFile(path)) return absl::NotFoundError(absl::StrCat(path, ": no such video"));
+  if (!IsFile(path))
+    return absl::NotFoundError(absl::StrCat(path, ": no such video"));
   VideoReader r;
   r.path_ = path;
   try {
     r.capture_ = std::make_unique<cv::VideoCapture>(path);
     if (!r.capture_->isOpened()) {
-      return absl::InvalidArgumentError(absl::StrCat(path, ": not a video OpenCV can read"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": not a video OpenCV can read"));
     }
     r.fps_ = r.capture_->get(cv::CAP_PROP_FPS);
-    r.declared_frames_ = static_cast<int64_t>(r.capture_->get(cv::CAP_PROP_FRAME_COUNT));
-    r.size_ = cv::Size(static_cast<int>(r.capture_->get(cv::CAP_PROP_FRAME_WIDTH)),
-                       static_cast<int>(r.capture_->get(cv::CAP_PROP_FRAME_HEIGHT)));
+    r.declared_frames_ =
+        static_cast<int64_t>(r.capture_->get(cv::CAP_PROP_FRAME_COUNT));
+    r.size_ =
+        cv::Size(static_cast<int>(r.capture_->get(cv::CAP_PROP_FRAME_WIDTH)),
+                 static_cast<int>(r.capture_->get(cv::CAP_PROP_FRAME_HEIGHT)));
   } catch (const cv::Exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot open video: ", e.what()));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": cannot open video: ", e.what()));
   }
   if (r.size_.width <= 0 || r.size_.height <= 0) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": video has no frame size"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": video has no frame size"));
   }
   return r;
 }
@@ -182,15 +216,19 @@ bool VideoReader::Read(cv::Mat* frame) {
   return frame->type() == CV_8UC3;
 }
 
-absl::StatusOr<std::vector<cv::Mat>> ReadVideoFrames(const std::string& path, int max_frames) {
+absl::StatusOr<std::vector<cv::Mat>> ReadVideoFrames(const std::string& path,
+                                                     int max_frames) {
   absl::StatusOr<VideoReader> reader = VideoReader::Open(path);
   if (!reader.ok()) return reader.status();
   std::vector<cv::Mat> frames;
   cv::Mat frame;
-  while ((max_frames < 0 || static_cast<int>(frames.size()) < max_frames) && reader->Read(&frame)) {
+  while ((max_frames < 0 || static_cast<int>(frames.size()) < max_frames) &&
+         reader->Read(&frame)) {
     frames.push_back(frame.clone());
   }
-  if (frames.empty()) return absl::InvalidArgumentError(absl::StrCat(path, ": video has no readable frame"));
+  if (frames.empty())
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": video has no readable frame"));
   return frames;
 }
 

@@ -2,12 +2,11 @@
 #define POSESTREAM_CORE_HUMANEVA_H_
 
 #include <cstdint>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -23,7 +22,8 @@ struct TrialId {
   int trial = 1;
   std::string camera = "C1";
 
-  // "Walking_1_(C1)", the stem of the video, sync and per-camera ground-truth names.
+  // "Walking_1_(C1)", the stem of the video, sync and per-camera ground-truth
+  // names.
   std::string Stem() const;
   bool operator==(const TrialId&) const = default;
 };
@@ -34,13 +34,14 @@ std::string GroundTruthPath(const std::string& root, const TrialId& id);
 std::string SyncPath(const std::string& root, const TrialId& id);
 std::string CalibrationPath(const std::string& root, const std::string& subject,
                             const std::string& camera);
-std::string BackgroundVideoPath(const std::string& root, const std::string& camera);
+std::string BackgroundVideoPath(const std::string& root,
+                                const std::string& camera);
 // Motion-only ground truth of a trial, e.g. S1/Mocap_Data/Walking_3.csv.
 std::string MotionPath(const std::string& root, const std::string& subject,
                        const std::string& action, int trial);
 
-// HumanEva's .ofs: the first synchronised image frame, the matching mocap frame and
-// the mocap-to-image frame-rate ratio.
+// HumanEva's .ofs: the first synchronised image frame, the matching mocap frame
+// and the mocap-to-image frame-rate ratio.
 struct SyncOffsets {
   double image_start = 0;
   double mocap_start = 0;
@@ -65,22 +66,25 @@ struct TrialReadOptions {
 };
 
 // Checks that the video, background video and calibration exist, parses the
-// calibration and (when present) the ground truth and sync file. Errors name the
-// missing or malformed file relative to the root.
+// calibration and (when present) the ground truth and sync file. Errors name
+// the missing or malformed file relative to the root.
 absl::StatusOr<TrialData> ReadTrial(const std::string& root, const TrialId& id,
                                     const TrialReadOptions& options = {});
 
-// What a scan of a dataset root found: every video and motion file the layout names.
+// What a scan of a dataset root found: every video and motion file the layout
+// names.
 struct DatasetEntry {
   TrialId id;
   bool has_ground_truth = false;
   bool has_sync = false;
 };
 struct DatasetIndex {
-  std::vector<DatasetEntry> videos;                 // S*/Image_Data/*_(C*).avi
-  std::vector<std::string> motion_files;            // S*/Mocap_Data/<action>_<n>.csv
-  std::vector<std::string> background_cameras;      // Background/Background_1_(C*).avi
-  std::vector<std::string> calibrations;            // "S1/C1" for S*/Calibration_Data/C*.cal
+  std::vector<DatasetEntry> videos;       // S*/Image_Data/*_(C*).avi
+  std::vector<std::string> motion_files;  // S*/Mocap_Data/<action>_<n>.csv
+  std::vector<std::string>
+      background_cameras;  // Background/Background_1_(C*).avi
+  std::vector<std::string>
+      calibrations;  // "S1/C1" for S*/Calibration_Data/C*.cal
 };
 absl::StatusOr<DatasetIndex> ScanDataset(const std::string& root);
 
@@ -94,7 +98,8 @@ class VideoReader {
   // Next frame (BGR, CV_8UC3); false at the end of the video.
   bool Read(cv::Mat* frame);
   double fps() const { return fps_; }
-  // Number of frames the container declares (may be approximate for some codecs).
+  // Number of frames the container declares (may be approximate for some
+  // codecs).
   int64_t declared_frames() const { return declared_frames_; }
   cv::Size size() const { return size_; }
 
@@ -108,7 +113,8 @@ class VideoReader {
 };
 
 // Reads up to max_frames frames of a video (all when max_frames < 0).
-absl::StatusOr<std::vector<cv::Mat>> ReadVideoFrames(const std::string& path, int max_frames);
+absl::StatusOr<std::vector<cv::Mat>> ReadVideoFrames(const std::string& path,
+                                                     int max_frames);
 
 }  // namespace posestream::core
 

@@ -1,7 +1,6 @@
 #include "core/image_evidence.h"
 
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -9,29 +8,39 @@
 namespace posestream::core {
 
 absl::Status EvidenceExtractor::Options::Validate() const {
-  if (!(render_scale > 0.05 && render_scale <= 1)) return absl::InvalidArgumentError("render_scale must be in (0.05, 1]");
-  if (dilation_px < 0 || dilation_px > 50) return absl::InvalidArgumentError("dilation_px must be in 0..50");
-  if (!(canny_low > 0 && canny_high >= canny_low)) return absl::InvalidArgumentError("Canny thresholds must be 0 < low <= high");
-  if (!(tau_px > 0 && tau_px <= 200)) return absl::InvalidArgumentError("tau_px must be in (0, 200]");
-  if (roi_margin_px < 0 || roi_margin_px > 500) return absl::InvalidArgumentError("roi_margin_px must be in 0..500");
+  if (!(render_scale > 0.05 && render_scale <= 1))
+    return absl::InvalidArgumentError("render_scale must be in (0.05, 1]");
+  if (dilation_px < 0 || dilation_px > 50)
+    return absl::InvalidArgumentError("dilation_px must be in 0..50");
+  if (!(canny_low > 0 && canny_high >= canny_low))
+    return absl::InvalidArgumentError(
+        "Canny thresholds must be 0 < low <= high");
+  if (!(tau_px > 0 && tau_px <= 200))
+    return absl::InvalidArgumentError("tau_px must be in (0, 200]");
+  if (roi_margin_px < 0 || roi_margin_px > 500)
+    return absl::InvalidArgumentError("roi_margin_px must be in 0..500");
   return background.Validate();
 }
 
 absl::StatusOr<std::unique_ptr<EvidenceExtractor>> EvidenceExtractor::Create(
     const Options& options, const std::vector<cv::Mat>& background_frames) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
-  absl::StatusOr<std::unique_ptr<BackgroundModel>> bg = BackgroundModel::Create(options.background, background_frames);
+  absl::StatusOr<std::unique_ptr<BackgroundModel>> bg =
+      BackgroundModel::Create(options.background, background_frames);
   if (!bg.ok()) return bg.status();
-  return std::unique_ptr<EvidenceExtractor>(new EvidenceExtractor(options, std::move(*bg)));
+  return std::unique_ptr<EvidenceExtractor>(
+      new EvidenceExtractor(options, std::move(*bg)));
 }
 
-EvidenceExtractor::EvidenceExtractor(const Options& options, std::unique_ptr<BackgroundModel> background)
+EvidenceExtractor::EvidenceExtractor(
+    const Options& options, std::unique_ptr<BackgroundModel> background)
     : options_(options), background_(std::move(background)) {
   const int k = 2 * options.dilation_px + 1;
   dilate_kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
 }
 
-absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(const cv::Mat& frame) const {
+absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
+    const cv::Mat& frame) const {
   absl::StatusOr<Silhouette> sil = background_->Extract(frame);
   if (!sil.ok()) return sil.status();
   ImageEvidence e;
@@ -51,12 +60,14 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(const cv::Mat& frame) c
     e.small_area = cv::countNonZero(e.small_silhouette);
     if (e.has_person) {
       const int m = options_.roi_margin_px;
-      e.roi = cv::Rect(e.bounds.x - m, e.bounds.y - m, e.bounds.width + 2 * m, e.bounds.height + 2 * m) &
+      e.roi = cv::Rect(e.bounds.x - m, e.bounds.y - m, e.bounds.width + 2 * m,
+                       e.bounds.height + 2 * m) &
               cv::Rect(0, 0, frame.cols, frame.rows);
       cv::Mat grey, edges;
       cv::cvtColor(frame(e.roi), grey, cv::COLOR_BGR2GRAY);
       cv::Canny(grey, edges, options_.canny_low, options_.canny_high);
-      // Edges of the background are suppressed by the dilated silhouette (paper §IV-A2).
+      // Edges of the background are suppressed by the dilated silhouette (paper
+      // §IV-A2).
       edges &= e.dilated(e.roi);
       cv::Mat no_edge = edges == 0, dist;
       cv::distanceTransform(no_edge, dist, cv::DIST_L2, cv::DIST_MASK_5);

@@ -2,7 +2,6 @@
 #define POSESTREAM_CORE_IMAGE_EVIDENCE_H_
 
 #include <memory>
-
 #include <opencv2/core.hpp>
 
 #include "absl/status/statusor.h"
@@ -10,35 +9,37 @@
 
 namespace posestream::core {
 
-// What the likelihood needs from one frame, computed once per frame (DESIGN §4).
-// Full-resolution images are in the frame's pixel grid (px).
+// What the likelihood needs from one frame, computed once per frame (DESIGN
+// §4). Full-resolution images are in the frame's pixel grid (px).
 struct ImageEvidence {
   bool has_person = false;  // false when no silhouette was found
   cv::Rect bounds;          // the silhouette's bounding box, px
   cv::Rect roi;             // region the edge evidence was computed in, px
   cv::Mat silhouette;       // CV_8U 0/255, full resolution
-  cv::Mat dilated;          // CV_8U, silhouette dilated by dilation_px (criterion I)
-  cv::Mat distance;         // CV_32F, px: distance to the nearest silhouette edge, <= tau
-  cv::Mat small_silhouette; // CV_8U 0/255 at the render scale (E_sil)
-  int small_area = 0;       // px at the render scale
-  double scale = 0.25;      // render scale of small_silhouette
-  double tau = 0;           // px, truncation of `distance`
+  cv::Mat dilated;  // CV_8U, silhouette dilated by dilation_px (criterion I)
+  cv::Mat
+      distance;  // CV_32F, px: distance to the nearest silhouette edge, <= tau
+  cv::Mat small_silhouette;  // CV_8U 0/255 at the render scale (E_sil)
+  int small_area = 0;        // px at the render scale
+  double scale = 0.25;       // render scale of small_silhouette
+  double tau = 0;            // px, truncation of `distance`
 };
 
 class EvidenceExtractor {
  public:
   struct Options {
-    double render_scale = 0.25;  // E_sil is computed at this fraction of the frame size
-    int dilation_px = 5;         // criterion I and the edge mask (paper: 5 px)
+    double render_scale =
+        0.25;  // E_sil is computed at this fraction of the frame size
+    int dilation_px = 5;  // criterion I and the edge mask (paper: 5 px)
     double canny_low = 40, canny_high = 110;
-    double tau_px = 15;          // truncation of the distance transform
-    int roi_margin_px = 24;      // around the silhouette's box
+    double tau_px = 15;      // truncation of the distance transform
+    int roi_margin_px = 24;  // around the silhouette's box
     BackgroundModel::Options background;
     absl::Status Validate() const;
   };
 
-  static absl::StatusOr<std::unique_ptr<EvidenceExtractor>> Create(const Options& options,
-                                                                   const std::vector<cv::Mat>& background_frames);
+  static absl::StatusOr<std::unique_ptr<EvidenceExtractor>> Create(
+      const Options& options, const std::vector<cv::Mat>& background_frames);
 
   // Evidence of one BGR frame of the background's size.
   absl::StatusOr<ImageEvidence> Extract(const cv::Mat& frame) const;
@@ -46,7 +47,8 @@ class EvidenceExtractor {
   const Options& options() const { return options_; }
 
  private:
-  EvidenceExtractor(const Options& options, std::unique_ptr<BackgroundModel> background);
+  EvidenceExtractor(const Options& options,
+                    std::unique_ptr<BackgroundModel> background);
   Options options_;
   std::unique_ptr<BackgroundModel> background_;
   cv::Mat dilate_kernel_;

@@ -3,21 +3,20 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <string_view>
-
 #include <opencv2/core.hpp>
+#include <string_view>
 
 #include "absl/status/statusor.h"
 
 namespace posestream::core {
 
 // JPEG admission and decoding with libturbojpeg. Only JPEG is ever decoded: the
-// header is read first, and a frame whose declared size is over the limits or not
-// the expected size is refused without allocating its image.
+// header is read first, and a frame whose declared size is over the limits or
+// not the expected size is refused without allocating its image.
 class JpegDecoder {
  public:
   struct Options {
-    std::size_t max_bytes = 4u << 20;  // compressed size limit
+    std::size_t max_bytes = 4u << 20;         // compressed size limit
     int max_width = 4096, max_height = 4096;  // px, declared in the header
     absl::Status Validate() const;
   };
@@ -29,8 +28,10 @@ class JpegDecoder {
 
   // The declared size (px) of a JPEG, from its header alone.
   absl::StatusOr<cv::Size> ReadSize(std::string_view bytes) const;
-  // Decodes to 8-bit BGR. `expected` (when not empty) is the only size accepted.
-  absl::StatusOr<cv::Mat> Decode(std::string_view bytes, cv::Size expected = {}) const;
+  // Decodes to 8-bit BGR. `expected` (when not empty) is the only size
+  // accepted.
+  absl::StatusOr<cv::Mat> Decode(std::string_view bytes,
+                                 cv::Size expected = {}) const;
 
  private:
   Options options_;

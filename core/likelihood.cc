@@ -8,38 +8,47 @@
 namespace posestream::core {
 namespace {
 
-constexpr int kLimbs[8][2] = {{kLShoulder, kLElbow}, {kLElbow, kLWrist}, {kRShoulder, kRElbow},
-                              {kRElbow, kRWrist},    {kLHip, kLKnee},     {kLKnee, kLAnkle},
+constexpr int kLimbs[8][2] = {{kLShoulder, kLElbow}, {kLElbow, kLWrist},
+                              {kRShoulder, kRElbow}, {kRElbow, kRWrist},
+                              {kLHip, kLKnee},       {kLKnee, kLAnkle},
                               {kRHip, kRKnee},       {kRKnee, kRAnkle}};
 
 }  // namespace
 
 absl::Status Likelihood::Options::Validate() const {
   if (!(a >= 0 && b >= 0 && std::isfinite(a) && std::isfinite(b))) {
-    return absl::InvalidArgumentError("likelihood weights a and b must be finite and not negative");
+    return absl::InvalidArgumentError(
+        "likelihood weights a and b must be finite and not negative");
   }
-  if (!(alpha >= 0 && alpha <= 1)) return absl::InvalidArgumentError("alpha must be in [0, 1]");
-  if (limb_samples < 2 || limb_samples > 50) return absl::InvalidArgumentError("limb_samples must be in 2..50");
-  if (ring_points < 4 || ring_points > 64) return absl::InvalidArgumentError("ring_points must be in 4..64");
+  if (!(alpha >= 0 && alpha <= 1))
+    return absl::InvalidArgumentError("alpha must be in [0, 1]");
+  if (limb_samples < 2 || limb_samples > 50)
+    return absl::InvalidArgumentError("limb_samples must be in 2..50");
+  if (ring_points < 4 || ring_points > 64)
+    return absl::InvalidArgumentError("ring_points must be in 4..64");
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::unique_ptr<Likelihood>> Likelihood::Create(const Options& options, const Camera& camera,
-                                                               const BodyShape& shape, const JointBounds& bounds,
-                                                               double render_scale) {
+absl::StatusOr<std::unique_ptr<Likelihood>> Likelihood::Create(
+    const Options& options, const Camera& camera, const BodyShape& shape,
+    const JointBounds& bounds, double render_scale) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   if (absl::Status s = shape.Validate(); !s.ok()) return s;
-  if (!(render_scale > 0 && render_scale <= 1)) return absl::InvalidArgumentError("render_scale must be in (0, 1]");
+  if (!(render_scale > 0 && render_scale <= 1))
+    return absl::InvalidArgumentError("render_scale must be in (0, 1]");
   BodyRenderer::Options ro;
   ro.ring_points = options.ring_points;
-  absl::StatusOr<std::unique_ptr<BodyRenderer>> renderer = BodyRenderer::Create(ro);
+  absl::StatusOr<std::unique_ptr<BodyRenderer>> renderer =
+      BodyRenderer::Create(ro);
   if (!renderer.ok()) return renderer.status();
-  return std::unique_ptr<Likelihood>(
-      new Likelihood(options, camera, shape, bounds, render_scale, std::move(*renderer)));
+  return std::unique_ptr<Likelihood>(new Likelihood(
+      options, camera, shape, bounds, render_scale, std::move(*renderer)));
 }
 
-Likelihood::Likelihood(const Options& options, const Camera& camera, const BodyShape& shape,
-                       const JointBounds& bounds, double render_scale, std::unique_ptr<BodyRenderer> renderer)
+Likelihood::Likelihood(const Options& options, const Camera& camera,
+                       const BodyShape& shape, const JointBounds& bounds,
+                       double render_scale,
+                       std::unique_ptr<BodyRenderer> renderer)
     : options_(options),
       camera_(camera),
       small_camera_(camera.Scaled(render_scale)),
@@ -51,7 +60,8 @@ Likelihood::Likelihood(const Options& options, const Camera& camera, const BodyS
 bool Likelihood::ProjectJoints(const Joints& world, Joints2d* pixels) const {
   for (int j = 0; j < kNumJoints; ++j) {
     Eigen::Vector2d px;
-    if (!camera_.ProjectCameraPoint(camera_.WorldToCamera(world.col(j)), &px)) return false;
+    if (!camera_.ProjectCameraPoint(camera_.WorldToCamera(world.col(j)), &px))
+      return false;
     pixels->col(j) = px;
   }
   return true;
@@ -63,31 +73,39 @@ bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {
   for (const auto& limb : kLimbs) {
     const Eigen::Vector2d a = px.col(limb[0]), b = px.col(limb[1]);
     for (int i = 0; i < n; ++i) {
-      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(i) / (n - 1));
-      const int u = static_cast<int>(std::lround(p.x())), v = static_cast<int>(std::lround(p.y()));
-      if (u < 0 || v < 0 || u >= e.dilated.cols || v >= e.dilated.rows) return false;
+      const Eigen::Vector2d p =
+          a + (b - a) * (static_cast<double>(i) / (n - 1));
+      const int u = static_cast<int>(std::lround(p.x())),
+                v = static_cast<int>(std::lround(p.y()));
+      if (u < 0 || v < 0 || u >= e.dilated.cols || v >= e.dilated.rows)
+        return false;
       if (!e.dilated.at<uint8_t>(v, u)) return false;
     }
   }
   return true;
 }
 
-void Likelihood::NormalisedHeadFoot(const Joints2d& px, const cv::Rect& box, double* head_y, double* foot_y) {
+void Likelihood::NormalisedHeadFoot(const Joints2d& px, const cv::Rect& box,
+                                    double* head_y, double* foot_y) {
   const double h = std::max(1, box.height);
   *head_y = (px(1, kHead) - box.y) / h;
   *foot_y = (std::max(px(1, kLAnkle), px(1, kRAnkle)) - box.y) / h;
 }
 
-bool Likelihood::HeadAndFootInBounds(const Joints2d& px, const ImageEvidence& e) const {
+bool Likelihood::HeadAndFootInBounds(const Joints2d& px,
+                                     const ImageEvidence& e) const {
   if (!e.has_person) return true;
   double head, foot;
   NormalisedHeadFoot(px, e.bounds, &head, &foot);
-  return head >= bounds_.head_min && head <= bounds_.head_max && foot >= bounds_.foot_min && foot <= bounds_.foot_max;
+  return head >= bounds_.head_min && head <= bounds_.head_max &&
+         foot >= bounds_.foot_min && foot <= bounds_.foot_max;
 }
 
-LikelihoodTerms Likelihood::Evaluate(const Joints& world, const ImageEvidence& e) const {
+LikelihoodTerms Likelihood::Evaluate(const Joints& world,
+                                     const ImageEvidence& e) const {
   LikelihoodTerms t;
-  if (!renderer_->Render(world, shape_, small_camera_, &scratch_).ok() || scratch_.bounds.area() == 0) {
+  if (!renderer_->Render(world, shape_, small_camera_, &scratch_).ok() ||
+      scratch_.bounds.area() == 0) {
     t.e_sil = 1;
     t.e_edge = e.tau;
   } else {
@@ -99,23 +117,29 @@ LikelihoodTerms Likelihood::Evaluate(const Joints& world, const ImageEvidence& e
       const uint8_t* m = scratch_.mask.ptr<uint8_t>(y);
       const uint8_t* s = e.small_silhouette.ptr<uint8_t>(y);
       const uint8_t* o = scratch_.outline.ptr<uint8_t>(y);
-      const int vy = std::clamp(static_cast<int>(std::lround((y + 0.5) * inv - 0.5)), 0, e.distance.rows - 1);
+      const int vy =
+          std::clamp(static_cast<int>(std::lround((y + 0.5) * inv - 0.5)), 0,
+                     e.distance.rows - 1);
       const float* dist = e.distance.ptr<float>(vy);
       for (int x = r.x; x < r.x + r.width; ++x) {
         if (!m[x]) continue;
         ++model;
         overlap += s[x] != 0;
         if (o[x]) {
-          const int vx = std::clamp(static_cast<int>(std::lround((x + 0.5) * inv - 0.5)), 0, e.distance.cols - 1);
+          const int vx =
+              std::clamp(static_cast<int>(std::lround((x + 0.5) * inv - 0.5)),
+                         0, e.distance.cols - 1);
           edge_sum += dist[vx];
           ++outline_points;
         }
       }
     }
-    const double Y = static_cast<double>(overlap), B = static_cast<double>(model - overlap);
+    const double Y = static_cast<double>(overlap),
+                 B = static_cast<double>(model - overlap);
     const double R = std::max(0.0, e.small_area - Y);
     const double a = options_.alpha;
-    t.e_sil = (B + Y > 0 ? (1 - a) * B / (B + Y) : (1 - a)) + (R + Y > 0 ? a * R / (R + Y) : 0.0);
+    t.e_sil = (B + Y > 0 ? (1 - a) * B / (B + Y) : (1 - a)) +
+              (R + Y > 0 ? a * R / (R + Y) : 0.0);
     t.e_edge = outline_points > 0 ? edge_sum / outline_points : e.tau;
   }
   t.cost = options_.a * t.e_sil + options_.b * t.e_edge;

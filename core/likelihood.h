@@ -24,38 +24,43 @@ struct LikelihoodTerms {
 class Likelihood {
  public:
   struct Options {
-    double a = 40;       // weight of E_sil
-    double b = 0.5;      // weight of E_edge, per px
-    double alpha = 0.5;  // Eq. 5's balance of model-only and image-only area
+    double a = 40;         // weight of E_sil
+    double b = 0.5;        // weight of E_edge, per px
+    double alpha = 0.5;    // Eq. 5's balance of model-only and image-only area
     int limb_samples = 5;  // points per limb segment for criterion I
     int ring_points = 12;  // renderer cross-section points
     absl::Status Validate() const;
   };
 
   // `camera` is the full-resolution camera of the frames.
-  static absl::StatusOr<std::unique_ptr<Likelihood>> Create(const Options& options, const Camera& camera,
-                                                            const BodyShape& shape, const JointBounds& bounds,
-                                                            double render_scale);
+  static absl::StatusOr<std::unique_ptr<Likelihood>> Create(
+      const Options& options, const Camera& camera, const BodyShape& shape,
+      const JointBounds& bounds, double render_scale);
 
-  // Projects world joints (mm) to full-resolution pixels; false if any is behind the camera.
+  // Projects world joints (mm) to full-resolution pixels; false if any is
+  // behind the camera.
   bool ProjectJoints(const Joints& world, Joints2d* pixels) const;
-  // Criterion I: points along the projected upper and lower arms and legs all lie
-  // inside the dilated silhouette.
+  // Criterion I: points along the projected upper and lower arms and legs all
+  // lie inside the dilated silhouette.
   bool LimbsInside(const Joints2d& pixels, const ImageEvidence& evidence) const;
-  // Criterion II: the head's and the lower ankle's normalised y in the silhouette's
-  // box lie within the learned bounds.
-  bool HeadAndFootInBounds(const Joints2d& pixels, const ImageEvidence& evidence) const;
+  // Criterion II: the head's and the lower ankle's normalised y in the
+  // silhouette's box lie within the learned bounds.
+  bool HeadAndFootInBounds(const Joints2d& pixels,
+                           const ImageEvidence& evidence) const;
   // The bottom layer for a pose (world mm).
-  LikelihoodTerms Evaluate(const Joints& world, const ImageEvidence& evidence) const;
+  LikelihoodTerms Evaluate(const Joints& world,
+                           const ImageEvidence& evidence) const;
 
   // Normalised y (0 top, 1 bottom) of the head and of the lower ankle in `box`.
-  static void NormalisedHeadFoot(const Joints2d& pixels, const cv::Rect& box, double* head_y, double* foot_y);
+  static void NormalisedHeadFoot(const Joints2d& pixels, const cv::Rect& box,
+                                 double* head_y, double* foot_y);
 
   const Camera& camera() const { return camera_; }
   const Options& options() const { return options_; }
 
  private:
-  Likelihood(const Options& options, const Camera& camera, const BodyShape& shape, const JointBounds& bounds,
+  Likelihood(const Options& options, const Camera& camera,
+             const BodyShape& shape, const JointBounds& bounds,
              double render_scale, std::unique_ptr<BodyRenderer> renderer);
   Options options_;
   Camera camera_;
@@ -64,7 +69,8 @@ class Likelihood {
   JointBounds bounds_;
   double scale_;
   std::unique_ptr<BodyRenderer> renderer_;
-  mutable RenderedBody scratch_;  // reused between calls; a Likelihood is not shared across threads
+  mutable RenderedBody scratch_;  // reused between calls; a Likelihood is not
+                                  // shared across threads
 };
 
 }  // namespace posestream::core

@@ -11,7 +11,9 @@ FrameMeasures MeasureFrame(const Joints& est, const Joints& truth) {
   FrameMeasures m;
   double sum = 0, world = (est.col(kPelvis) - truth.col(kPelvis)).norm();
   for (int j = 1; j < kNumJoints; ++j) {
-    const double e = ((est.col(j) - est.col(kPelvis)) - (truth.col(j) - truth.col(kPelvis))).norm();
+    const double e =
+        ((est.col(j) - est.col(kPelvis)) - (truth.col(j) - truth.col(kPelvis)))
+            .norm();
     m.per_joint[j - 1] = e;
     sum += e;
     m.max_joint_error = std::max(m.max_joint_error, e);
@@ -20,10 +22,13 @@ FrameMeasures MeasureFrame(const Joints& est, const Joints& truth) {
   m.joint_error = sum / (kNumJoints - 1);
   m.position_error = (est.col(kPelvis) - truth.col(kPelvis)).norm();
   m.mpjpe = world / kNumJoints;
-  const absl::StatusOr<PoseState> a = StateFromJoints(est), b = StateFromJoints(truth);
+  const absl::StatusOr<PoseState> a = StateFromJoints(est),
+                                  b = StateFromJoints(truth);
   if (a.ok() && b.ok()) {
     for (int k = 0; k < 3; ++k) {
-      m.rotation_error_deg[k] = std::abs(WrapAngle(a->orientation[k] - b->orientation[k])) * 180 / std::numbers::pi;
+      m.rotation_error_deg[k] =
+          std::abs(WrapAngle(a->orientation[k] - b->orientation[k])) * 180 /
+          std::numbers::pi;
     }
   } else {
     m.rotation_error_deg.setConstant(std::nan(""));
@@ -65,12 +70,15 @@ MeanStd MetricsAccumulator::Mpjpe() const {
 }
 std::array<MeanStd, 3> MetricsAccumulator::RotationErrorDeg() const {
   std::array<MeanStd, 3> r;
-  for (int k = 0; k < 3; ++k) r[k] = Summarise([k](const FrameMeasures& f) { return f.rotation_error_deg[k]; });
+  for (int k = 0; k < 3; ++k)
+    r[k] = Summarise(
+        [k](const FrameMeasures& f) { return f.rotation_error_deg[k]; });
   return r;
 }
 std::array<MeanStd, kNumJoints - 1> MetricsAccumulator::PerJoint() const {
   std::array<MeanStd, kNumJoints - 1> r;
-  for (int j = 0; j < kNumJoints - 1; ++j) r[j] = Summarise([j](const FrameMeasures& f) { return f.per_joint[j]; });
+  for (int j = 0; j < kNumJoints - 1; ++j)
+    r[j] = Summarise([j](const FrameMeasures& f) { return f.per_joint[j]; });
   return r;
 }
 

@@ -1,23 +1,26 @@
 #ifndef POSESTREAM_CORE_METRICS_H_
 #define POSESTREAM_CORE_METRICS_H_
 
+#include <Eigen/Core>
 #include <array>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/skeleton.h"
 
 namespace posestream::core {
 
-// The error measures of DESIGN §5 for one frame; estimated and true joints in world mm.
+// The error measures of DESIGN §5 for one frame; estimated and true joints in
+// world mm.
 struct FrameMeasures {
-  double joint_error = 0;      // mean over the 14 non-root joints, pelvis-relative, mm
+  double joint_error =
+      0;  // mean over the 14 non-root joints, pelvis-relative, mm
   double max_joint_error = 0;  // the largest of those 14, mm
   double position_error = 0;   // pelvis distance, mm
-  Eigen::Vector3d rotation_error_deg = Eigen::Vector3d::Zero();  // |Δox|, |Δoy|, |Δoz| wrapped, degrees
-  double mpjpe = 0;            // mean over all 15 joints of the world distance, mm
-  std::array<double, kNumJoints - 1> per_joint{};  // pelvis-relative error of joints 1..14, mm
+  Eigen::Vector3d rotation_error_deg =
+      Eigen::Vector3d::Zero();  // |Δox|, |Δoy|, |Δoz| wrapped, degrees
+  double mpjpe = 0;  // mean over all 15 joints of the world distance, mm
+  std::array<double, kNumJoints - 1>
+      per_joint{};  // pelvis-relative error of joints 1..14, mm
 };
 
 FrameMeasures MeasureFrame(const Joints& estimate, const Joints& truth);
@@ -38,7 +41,8 @@ class MetricsAccumulator {
   MeanStd Mpjpe() const;
   std::array<MeanStd, 3> RotationErrorDeg() const;
   std::array<MeanStd, kNumJoints - 1> PerJoint() const;
-  // The longest run of consecutive measured frames whose joint error exceeds `mm`.
+  // The longest run of consecutive measured frames whose joint error exceeds
+  // `mm`.
   int LongestRunAbove(double mm) const;
 
  private:

@@ -1,11 +1,10 @@
 #include "core/particle_filter.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
-
-#include <Eigen/Geometry>
 
 #include "absl/strings/str_cat.h"
 
@@ -13,9 +12,10 @@ namespace posestream::core {
 namespace {
 
 // Rows of a particle column.
-constexpr int kRx = 0, kRy = 1, kRz = 2, kPrevX = 3, kPrevY = 4, kOx = 5, kOy = 6, kOz = 7, kG = 8;
-// How far (mm) the pelvis may leave its training height range: another subject or
-// shoes change it a little.
+constexpr int kRx = 0, kRy = 1, kRz = 2, kPrevX = 3, kPrevY = 4, kOx = 5,
+              kOy = 6, kOz = 7, kG = 8;
+// How far (mm) the pelvis may leave its training height range: another subject
+// or shoes change it a little.
 constexpr double kPelvisSlack = 30;
 
 }  // namespace
@@ -24,7 +24,8 @@ absl::StatusOr<Algorithm> ParseAlgorithm(const std::string& name) {
   if (name == "icpf") return Algorithm::kIcpf;
   if (name == "condensation") return Algorithm::kCondensation;
   if (name == "apsopf") return Algorithm::kApsopf;
-  return absl::InvalidArgumentError(absl::StrCat("unknown algorithm '", name, "' (icpf, condensation, apsopf)"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      "unknown algorithm '", name, "' (icpf, condensation, apsopf)"));
 }
 
 const char* AlgorithmName(Algorithm a) {
@@ -40,29 +41,40 @@ const char* AlgorithmName(Algorithm a) {
 }
 
 absl::Status ParticleFilter::Options::Validate() const {
-  if (num_particles < 1 || num_particles > 100000) return absl::InvalidArgumentError("num_particles must be in 1..100000");
+  if (num_particles < 1 || num_particles > 100000)
+    return absl::InvalidArgumentError("num_particles must be in 1..100000");
   if (!(min_survivors_fraction >= 0 && min_survivors_fraction <= 1)) {
-    return absl::InvalidArgumentError("min_survivors_fraction must be in [0, 1]");
+    return absl::InvalidArgumentError(
+        "min_survivors_fraction must be in [0, 1]");
   }
-  if (max_extra_rounds < 0 || max_extra_rounds > 50) return absl::InvalidArgumentError("max_extra_rounds must be in 0..50");
-  if (!(diffusion_scale > 0 && diffusion_scale <= 100)) return absl::InvalidArgumentError("diffusion_scale must be in (0, 100]");
-  if (pso_iterations < 0 || pso_iterations > 20) return absl::InvalidArgumentError("pso_iterations must be in 0..20");
+  if (max_extra_rounds < 0 || max_extra_rounds > 50)
+    return absl::InvalidArgumentError("max_extra_rounds must be in 0..50");
+  if (!(diffusion_scale > 0 && diffusion_scale <= 100))
+    return absl::InvalidArgumentError("diffusion_scale must be in (0, 100]");
+  if (pso_iterations < 0 || pso_iterations > 20)
+    return absl::InvalidArgumentError("pso_iterations must be in 0..20");
   return likelihood.Validate();
 }
 
-absl::StatusOr<std::unique_ptr<ParticleFilter>> ParticleFilter::Create(const Options& options,
-                                                                       const MotionModel& model, const Camera& camera,
-                                                                       double render_scale) {
+absl::StatusOr<std::unique_ptr<ParticleFilter>> ParticleFilter::Create(
+    const Options& options, const MotionModel& model, const Camera& camera,
+    double render_scale) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   if (absl::Status s = model.Validate(); !s.ok()) return s;
   absl::StatusOr<std::unique_ptr<Likelihood>> lik =
-      Likelihood::Create(options.likelihood, camera, model.shape, model.joint_bounds, render_scale);
+      Likelihood::Create(options.likelihood, camera, model.shape,
+                         model.joint_bounds, render_scale);
   if (!lik.ok()) return lik.status();
-  return std::unique_ptr<ParticleFilter>(new ParticleFilter(options, model, std::move(*lik)));
+  return std::unique_ptr<ParticleFilter>(
+      new ParticleFilter(options, model, std::move(*lik)));
 }
 
-ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model, std::unique_ptr<Likelihood> likelihood)
-    : options_(options), model_(model), likelihood_(std::move(likelihood)), rng_(options.seed) {
+ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
+                               std::unique_ptr<Likelihood> likelihood)
+    : options_(options),
+      model_(model),
+      likelihood_(std::move(likelihood)),
+      rng_(options.seed) {
   particles_.setZero(kG + 2 * model_.dims(), options_.num_particles);
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
 }
@@ -81,18 +93,22 @@ absl::Status ParticleFilter::InitFromJoints(const Joints& world_joints) {
   Eigen::VectorXd g = model_.Coefficients(s->local);
   model_.Clamp(&g);
   const Dynamics& dyn = model_.dynamics;
-  const Eigen::Vector3d forward3 = RotationFromOrientation(s->orientation).col(1);
+  const Eigen::Vector3d forward3 =
+      RotationFromOrientation(s->orientation).col(1);
   const Eigen::Vector2d forward = forward3.head<2>().normalized();
   const int d = dims();
   for (int i = 0; i < options_.num_particles; ++i) {
     auto p = particles_.col(i);
     p.segment<3>(kRx) = s->root;
-    const Eigen::Vector2d v = dyn.speed * forward + 0.25 * dyn.speed * Eigen::Vector2d(rng_.Normal(), rng_.Normal());
+    const Eigen::Vector2d v =
+        dyn.speed * forward +
+        0.25 * dyn.speed * Eigen::Vector2d(rng_.Normal(), rng_.Normal());
     p(kPrevX) = s->root.x() - v.x();
     p(kPrevY) = s->root.y() - v.y();
     p.segment<3>(kOx) = s->orientation;
     p.segment(kG, d) = g;
-    for (int k = 0; k < d; ++k) p(kG + d + k) = g[k] - dyn.g_velocity[k] * rng_.Normal();
+    for (int k = 0; k < d; ++k)
+      p(kG + d + k) = g[k] - dyn.g_velocity[k] * rng_.Normal();
   }
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
   initialised_ = true;
@@ -100,12 +116,19 @@ absl::Status ParticleFilter::InitFromJoints(const Joints& world_joints) {
 }
 
 absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
-  if (!e.has_person) return absl::FailedPreconditionError("auto-initialisation needs a silhouette in the first frame");
+  if (!e.has_person)
+    return absl::FailedPreconditionError(
+        "auto-initialisation needs a silhouette in the first frame");
   const Camera& camera = likelihood_->camera();
-  const Eigen::Vector2d foot(e.bounds.x + 0.5 * e.bounds.width, e.bounds.y + e.bounds.height - 1);
-  const std::optional<Eigen::Vector3d> ground = camera.IntersectGround(foot, 0.0);
-  if (!ground) return absl::FailedPreconditionError("the silhouette's foot point does not meet the floor");
-  // The feet are in front of the pelvis as seen from the camera; try positions along the view.
+  const Eigen::Vector2d foot(e.bounds.x + 0.5 * e.bounds.width,
+                             e.bounds.y + e.bounds.height - 1);
+  const std::optional<Eigen::Vector3d> ground =
+      camera.IntersectGround(foot, 0.0);
+  if (!ground)
+    return absl::FailedPreconditionError(
+        "the silhouette's foot point does not meet the floor");
+  // The feet are in front of the pelvis as seen from the camera; try positions
+  // along the view.
   Eigen::Vector2d away = (ground->head<2>() - camera.centre().head<2>());
   away.normalize();
   struct Candidate {
@@ -131,21 +154,31 @@ absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
       }
     }
   }
-  const int keep = std::max(1, std::min<int>(options_.num_particles / 10, static_cast<int>(candidates.size())));
-  std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end(),
-                    [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+  const int keep =
+      std::max(1, std::min<int>(options_.num_particles / 10,
+                                static_cast<int>(candidates.size())));
+  std::partial_sort(
+      candidates.begin(), candidates.begin() + keep, candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
   const Dynamics& dyn = model_.dynamics;
   const int d = dims();
   for (int i = 0; i < options_.num_particles; ++i) {
     const Candidate& c = candidates[i % keep];
     auto p = particles_.col(i);
-    p.segment<3>(kRx) = c.root + Eigen::Vector3d(40 * rng_.Normal(), 40 * rng_.Normal(), 10 * rng_.Normal());
-    p.segment<3>(kOx) = c.orientation + Eigen::Vector3d(0, 0, 0.1 * rng_.Normal());
-    const Eigen::Vector2d forward = RotationFromOrientation(p.segment<3>(kOx)).col(1).head<2>().normalized();
+    p.segment<3>(kRx) =
+        c.root + Eigen::Vector3d(40 * rng_.Normal(), 40 * rng_.Normal(),
+                                 10 * rng_.Normal());
+    p.segment<3>(kOx) =
+        c.orientation + Eigen::Vector3d(0, 0, 0.1 * rng_.Normal());
+    const Eigen::Vector2d forward = RotationFromOrientation(p.segment<3>(kOx))
+                                        .col(1)
+                                        .head<2>()
+                                        .normalized();
     p(kPrevX) = p(kRx) - dyn.speed * forward.x();
     p(kPrevY) = p(kRy) - dyn.speed * forward.y();
     p.segment(kG, d) = model_.sample_g.col(c.sample);
-    for (int k = 0; k < d; ++k) p(kG + d + k) = p(kG + k) - dyn.g_velocity[k] * rng_.Normal();
+    for (int k = 0; k < d; ++k)
+      p(kG + d + k) = p(kG + k) - dyn.g_velocity[k] * rng_.Normal();
   }
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
   initialised_ = true;
@@ -158,17 +191,20 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p) {
   const int d = dims();
   for (int axis = 0; axis < 2; ++axis) {
     const double sigma = axis == 0 ? dyn.sigma_rx : dyn.sigma_ry;
-    const double next = 2 * p(kRx + axis) - p(kPrevX + axis) + s * sigma * rng_.Normal();
+    const double next =
+        2 * p(kRx + axis) - p(kPrevX + axis) + s * sigma * rng_.Normal();
     p(kPrevX + axis) = p(kRx + axis);
     p(kRx + axis) = next;
   }
-  p(kRz) = std::clamp(p(kRz) + s * dyn.sigma_rz * rng_.Normal(), dyn.pelvis_height_min - kPelvisSlack,
+  p(kRz) = std::clamp(p(kRz) + s * dyn.sigma_rz * rng_.Normal(),
+                      dyn.pelvis_height_min - kPelvisSlack,
                       dyn.pelvis_height_max + kPelvisSlack);
   p(kOx) = dyn.mu_ox + s * dyn.sigma_ox * rng_.Normal();
   p(kOy) = dyn.mu_oy + s * dyn.sigma_oy * rng_.Normal();
   p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + s * dyn.sigma_oz * rng_.Normal());
   for (int k = 0; k < d; ++k) {
-    const double next = 2 * p(kG + k) - p(kG + d + k) + s * dyn.sigma_g[k] * rng_.Normal();
+    const double next =
+        2 * p(kG + k) - p(kG + d + k) + s * dyn.sigma_g[k] * rng_.Normal();
     p(kG + d + k) = p(kG + k);
     p(kG + k) = std::clamp(next, -model_.g_bound[k], model_.g_bound[k]);
   }
@@ -190,25 +226,31 @@ std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0) {
 
 void ParticleFilter::Resample() {
   const int n = options_.num_particles;
-  const std::vector<int> index = SystematicResample(weights_, rng_.Uniform() / n);
+  const std::vector<int> index =
+      SystematicResample(weights_, rng_.Uniform() / n);
   Eigen::MatrixXd next(particles_.rows(), n);
   for (int i = 0; i < n; ++i) next.col(i) = particles_.col(index[i]);
   particles_.swap(next);
   weights_.setConstant(n, 1.0 / n);
 }
 
-bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p, const ImageEvidence& e, Joints* joints) const {
+bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
+                                    const ImageEvidence& e,
+                                    Joints* joints) const {
   *joints = JointsOf(p);
   if (options_.algorithm != Algorithm::kIcpf) return true;
   if (!options_.limb_constraint && !options_.joint_constraint) return true;
   Joints2d px;
   if (!likelihood_->ProjectJoints(*joints, &px)) return false;
-  if (options_.limb_constraint && !likelihood_->LimbsInside(px, e)) return false;
-  if (options_.joint_constraint && !likelihood_->HeadAndFootInBounds(px, e)) return false;
+  if (options_.limb_constraint && !likelihood_->LimbsInside(px, e))
+    return false;
+  if (options_.joint_constraint && !likelihood_->HeadAndFootInBounds(px, e))
+    return false;
   return true;
 }
 
-void ParticleFilter::RunSwarm(const ImageEvidence& e, Eigen::VectorXd* cost, Estimate* est) {
+void ParticleFilter::RunSwarm(const ImageEvidence& e, Eigen::VectorXd* cost,
+                              Estimate* est) {
   const int n = options_.num_particles, d = dims();
   const int moved = 3 + 3 + d;  // r, o and g move; the previous-frame rows stay
   auto pack = [&](const Eigen::VectorXd& p) {
@@ -225,19 +267,23 @@ void ParticleFilter::RunSwarm(const ImageEvidence& e, Eigen::VectorXd* cost, Est
   cost->minCoeff(&g_index);
   const Dynamics& dyn = model_.dynamics;
   Eigen::VectorXd spread(moved);
-  spread << dyn.sigma_rx + 5, dyn.sigma_ry + 5, dyn.sigma_rz + 2, dyn.sigma_ox, dyn.sigma_oy, dyn.sigma_oz + 0.01,
-      dyn.sigma_g * 2;
+  spread << dyn.sigma_rx + 5, dyn.sigma_ry + 5, dyn.sigma_rz + 2, dyn.sigma_ox,
+      dyn.sigma_oy, dyn.sigma_oz + 0.01, dyn.sigma_g * 2;
   for (int it = 0; it < options_.pso_iterations; ++it) {
     const double temperature = std::pow(0.5, it);  // the annealing schedule
     const Eigen::VectorXd global = best[g_index];
     for (int i = 0; i < n; ++i) {
       for (int k = 0; k < moved; ++k) {
-        v[i][k] = options_.pso_inertia * v[i][k] + options_.pso_cognitive * rng_.Uniform() * (best[i][k] - x[i][k]) +
-                  options_.pso_social * rng_.Uniform() * (global[k] - x[i][k]) +
-                  temperature * spread[k] * rng_.Normal();
+        v[i][k] =
+            options_.pso_inertia * v[i][k] +
+            options_.pso_cognitive * rng_.Uniform() * (best[i][k] - x[i][k]) +
+            options_.pso_social * rng_.Uniform() * (global[k] - x[i][k]) +
+            temperature * spread[k] * rng_.Normal();
       }
       x[i] += v[i];
-      for (int k = 0; k < d; ++k) x[i][6 + k] = std::clamp(x[i][6 + k], -model_.g_bound[k], model_.g_bound[k]);
+      for (int k = 0; k < d; ++k)
+        x[i][6 + k] =
+            std::clamp(x[i][6 + k], -model_.g_bound[k], model_.g_bound[k]);
       Eigen::VectorXd p = particles_.col(i);
       p.segment<3>(kRx) = x[i].segment<3>(0);
       p.segment<3>(kOx) = x[i].segment<3>(3);
@@ -257,7 +303,8 @@ void ParticleFilter::RunSwarm(const ImageEvidence& e, Eigen::VectorXd* cost, Est
 Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   Estimate est;
   if (!initialised_) return est;
-  steps = std::max(0, steps);  // 0: weigh the current particles without predicting
+  steps =
+      std::max(0, steps);  // 0: weigh the current particles without predicting
   const int n = options_.num_particles;
   Resample();
   const Eigen::MatrixXd parents = particles_;
@@ -272,12 +319,14 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
     survivors += alive[i];
   }
   est.particles_pruned = n - survivors;
-  const int wanted = static_cast<int>(std::ceil(options_.min_survivors_fraction * n));
+  const int wanted =
+      static_cast<int>(std::ceil(options_.min_survivors_fraction * n));
   while (survivors < wanted && est.extra_rounds < options_.max_extra_rounds) {
     ++est.extra_rounds;
     for (int i = 0; i < n && survivors < n; ++i) {
       if (alive[i]) continue;
-      Eigen::VectorXd candidate = parents.col(static_cast<int>(rng_.Next() % n));
+      Eigen::VectorXd candidate =
+          parents.col(static_cast<int>(rng_.Next() % n));
       for (int k = 0; k < steps; ++k) Predict(candidate);
       if (PassesCriteria(candidate, e, &joints[i])) {
         particles_.col(i) = candidate;
@@ -292,7 +341,8 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
     est.criteria_fallback = true;
     std::fill(alive.begin(), alive.end(), 1);
   }
-  Eigen::VectorXd cost = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  Eigen::VectorXd cost =
+      Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
   for (int i = 0; i < n; ++i) {
     if (!alive[i]) continue;
     cost[i] = likelihood_->Evaluate(joints[i], e).cost;
@@ -300,7 +350,8 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   }
   if (options_.algorithm == Algorithm::kApsopf) RunSwarm(e, &cost, &est);
   const double best = cost.minCoeff();
-  for (int i = 0; i < n; ++i) weights_[i] = std::isfinite(cost[i]) ? std::exp(-(cost[i] - best)) : 0.0;
+  for (int i = 0; i < n; ++i)
+    weights_[i] = std::isfinite(cost[i]) ? std::exp(-(cost[i] - best)) : 0.0;
   weights_ /= weights_.sum();
   const Estimate summary = CurrentEstimate();
   est.state = summary.state;

@@ -1,12 +1,11 @@
 #ifndef POSESTREAM_CORE_PARTICLE_FILTER_H_
 #define POSESTREAM_CORE_PARTICLE_FILTER_H_
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "absl/status/statusor.h"
 #include "core/image_evidence.h"
@@ -18,28 +17,31 @@
 namespace posestream::core {
 
 enum class Algorithm { kIcpf, kCondensation, kApsopf };
-absl::StatusOr<Algorithm> ParseAlgorithm(const std::string& name);  // icpf|condensation|apsopf
+absl::StatusOr<Algorithm> ParseAlgorithm(
+    const std::string& name);  // icpf|condensation|apsopf
 const char* AlgorithmName(Algorithm a);
 
-// Systematic resampling: for normalised weights and an offset u0 in [0, 1/N), the
-// index of the particle each of the N new particles copies. A particle of weight w is
-// copied floor(N w) or ceil(N w) times.
+// Systematic resampling: for normalised weights and an offset u0 in [0, 1/N),
+// the index of the particle each of the N new particles copies. A particle of
+// weight w is copied floor(N w) or ceil(N w) times.
 std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0);
 
 // One frame's answer (DESIGN §4, Estimate).
 struct Estimate {
-  PoseState state;         // r (world mm), o (rad), p from the mean g (body mm)
-  Eigen::VectorXd g;       // PCA coefficients of the estimate
-  Joints joints;           // world mm
+  PoseState state;    // r (world mm), o (rad), p from the mean g (body mm)
+  Eigen::VectorXd g;  // PCA coefficients of the estimate
+  Joints joints;      // world mm
   double effective_sample_size = 0;
   int particles_evaluated = 0;  // bottom-layer evaluations
   int particles_pruned = 0;     // rejected by the criteria
   int extra_rounds = 0;         // re-draws because too few survived
-  bool criteria_fallback = false;  // no candidate survived: the criteria were skipped this frame
+  bool criteria_fallback =
+      false;  // no candidate survived: the criteria were skipped this frame
 };
 
-// ICPF, CONDENSATION and APSOPF behind one interface. The particles are one matrix,
-// a column per particle: [r_x r_y r_z, r_x' r_y' (previous frame), o_x o_y o_z, g (d), g' (d)].
+// ICPF, CONDENSATION and APSOPF behind one interface. The particles are one
+// matrix, a column per particle: [r_x r_y r_z, r_x' r_y' (previous frame), o_x
+// o_y o_z, g (d), g' (d)].
 class ParticleFilter {
  public:
   struct Options {
@@ -49,35 +51,40 @@ class ParticleFilter {
     bool limb_constraint = true;   // criterion I (ICPF only)
     bool joint_constraint = true;  // criterion II (ICPF only)
     // Re-drawing from the prediction while the criteria leave fewer than
-    // min_survivors_fraction * N (the paper's closing remark): with few survivors the
-    // posterior collapses and the track drifts (0.1 lost C1 and C2 of the tuning seed).
+    // min_survivors_fraction * N (the paper's closing remark): with few
+    // survivors the posterior collapses and the track drifts (0.1 lost C1 and
+    // C2 of the tuning seed).
     double min_survivors_fraction = 0.8;
     int max_extra_rounds = 8;
-    // Multiplies every dynamics sigma. The sigmas learned from smooth motion capture
-    // are the motion's own accelerations; a filter needs more spread than that to
-    // correct its errors (1 lost the track on the tuning seed, 8 did not).
+    // Multiplies every dynamics sigma. The sigmas learned from smooth motion
+    // capture are the motion's own accelerations; a filter needs more spread
+    // than that to correct its errors (1 lost the track on the tuning seed, 8
+    // did not).
     double diffusion_scale = 8.0;
-    // APSOPF: annealed particle-swarm iterations per frame, and the swarm's weights.
+    // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
+    // weights.
     int pso_iterations = 3;
     double pso_inertia = 0.5, pso_cognitive = 1.2, pso_social = 1.2;
     Likelihood::Options likelihood;
     absl::Status Validate() const;
   };
 
-  static absl::StatusOr<std::unique_ptr<ParticleFilter>> Create(const Options& options, const MotionModel& model,
-                                                                const Camera& camera, double render_scale);
+  static absl::StatusOr<std::unique_ptr<ParticleFilter>> Create(
+      const Options& options, const MotionModel& model, const Camera& camera,
+      double render_scale);
 
   // Starts every particle at a known pose (world mm), with the model's typical
   // velocity along the body's heading.
   absl::Status InitFromJoints(const Joints& world_joints);
   // Starts from the first frame's silhouette alone: training poses are tried at
-  // positions under the silhouette and at every heading, and the best ones seed the particles.
+  // positions under the silhouette and at every heading, and the best ones seed
+  // the particles.
   absl::Status InitFromEvidence(const ImageEvidence& evidence);
   bool initialised() const { return initialised_; }
 
-  // Advances `steps` frames (a gap of k frames is k steps; 0 weighs the particles
-  // where they are, for the frame a filter was initialised on) and weighs against
-  // the last frame's evidence.
+  // Advances `steps` frames (a gap of k frames is k steps; 0 weighs the
+  // particles where they are, for the frame a filter was initialised on) and
+  // weighs against the last frame's evidence.
   Estimate Step(const ImageEvidence& evidence, int steps = 1);
 
   // The estimate of the current particle set without stepping.
@@ -88,12 +95,15 @@ class ParticleFilter {
   Joints JointsOf(const Eigen::VectorXd& particle) const;
 
  private:
-  ParticleFilter(const Options& options, const MotionModel& model, std::unique_ptr<Likelihood> likelihood);
+  ParticleFilter(const Options& options, const MotionModel& model,
+                 std::unique_ptr<Likelihood> likelihood);
   int dims() const { return model_.dims(); }
   void Predict(Eigen::Ref<Eigen::VectorXd> particle);
   void Resample();
-  bool PassesCriteria(const Eigen::VectorXd& particle, const ImageEvidence& evidence, Joints* joints) const;
-  void RunSwarm(const ImageEvidence& evidence, Eigen::VectorXd* cost, Estimate* est);
+  bool PassesCriteria(const Eigen::VectorXd& particle,
+                      const ImageEvidence& evidence, Joints* joints) const;
+  void RunSwarm(const ImageEvidence& evidence, Eigen::VectorXd* cost,
+                Estimate* est);
 
   Options options_;
   MotionModel model_;

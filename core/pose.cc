@@ -1,9 +1,8 @@
 #include "core/pose.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
-
-#include <Eigen/Geometry>
 
 #include "absl/status/status.h"
 
@@ -26,13 +25,15 @@ Eigen::Vector3d OrientationFromRotation(const Eigen::Matrix3d& r) {
 absl::StatusOr<Eigen::Matrix3d> BodyFrame(const Joints& j) {
   const Eigen::Vector3d spine = j.col(kThorax) - j.col(kPelvis);
   if (spine.norm() < 1e-6) {
-    return absl::InvalidArgumentError("degenerate pose: pelvis and thorax coincide");
+    return absl::InvalidArgumentError(
+        "degenerate pose: pelvis and thorax coincide");
   }
   const Eigen::Vector3d z = spine.normalized();
   const Eigen::Vector3d hips = j.col(kRHip) - j.col(kLHip);
   const Eigen::Vector3d x_raw = hips - hips.dot(z) * z;
   if (x_raw.norm() < 1e-6) {
-    return absl::InvalidArgumentError("degenerate pose: hips parallel to the spine");
+    return absl::InvalidArgumentError(
+        "degenerate pose: hips parallel to the spine");
   }
   const Eigen::Vector3d x = x_raw.normalized();
   Eigen::Matrix3d frame;
@@ -43,7 +44,8 @@ absl::StatusOr<Eigen::Matrix3d> BodyFrame(const Joints& j) {
 }
 
 absl::StatusOr<PoseState> StateFromJoints(const Joints& j) {
-  if (!j.allFinite()) return absl::InvalidArgumentError("pose has non-finite coordinates");
+  if (!j.allFinite())
+    return absl::InvalidArgumentError("pose has non-finite coordinates");
   absl::StatusOr<Eigen::Matrix3d> frame = BodyFrame(j);
   if (!frame.ok()) return frame.status();
   PoseState s;
@@ -61,7 +63,8 @@ Joints JointsFromState(const PoseState& s) {
   const Eigen::Matrix3d r = RotationFromOrientation(s.orientation);
   Joints j;
   j.col(kPelvis) = s.root;
-  for (int k = 1; k < kNumJoints; ++k) j.col(k) = r * s.local.col(k - 1) + s.root;
+  for (int k = 1; k < kNumJoints; ++k)
+    j.col(k) = r * s.local.col(k - 1) + s.root;
   return j;
 }
 

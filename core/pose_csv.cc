@@ -15,7 +15,8 @@ namespace {
 constexpr int kFields = 1 + 3 * kNumJoints;
 
 absl::Status RowError(int line, absl::string_view what) {
-  return absl::InvalidArgumentError(absl::StrCat("pose CSV line ", line, ": ", what));
+  return absl::InvalidArgumentError(
+      absl::StrCat("pose CSV line ", line, ": ", what));
 }
 
 }  // namespace
@@ -55,8 +56,9 @@ absl::StatusOr<PoseSequence> ParsePoseCsv(const std::string& text) {
     line = absl::StripSuffix(line, "\r");
     if (!seen_header) {
       if (line != header) {
-        return RowError(line_no, absl::StrCat("expected the header '", header.substr(0, 40),
-                                              "...' (15 HumanEva joints x,y,z)"));
+        return RowError(
+            line_no, absl::StrCat("expected the header '", header.substr(0, 40),
+                                  "...' (15 HumanEva joints x,y,z)"));
       }
       seen_header = true;
       continue;
@@ -64,26 +66,34 @@ absl::StatusOr<PoseSequence> ParsePoseCsv(const std::string& text) {
     if (line.empty()) continue;
     const std::vector<absl::string_view> fields = absl::StrSplit(line, ',');
     if (fields.size() != kFields) {
-      return RowError(line_no, absl::StrCat("expected ", kFields, " fields, found ", fields.size()));
+      return RowError(line_no, absl::StrCat("expected ", kFields,
+                                            " fields, found ", fields.size()));
     }
     int64_t frame = 0;
     {
-      const auto [end, ec] = std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), frame);
-      if (ec != std::errc() || end != fields[0].data() + fields[0].size() || frame < 0) {
-        return RowError(line_no, absl::StrCat("frame '", fields[0].substr(0, 20),
-                                              "' is not a non-negative integer"));
+      const auto [end, ec] = std::from_chars(
+          fields[0].data(), fields[0].data() + fields[0].size(), frame);
+      if (ec != std::errc() || end != fields[0].data() + fields[0].size() ||
+          frame < 0) {
+        return RowError(line_no,
+                        absl::StrCat("frame '", fields[0].substr(0, 20),
+                                     "' is not a non-negative integer"));
       }
     }
     if (!out.frames.empty() && frame <= out.frames.back()) {
-      return RowError(line_no, absl::StrCat("frame ", frame, " does not follow frame ",
-                                            out.frames.back(), " (must increase)"));
+      return RowError(line_no,
+                      absl::StrCat("frame ", frame, " does not follow frame ",
+                                   out.frames.back(), " (must increase)"));
     }
     Joints joints;
     for (int f = 1; f < kFields; ++f) {
       double v = 0;
-      const auto [end, ec] = std::from_chars(fields[f].data(), fields[f].data() + fields[f].size(), v);
-      if (ec != std::errc() || end != fields[f].data() + fields[f].size() || !std::isfinite(v)) {
-        return RowError(line_no, absl::StrCat("field ", f + 1, " '", fields[f].substr(0, 20),
+      const auto [end, ec] = std::from_chars(
+          fields[f].data(), fields[f].data() + fields[f].size(), v);
+      if (ec != std::errc() || end != fields[f].data() + fields[f].size() ||
+          !std::isfinite(v)) {
+        return RowError(line_no, absl::StrCat("field ", f + 1, " '",
+                                              fields[f].substr(0, 20),
                                               "' is not a finite number"));
       }
       joints((f - 1) % 3, (f - 1) / 3) = v;
@@ -94,12 +104,14 @@ absl::StatusOr<PoseSequence> ParsePoseCsv(const std::string& text) {
   return out;
 }
 
-absl::StatusOr<PoseSequence> ReadPoseCsv(const std::string& path, const PoseCsvOptions& options) {
+absl::StatusOr<PoseSequence> ReadPoseCsv(const std::string& path,
+                                         const PoseCsvOptions& options) {
   absl::StatusOr<std::string> text = ReadTextFile(path, options.max_bytes);
   if (!text.ok()) return text.status();
   absl::StatusOr<PoseSequence> poses = ParsePoseCsv(*text);
   if (!poses.ok()) {
-    return absl::Status(poses.status().code(), absl::StrCat(path, ": ", poses.status().message()));
+    return absl::Status(poses.status().code(),
+                        absl::StrCat(path, ": ", poses.status().message()));
   }
   return poses;
 }
@@ -110,7 +122,8 @@ std::string FormatPoseCsv(const PoseSequence& poses) {
   for (std::size_t i = 0; i < poses.size(); ++i) {
     absl::StrAppend(&out, poses.frames[i]);
     for (int j = 0; j < kNumJoints; ++j) {
-      for (int c = 0; c < 3; ++c) absl::StrAppend(&out, ",", FormatDouble(poses.poses[i](c, j)));
+      for (int c = 0; c < 3; ++c)
+        absl::StrAppend(&out, ",", FormatDouble(poses.poses[i](c, j)));
     }
     out += '\n';
   }
@@ -121,17 +134,19 @@ absl::Status WritePoseCsv(const std::string& path, const PoseSequence& poses) {
   return WriteTextFile(path, FormatPoseCsv(poses));
 }
 
-std::string FormatProjectionCsv(const std::vector<int64_t>& frames,
-                                const std::vector<Joints2d>& joints,
-                                const std::vector<std::array<bool, kNumJoints>>& valid) {
+std::string FormatProjectionCsv(
+    const std::vector<int64_t>& frames, const std::vector<Joints2d>& joints,
+    const std::vector<std::array<bool, kNumJoints>>& valid) {
   std::string out = "frame";
-  for (const auto name : kJointNames) absl::StrAppend(&out, ",", name, "_u,", name, "_v");
+  for (const auto name : kJointNames)
+    absl::StrAppend(&out, ",", name, "_u,", name, "_v");
   out += '\n';
   for (std::size_t i = 0; i < frames.size(); ++i) {
     absl::StrAppend(&out, frames[i]);
     for (int j = 0; j < kNumJoints; ++j) {
       if (valid[i][j]) {
-        absl::StrAppend(&out, ",", FormatDouble(joints[i](0, j)), ",", FormatDouble(joints[i](1, j)));
+        absl::StrAppend(&out, ",", FormatDouble(joints[i](0, j)), ",",
+                        FormatDouble(joints[i](1, j)));
       } else {
         out += ",,";
       }

@@ -1,13 +1,12 @@
 #ifndef POSESTREAM_CORE_POSE_CSV_H_
 #define POSESTREAM_CORE_POSE_CSV_H_
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -15,8 +14,8 @@
 
 namespace posestream::core {
 
-// A sequence of poses keyed by video frame index (DESIGN §3): rows only where the
-// pose is known; a jump in `frames` is a gap. Joints are world mm.
+// A sequence of poses keyed by video frame index (DESIGN §3): rows only where
+// the pose is known; a jump in `frames` is a gap. Joints are world mm.
 struct PoseSequence {
   std::vector<int64_t> frames;  // strictly increasing, >= 0
   std::vector<Joints> poses;    // poses[i] belongs to frames[i]
@@ -43,11 +42,11 @@ absl::Status WritePoseCsv(const std::string& path, const PoseSequence& poses);
 
 // 2D joints (px), one column per joint, for `posestream project`.
 using Joints2d = Eigen::Matrix<double, 2, kNumJoints>;
-// `frame,pelvis_u,pelvis_v,...,head_u,head_v`; a joint behind the camera is written
-// as empty fields.
-std::string FormatProjectionCsv(const std::vector<int64_t>& frames,
-                                const std::vector<Joints2d>& joints,
-                                const std::vector<std::array<bool, kNumJoints>>& valid);
+// `frame,pelvis_u,pelvis_v,...,head_u,head_v`; a joint behind the camera is
+// written as empty fields.
+std::string FormatProjectionCsv(
+    const std::vector<int64_t>& frames, const std::vector<Joints2d>& joints,
+    const std::vector<std::array<bool, kNumJoints>>& valid);
 
 // Shortest decimal that parses back to the same double.
 std::string FormatDouble(double v);

@@ -7,8 +7,8 @@
 
 namespace posestream::core {
 
-// A small, fast generator (xoshiro256++ seeded through splitmix64) whose output is
-// the same on every platform and standard library, so that a seed gives
+// A small, fast generator (xoshiro256++ seeded through splitmix64) whose output
+// is the same on every platform and standard library, so that a seed gives
 // bit-identical results everywhere.
 class Rng {
  public:
@@ -30,7 +30,8 @@ class Rng {
   // Uniform in [0, 1).
   double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
-  // Standard normal (Box-Muller; one value per call, the pair's second is kept).
+  // Standard normal (Box-Muller; one value per call, the pair's second is
+  // kept).
   double Normal() {
     if (has_spare_) {
       has_spare_ = false;

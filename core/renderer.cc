@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
-
 #include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -11,10 +10,10 @@
 namespace posestream::core {
 namespace {
 
-// Fills the pixels whose centres (integer coordinates, as in the projection) lie
-// inside a convex polygon; returns the filled rows' bounding box. Unlike
-// cv::fillConvexPoly, which also takes every pixel the boundary touches, this keeps
-// areas unbiased, which matters at a quarter scale.
+// Fills the pixels whose centres (integer coordinates, as in the projection)
+// lie inside a convex polygon; returns the filled rows' bounding box. Unlike
+// cv::fillConvexPoly, which also takes every pixel the boundary touches, this
+// keeps areas unbiased, which matters at a quarter scale.
 cv::Rect FillConvex(const std::vector<cv::Point2f>& hull, cv::Mat* mask) {
   float ymin = hull[0].y, ymax = hull[0].y;
   for (const cv::Point2f& p : hull) {
@@ -43,7 +42,8 @@ cv::Rect FillConvex(const std::vector<cv::Point2f>& hull, cv::Mat* mask) {
       }
     }
     const int xl = std::max(0, static_cast<int>(std::ceil(left)));
-    const int xr = std::min(mask->cols - 1, static_cast<int>(std::floor(right)));
+    const int xr =
+        std::min(mask->cols - 1, static_cast<int>(std::floor(right)));
     if (xl > xr) continue;
     std::memset(mask->ptr<uint8_t>(y) + xl, 255, xr - xl + 1);
     xmin = std::min(xmin, xl);
@@ -55,18 +55,20 @@ cv::Rect FillConvex(const std::vector<cv::Point2f>& hull, cv::Mat* mask) {
   return cv::Rect(xmin, rows_min, xmax - xmin + 1, rows_max - rows_min + 1);
 }
 
-void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds, cv::Mat* outline) {
+void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds,
+                 cv::Mat* outline) {
   outline->create(mask.size(), CV_8U);
   outline->setTo(0);
   for (int y = bounds.y; y < bounds.y + bounds.height; ++y) {
     const uint8_t* row = mask.ptr<uint8_t>(y);
     const uint8_t* up = y > 0 ? mask.ptr<uint8_t>(y - 1) : nullptr;
-    const uint8_t* down = y + 1 < mask.rows ? mask.ptr<uint8_t>(y + 1) : nullptr;
+    const uint8_t* down =
+        y + 1 < mask.rows ? mask.ptr<uint8_t>(y + 1) : nullptr;
     uint8_t* out = outline->ptr<uint8_t>(y);
     for (int x = bounds.x; x < bounds.x + bounds.width; ++x) {
       if (!row[x]) continue;
-      const bool edge = x == 0 || !row[x - 1] || x + 1 == mask.cols || !row[x + 1] || !up ||
-                        !up[x] || !down || !down[x];
+      const bool edge = x == 0 || !row[x - 1] || x + 1 == mask.cols ||
+                        !row[x + 1] || !up || !up[x] || !down || !down[x];
       if (edge) out[x] = 255;
     }
   }
@@ -76,12 +78,14 @@ void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds, cv::Mat* outline) 
 
 absl::Status BodyRenderer::Options::Validate() const {
   if (ring_points < 4 || ring_points > 256) {
-    return absl::InvalidArgumentError(absl::StrCat("ring_points must be in 4..256, got ", ring_points));
+    return absl::InvalidArgumentError(
+        absl::StrCat("ring_points must be in 4..256, got ", ring_points));
   }
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::unique_ptr<BodyRenderer>> BodyRenderer::Create(const Options& options) {
+absl::StatusOr<std::unique_ptr<BodyRenderer>> BodyRenderer::Create(
+    const Options& options) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   return std::unique_ptr<BodyRenderer>(new BodyRenderer(options));
 }
@@ -94,13 +98,15 @@ BodyRenderer::BodyRenderer(const Options& options) : options_(options) {
   }
 }
 
-absl::Status BodyRenderer::Render(const Joints& world_joints, const BodyShape& shape,
-                                  const Camera& camera, RenderedBody* out) const {
+absl::Status BodyRenderer::Render(const Joints& world_joints,
+                                  const BodyShape& shape, const Camera& camera,
+                                  RenderedBody* out) const {
   const auto parts = PlaceBodyParts(world_joints, shape);
   return RenderParts(parts, camera, out);
 }
 
-absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts, const Camera& camera,
+absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
+                                       const Camera& camera,
                                        RenderedBody* out) const {
   out->mask.create(camera.height(), camera.width(), CV_8U);
   out->mask.setTo(0);
@@ -116,14 +122,16 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts, const 
         const double w = end == 0 ? part.start_width : part.end_width;
         const double d = end == 0 ? part.start_depth : part.end_depth;
         for (int i = 0; i < n; ++i) {
-          const Eigen::Vector3d p = c + w * cos_[i] * part.width_axis + d * sin_[i] * part.depth_axis;
+          const Eigen::Vector3d p =
+              c + w * cos_[i] * part.width_axis + d * sin_[i] * part.depth_axis;
           Eigen::Vector2d px;
           if (!camera.ProjectCameraPoint(camera.WorldToCamera(p), &px) ||
               std::abs(px.x()) > 1e6 || std::abs(px.y()) > 1e6) {
             visible = false;
             break;
           }
-          projected[end * n + i] = cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y()));
+          projected[end * n + i] = cv::Point2f(static_cast<float>(px.x()),
+                                               static_cast<float>(px.y()));
         }
       }
       if (!visible) continue;

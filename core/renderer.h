@@ -2,10 +2,9 @@
 #define POSESTREAM_CORE_RENDERER_H_
 
 #include <memory>
+#include <opencv2/core.hpp>
 #include <span>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -15,17 +14,18 @@
 
 namespace posestream::core {
 
-// What the renderer draws for one pose, in the pixel grid of the camera it was given
-// (pass Camera::Scaled for a reduced scale).
+// What the renderer draws for one pose, in the pixel grid of the camera it was
+// given (pass Camera::Scaled for a reduced scale).
 struct RenderedBody {
   cv::Mat mask;     // CV_8U, camera size, 255 inside the body model
   cv::Mat outline;  // CV_8U, 255 on mask pixels with a 4-neighbour outside it
-  cv::Rect bounds;  // bounding box of the mask (px); empty when nothing is visible
+  cv::Rect
+      bounds;  // bounding box of the mask (px); empty when nothing is visible
 };
 
-// Draws the body model as the silhouette of its solids. Each solid is convex, so its
-// silhouette is the convex hull of the projections of its two end cross-sections;
-// projecting through Camera keeps the lens distortion.
+// Draws the body model as the silhouette of its solids. Each solid is convex,
+// so its silhouette is the convex hull of the projections of its two end
+// cross-sections; projecting through Camera keeps the lens distortion.
 class BodyRenderer {
  public:
   struct Options {
@@ -34,15 +34,16 @@ class BodyRenderer {
     absl::Status Validate() const;
   };
 
-  static absl::StatusOr<std::unique_ptr<BodyRenderer>> Create(const Options& options);
+  static absl::StatusOr<std::unique_ptr<BodyRenderer>> Create(
+      const Options& options);
 
   // Renders the 10 parts of a pose (world mm) with the given shape.
-  absl::Status Render(const Joints& world_joints, const BodyShape& shape, const Camera& camera,
-                      RenderedBody* out) const;
-  // Renders arbitrary placed parts (world mm); a part reaching behind the camera is
-  // skipped.
-  absl::Status RenderParts(std::span<const PlacedPart> parts, const Camera& camera,
-                           RenderedBody* out) const;
+  absl::Status Render(const Joints& world_joints, const BodyShape& shape,
+                      const Camera& camera, RenderedBody* out) const;
+  // Renders arbitrary placed parts (world mm); a part reaching behind the
+  // camera is skipped.
+  absl::Status RenderParts(std::span<const PlacedPart> parts,
+                           const Camera& camera, RenderedBody* out) const;
 
  private:
   explicit BodyRenderer(const Options& options);

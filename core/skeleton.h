@@ -1,16 +1,15 @@
 #ifndef POSESTREAM_CORE_SKELETON_H_
 #define POSESTREAM_CORE_SKELETON_H_
 
+#include <Eigen/Core>
 #include <array>
 #include <optional>
 #include <string_view>
 
-#include <Eigen/Core>
-
 namespace posestream::core {
 
-// The HumanEva-15 skeleton (DESIGN §3). This order is used in every file, message and
-// measure of the project.
+// The HumanEva-15 skeleton (DESIGN §3). This order is used in every file,
+// message and measure of the project.
 inline constexpr int kNumJoints = 15;
 
 enum Joint : int {
@@ -36,12 +35,12 @@ inline constexpr std::array<int, kNumJoints> kJointParents = {
     -1, 0, 1, 2, 3, 1, 5, 6, 0, 8, 9, 0, 11, 12, 1};
 
 inline constexpr std::array<const char*, kNumJoints> kJointNames = {
-    "pelvis", "thorax",   "lshoulder", "lelbow", "lwrist",
-    "rshoulder", "relbow", "rwrist",   "lhip",   "lknee",
-    "lankle",    "rhip",   "rknee",    "rankle", "head"};
+    "pelvis",    "thorax", "lshoulder", "lelbow", "lwrist",
+    "rshoulder", "relbow", "rwrist",    "lhip",   "lknee",
+    "lankle",    "rhip",   "rknee",     "rankle", "head"};
 
-// 15 joint positions, one column per joint in HumanEva-15 order. The frame and unit
-// are those of the owner (world mm unless stated otherwise).
+// 15 joint positions, one column per joint in HumanEva-15 order. The frame and
+// unit are those of the owner (world mm unless stated otherwise).
 using Joints = Eigen::Matrix<double, 3, kNumJoints>;
 
 // Index of a joint by its HumanEva-15 name, or nullopt.

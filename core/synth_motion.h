@@ -1,19 +1,18 @@
 #ifndef POSESTREAM_CORE_SYNTH_MOTION_H_
 #define POSESTREAM_CORE_SYNTH_MOTION_H_
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "absl/status/statusor.h"
 #include "core/skeleton.h"
 
 namespace posestream::core {
 
-// Body proportions of the synthetic subject (mm). Shared by every trial of a subject,
-// as a real subject's are.
+// Body proportions of the synthetic subject (mm). Shared by every trial of a
+// subject, as a real subject's are.
 struct SynthBody {
   double height = 1750;  // floor to top of head
   double hip_half_width = 95, hip_drop = 20;
@@ -27,24 +26,24 @@ struct SynthBody {
   static SynthBody ForHeight(double height_mm);
 };
 
-// A walk around an ellipse centred on the world origin, counter-clockwise seen from
-// above, in world mm at `fps` frames per second.
+// A walk around an ellipse centred on the world origin, counter-clockwise seen
+// from above, in world mm at `fps` frames per second.
 struct WalkOptions {
   uint64_t seed = 1;
   int frames = 600;
   double fps = 60;
-  double speed = 1350;            // mean walking speed, mm/s
-  double ellipse_a = 1400;        // semi-axis along world x, mm
-  double ellipse_b = 900;         // semi-axis along world y, mm
-  double start_angle = 0;         // where on the ellipse the walk starts, rad
-  double stride_length = 1450;    // mean length of a full gait cycle, mm
+  double speed = 1350;          // mean walking speed, mm/s
+  double ellipse_a = 1400;      // semi-axis along world x, mm
+  double ellipse_b = 900;       // semi-axis along world y, mm
+  double start_angle = 0;       // where on the ellipse the walk starts, rad
+  double stride_length = 1450;  // mean length of a full gait cycle, mm
   // Cycle-to-cycle variation (relative spread of amplitudes, speed and stride).
   double variation = 0.08;
   absl::Status Validate() const;
 };
 
-// One frame of the walk: the 15 HumanEva joints plus the extra points the picture
-// needs (feet and hands), all world mm.
+// One frame of the walk: the 15 HumanEva joints plus the extra points the
+// picture needs (feet and hands), all world mm.
 struct WalkFrame {
   Joints joints;
   std::array<Eigen::Vector3d, 2> toe, heel, hand;  // [0] left, [1] right
@@ -53,9 +52,9 @@ struct WalkFrame {
   double gait_phase = 0;            // rad, 0 at right heel strike
 };
 
-// A procedural walk: hip and knee flexion curves, counter-phase arm swing, pelvis
-// rotation and list, bob from leg geometry (the lower foot touches the floor), sway,
-// and smooth per-cycle variation of every amplitude.
+// A procedural walk: hip and knee flexion curves, counter-phase arm swing,
+// pelvis rotation and list, bob from leg geometry (the lower foot touches the
+// floor), sway, and smooth per-cycle variation of every amplitude.
 absl::StatusOr<std::vector<WalkFrame>> GenerateWalk(const WalkOptions& options,
                                                     const SynthBody& body);
 

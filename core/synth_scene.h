@@ -3,9 +3,8 @@
 
 #include <cstdint>
 #include <memory>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/camera.h"
 #include "core/random.h"
@@ -20,10 +19,10 @@ struct SynthAppearance {
 };
 
 // Renders the synthetic scene seen by one camera: a textured room with a floor,
-// and a person drawn with smooth solids (ellipsoids, capsules, feet, hands) that
-// are deliberately not the tracker's body model, lit by one directional light with
-// a soft floor shadow and sensor noise. Ray casting through the camera's own
-// distortion keeps the picture consistent with the calibration.
+// and a person drawn with smooth solids (ellipsoids, capsules, feet, hands)
+// that are deliberately not the tracker's body model, lit by one directional
+// light with a soft floor shadow and sensor noise. Ray casting through the
+// camera's own distortion keeps the picture consistent with the calibration.
 class SceneRenderer {
  public:
   SceneRenderer(const Camera& camera, uint64_t scene_seed);
@@ -33,18 +32,19 @@ class SceneRenderer {
   // An empty-scene frame with sensor noise.
   cv::Mat RenderEmpty(Rng& rng) const;
   // A frame with the person at `pose`.
-  cv::Mat RenderPerson(const WalkFrame& pose, const SynthBody& body, const SynthAppearance& look,
-                       Rng& rng) const;
+  cv::Mat RenderPerson(const WalkFrame& pose, const SynthBody& body,
+                       const SynthAppearance& look, Rng& rng) const;
 
  private:
   void AddNoise(cv::Mat* frame, Rng& rng) const;
 
   Camera camera_;
   std::vector<Eigen::Vector3f> rays_;  // world-frame unit ray per pixel
-  std::vector<Eigen::Vector3f> floor_points_;  // world point on the floor per pixel
+  std::vector<Eigen::Vector3f>
+      floor_points_;  // world point on the floor per pixel
   std::vector<uint8_t> is_floor_;
   cv::Mat background_;  // CV_8UC3
-  cv::Mat noise_;       // CV_16SC3, larger than the frame; a random window per frame
+  cv::Mat noise_;  // CV_16SC3, larger than the frame; a random window per frame
 };
 
 }  // namespace posestream::core

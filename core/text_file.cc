@@ -11,7 +11,8 @@
 
 namespace posestream::core {
 
-absl::StatusOr<std::string> ReadTextFile(const std::string& path, std::size_t max_bytes) {
+absl::StatusOr<std::string> ReadTextFile(const std::string& path,
+                                         std::size_t max_bytes) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     return absl::NotFoundError(absl::StrCat(path, ": no such file"));
@@ -19,11 +20,13 @@ absl::StatusOr<std::string> ReadTextFile(const std::string& path, std::size_t ma
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) return absl::UnavailableError(absl::StrCat(path, ": ", ec.message()));
   if (size > max_bytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, ": ", size, " bytes, more than the limit of ", max_bytes));
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, ": ", size, " bytes, more than the limit of ", max_bytes));
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::UnavailableError(absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
+  if (!in)
+    return absl::UnavailableError(
+        absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
   std::string data(size, '\0');
   in.read(data.data(), static_cast<std::streamsize>(size));
   if (static_cast<std::size_t>(in.gcount()) != size) {
@@ -32,18 +35,23 @@ absl::StatusOr<std::string> ReadTextFile(const std::string& path, std::size_t ma
   return data;
 }
 
-absl::Status WriteTextFile(const std::string& path, const std::string& contents) {
+absl::Status WriteTextFile(const std::string& path,
+                           const std::string& contents) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return absl::UnavailableError(absl::StrCat(tmp, ": cannot create: ", std::strerror(errno)));
+    if (!out)
+      return absl::UnavailableError(
+          absl::StrCat(tmp, ": cannot create: ", std::strerror(errno)));
     out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
     out.flush();
     if (!out) return absl::DataLossError(absl::StrCat(tmp, ": write failed"));
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) return absl::UnavailableError(absl::StrCat(path, ": cannot rename: ", ec.message()));
+  if (ec)
+    return absl::UnavailableError(
+        absl::StrCat(path, ": cannot rename: ", ec.message()));
   return absl::OkStatus();
 }
 

@@ -9,11 +9,13 @@
 
 namespace posestream::core {
 
-// Reads a whole file, refusing one larger than max_bytes (a hostile or wrong path
-// must not make us allocate without bound).
-absl::StatusOr<std::string> ReadTextFile(const std::string& path, std::size_t max_bytes);
+// Reads a whole file, refusing one larger than max_bytes (a hostile or wrong
+// path must not make us allocate without bound).
+absl::StatusOr<std::string> ReadTextFile(const std::string& path,
+                                         std::size_t max_bytes);
 // Writes a whole file atomically enough for our use: to path.tmp, then renamed.
-absl::Status WriteTextFile(const std::string& path, const std::string& contents);
+absl::Status WriteTextFile(const std::string& path,
+                           const std::string& contents);
 
 }  // namespace posestream::core
 

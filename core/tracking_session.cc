@@ -8,38 +8,45 @@ namespace posestream::core {
 namespace {
 
 int64_t NowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(const SessionConfig& config,
-                                                                         const std::vector<cv::Mat>& background) {
+absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
+    const SessionConfig& config, const std::vector<cv::Mat>& background) {
   absl::StatusOr<Camera> camera = Camera::Create(config.camera);
   if (!camera.ok()) return camera.status();
   if (absl::Status s = config.jpeg.Validate(); !s.ok()) return s;
   for (std::size_t i = 0; i < background.size(); ++i) {
     if (background[i].size() != cv::Size(camera->width(), camera->height())) {
-      return absl::InvalidArgumentError(absl::StrCat("background frame ", i, " is ", background[i].cols, "x",
-                                                     background[i].rows, ", the camera is ", camera->width(), "x",
-                                                     camera->height()));
+      return absl::InvalidArgumentError(
+          absl::StrCat("background frame ", i, " is ", background[i].cols, "x",
+                       background[i].rows, ", the camera is ", camera->width(),
+                       "x", camera->height()));
     }
   }
-  absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor = EvidenceExtractor::Create(config.evidence, background);
+  absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
+      EvidenceExtractor::Create(config.evidence, background);
   if (!extractor.ok()) return extractor.status();
   absl::StatusOr<std::unique_ptr<ParticleFilter>> filter =
-      ParticleFilter::Create(config.filter, config.model, *camera, config.evidence.render_scale);
+      ParticleFilter::Create(config.filter, config.model, *camera,
+                             config.evidence.render_scale);
   if (!filter.ok()) return filter.status();
   if (config.initial_pose && !StateFromJoints(*config.initial_pose).ok()) {
-    return absl::InvalidArgumentError("initial pose is degenerate or not finite");
+    return absl::InvalidArgumentError(
+        "initial pose is degenerate or not finite");
   }
-  return std::unique_ptr<TrackingSession>(
-      new TrackingSession(config, *camera, std::move(*extractor), std::move(*filter)));
+  return std::unique_ptr<TrackingSession>(new TrackingSession(
+      config, *camera, std::move(*extractor), std::move(*filter)));
 }
 
-TrackingSession::TrackingSession(const SessionConfig& config, const Camera& camera,
-                                 std::unique_ptr<EvidenceExtractor> extractor, std::unique_ptr<ParticleFilter> filter)
+TrackingSession::TrackingSession(const SessionConfig& config,
+                                 const Camera& camera,
+                                 std::unique_ptr<EvidenceExtractor> extractor,
+                                 std::unique_ptr<ParticleFilter> filter)
     : config_(config),
       camera_(camera),
       decoder_(config.jpeg),
@@ -47,21 +54,26 @@ TrackingSession::TrackingSession(const SessionConfig& config, const Camera& came
       filter_(std::move(filter)) {}
 
 absl::Status TrackingSession::CheckIndex(int64_t frame_index) const {
-  if (frame_index < 0) return absl::InvalidArgumentError(absl::StrCat("frame index ", frame_index, " is negative"));
+  if (frame_index < 0)
+    return absl::InvalidArgumentError(
+        absl::StrCat("frame index ", frame_index, " is negative"));
   if (frame_index <= last_frame_index_) {
     return absl::InvalidArgumentError(
-        absl::StrCat("frame index ", frame_index, " does not follow ", last_frame_index_, " (indices must increase)"));
+        absl::StrCat("frame index ", frame_index, " does not follow ",
+                     last_frame_index_, " (indices must increase)"));
   }
   return absl::OkStatus();
 }
 
-absl::StatusOr<FrameResult> TrackingSession::ProcessJpeg(int64_t frame_index, std::string_view jpeg) {
+absl::StatusOr<FrameResult> TrackingSession::ProcessJpeg(
+    int64_t frame_index, std::string_view jpeg) {
   const int64_t start = NowNs();
   if (absl::Status s = CheckIndex(frame_index); !s.ok()) {
     ++frames_failed_;
     return s;
   }
-  absl::StatusOr<cv::Mat> bgr = decoder_.Decode(jpeg, cv::Size(camera_.width(), camera_.height()));
+  absl::StatusOr<cv::Mat> bgr =
+      decoder_.Decode(jpeg, cv::Size(camera_.width(), camera_.height()));
   if (!bgr.ok()) {
     ++frames_failed_;
     return bgr.status();
@@ -69,7 +81,8 @@ absl::StatusOr<FrameResult> TrackingSession::ProcessJpeg(int64_t frame_index, st
   return Track(frame_index, *bgr, (NowNs() - start) / 1000, start);
 }
 
-absl::StatusOr<FrameResult> TrackingSession::ProcessFrame(int64_t frame_index, const cv::Mat& bgr) {
+absl::StatusOr<FrameResult> TrackingSession::ProcessFrame(int64_t frame_index,
+                                                          const cv::Mat& bgr) {
   const int64_t start = NowNs();
   if (absl::Status s = CheckIndex(frame_index); !s.ok()) {
     ++frames_failed_;
@@ -78,7 +91,9 @@ absl::StatusOr<FrameResult> TrackingSession::ProcessFrame(int64_t frame_index, c
   return Track(frame_index, bgr, 0, start);
 }
 
-absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index, const cv::Mat& bgr, int64_t decode_us,
+absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
+                                                   const cv::Mat& bgr,
+                                                   int64_t decode_us,
                                                    int64_t start_ns) {
   const int64_t t0 = NowNs();
   absl::StatusOr<ImageEvidence> evidence = extractor_->Extract(bgr);
@@ -87,22 +102,26 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index, const cv
     return evidence.status();
   }
   const int64_t t1 = NowNs();
-  int steps = static_cast<int>(std::min<int64_t>(frame_index - last_frame_index_, 100000));
+  int steps = static_cast<int>(
+      std::min<int64_t>(frame_index - last_frame_index_, 100000));
   if (!filter_->initialised()) {
-    const absl::Status s =
-        config_.initial_pose ? filter_->InitFromJoints(*config_.initial_pose) : filter_->InitFromEvidence(*evidence);
+    const absl::Status s = config_.initial_pose
+                               ? filter_->InitFromJoints(*config_.initial_pose)
+                               : filter_->InitFromEvidence(*evidence);
     if (!s.ok()) {
       ++frames_failed_;
       return s;
     }
-    steps = 0;  // the filter starts on this frame's pose and still weighs this frame
+    steps = 0;  // the filter starts on this frame's pose and still weighs this
+                // frame
   }
   FrameResult r;
   r.frame_index = frame_index;
   r.estimate = filter_->Step(*evidence, steps);
   const int64_t t2 = NowNs();
   for (int j = 0; j < kNumJoints; ++j) {
-    r.joints_2d.col(j) = camera_.Project(r.estimate.joints.col(j)).value_or(Eigen::Vector2d::Zero());
+    r.joints_2d.col(j) = camera_.Project(r.estimate.joints.col(j))
+                             .value_or(Eigen::Vector2d::Zero());
   }
   r.decode_us = decode_us;
   r.evidence_us = (t1 - t0) / 1000;

@@ -16,15 +16,16 @@
 
 namespace posestream::core {
 
-// Everything one tracked video needs. The offline `posestream track` and a server
-// session run the same object, so that they give the same answers.
+// Everything one tracked video needs. The offline `posestream track` and a
+// server session run the same object, so that they give the same answers.
 struct SessionConfig {
   Calibration camera;
   MotionModel model;
   ParticleFilter::Options filter;
   EvidenceExtractor::Options evidence;
   JpegDecoder::Options jpeg;
-  std::optional<Joints> initial_pose;  // world mm; without it, auto-initialisation
+  std::optional<Joints>
+      initial_pose;  // world mm; without it, auto-initialisation
 };
 
 struct FrameResult {
@@ -37,14 +38,16 @@ struct FrameResult {
 class TrackingSession {
  public:
   // `background` are BGR frames of the empty scene, of the camera's size.
-  static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(const SessionConfig& config,
-                                                                 const std::vector<cv::Mat>& background);
+  static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(
+      const SessionConfig& config, const std::vector<cv::Mat>& background);
 
-  // One frame. Frame indices must increase; a gap of k frames is k prediction steps.
-  // A refused frame (bad index, not a JPEG of the session's size, corrupt) returns an
-  // error and leaves the filter exactly as it was.
-  absl::StatusOr<FrameResult> ProcessJpeg(int64_t frame_index, std::string_view jpeg);
-  absl::StatusOr<FrameResult> ProcessFrame(int64_t frame_index, const cv::Mat& bgr);
+  // One frame. Frame indices must increase; a gap of k frames is k prediction
+  // steps. A refused frame (bad index, not a JPEG of the session's size,
+  // corrupt) returns an error and leaves the filter exactly as it was.
+  absl::StatusOr<FrameResult> ProcessJpeg(int64_t frame_index,
+                                          std::string_view jpeg);
+  absl::StatusOr<FrameResult> ProcessFrame(int64_t frame_index,
+                                           const cv::Mat& bgr);
 
   int64_t frames_processed() const { return frames_processed_; }
   int64_t frames_failed() const { return frames_failed_; }
@@ -52,15 +55,17 @@ class TrackingSession {
   const Camera& camera() const { return camera_; }
   const ParticleFilter& filter() const { return *filter_; }
   const EvidenceExtractor& extractor() const { return *extractor_; }
-  // The evidence of the last tracked frame (for checks such as "does the truth pass
-  // the criteria"); empty before the first.
+  // The evidence of the last tracked frame (for checks such as "does the truth
+  // pass the criteria"); empty before the first.
   const ImageEvidence& last_evidence() const { return last_evidence_; }
 
  private:
-  TrackingSession(const SessionConfig& config, const Camera& camera, std::unique_ptr<EvidenceExtractor> extractor,
+  TrackingSession(const SessionConfig& config, const Camera& camera,
+                  std::unique_ptr<EvidenceExtractor> extractor,
                   std::unique_ptr<ParticleFilter> filter);
   absl::Status CheckIndex(int64_t frame_index) const;
-  absl::StatusOr<FrameResult> Track(int64_t frame_index, const cv::Mat& bgr, int64_t decode_us, int64_t start_ns);
+  absl::StatusOr<FrameResult> Track(int64_t frame_index, const cv::Mat& bgr,
+                                    int64_t decode_us, int64_t start_ns);
 
   SessionConfig config_;
   Camera camera_;

@@ -7,9 +7,15 @@
 namespace posestream::wire {
 
 absl::StatusOr<core::Calibration> FromProto(const v1::Calibration& p) {
-  if (p.distortion_size() != 5) return absl::InvalidArgumentError("camera.distortion must have 5 values (k1 k2 p1 p2 k3)");
-  if (p.rotation_size() != 9) return absl::InvalidArgumentError("camera.rotation must have 9 values (row-major)");
-  if (p.translation_size() != 3) return absl::InvalidArgumentError("camera.translation must have 3 values (mm)");
+  if (p.distortion_size() != 5)
+    return absl::InvalidArgumentError(
+        "camera.distortion must have 5 values (k1 k2 p1 p2 k3)");
+  if (p.rotation_size() != 9)
+    return absl::InvalidArgumentError(
+        "camera.rotation must have 9 values (row-major)");
+  if (p.translation_size() != 3)
+    return absl::InvalidArgumentError(
+        "camera.translation must have 3 values (mm)");
   core::Calibration c;
   c.fx = p.fx();
   c.fy = p.fy();
@@ -21,7 +27,8 @@ absl::StatusOr<core::Calibration> FromProto(const v1::Calibration& p) {
   for (int i = 0; i < 3; ++i) c.translation[i] = p.translation(i);
   c.width = p.width();
   c.height = p.height();
-  if (absl::Status s = c.Validate(); !s.ok()) return absl::InvalidArgumentError(absl::StrCat("camera: ", s.message()));
+  if (absl::Status s = c.Validate(); !s.ok())
+    return absl::InvalidArgumentError(absl::StrCat("camera: ", s.message()));
   return c;
 }
 
@@ -42,15 +49,20 @@ v1::Calibration ToProto(const core::Calibration& c) {
 
 absl::StatusOr<core::Joints> JointsFromProto(const v1::Pose& pose) {
   if (pose.joints_size() != core::kNumJoints) {
-    return absl::InvalidArgumentError(absl::StrCat("pose must have 15 joints, has ", pose.joints_size()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("pose must have 15 joints, has ", pose.joints_size()));
   }
   core::Joints j;
-  for (int k = 0; k < core::kNumJoints; ++k) j.col(k) = Eigen::Vector3d(pose.joints(k).x(), pose.joints(k).y(), pose.joints(k).z());
-  if (!j.allFinite()) return absl::InvalidArgumentError("pose has non-finite coordinates");
+  for (int k = 0; k < core::kNumJoints; ++k)
+    j.col(k) = Eigen::Vector3d(pose.joints(k).x(), pose.joints(k).y(),
+                               pose.joints(k).z());
+  if (!j.allFinite())
+    return absl::InvalidArgumentError("pose has non-finite coordinates");
   return j;
 }
 
-absl::StatusOr<core::ParticleFilter::Options> FilterOptionsFromProto(const v1::TrackerConfig& c, int max_particles) {
+absl::StatusOr<core::ParticleFilter::Options> FilterOptionsFromProto(
+    const v1::TrackerConfig& c, int max_particles) {
   core::ParticleFilter::Options o;
   switch (c.algorithm()) {
     case v1::ALGORITHM_UNSPECIFIED:
@@ -64,14 +76,17 @@ absl::StatusOr<core::ParticleFilter::Options> FilterOptionsFromProto(const v1::T
       o.algorithm = core::Algorithm::kApsopf;
       break;
     default:
-      return absl::InvalidArgumentError(absl::StrCat("unknown algorithm ", c.algorithm()));
+      return absl::InvalidArgumentError(
+          absl::StrCat("unknown algorithm ", c.algorithm()));
   }
   if (c.num_particles() < 0 || c.num_particles() > max_particles) {
-    return absl::InvalidArgumentError(absl::StrCat("num_particles must be in 1..", max_particles));
+    return absl::InvalidArgumentError(
+        absl::StrCat("num_particles must be in 1..", max_particles));
   }
   if (c.num_particles() > 0) o.num_particles = c.num_particles();
   if (c.seed() != 0) o.seed = c.seed();
-  // proto3 booleans default to false: a config that sets neither constraint means both.
+  // proto3 booleans default to false: a config that sets neither constraint
+  // means both.
   if (c.limb_constraint() || c.joint_constraint()) {
     o.limb_constraint = c.limb_constraint();
     o.joint_constraint = c.joint_constraint();
@@ -111,7 +126,8 @@ void FillEstimate(const core::FrameResult& r, v1::PoseEstimate* out) {
   pose->mutable_orientation()->set_x(r.estimate.state.orientation.x());
   pose->mutable_orientation()->set_y(r.estimate.state.orientation.y());
   pose->mutable_orientation()->set_z(r.estimate.state.orientation.z());
-  for (int k = 0; k < r.estimate.g.size(); ++k) pose->add_coefficients(r.estimate.g[k]);
+  for (int k = 0; k < r.estimate.g.size(); ++k)
+    pose->add_coefficients(r.estimate.g[k]);
   v1::FrameStats* s = out->mutable_stats();
   s->set_particles_evaluated(r.estimate.particles_evaluated);
   s->set_particles_pruned(r.estimate.particles_pruned);

@@ -9,14 +9,15 @@
 
 namespace posestream::wire {
 
-// Wire messages <-> core types. Every conversion from the wire checks what it reads.
+// Wire messages <-> core types. Every conversion from the wire checks what it
+// reads.
 absl::StatusOr<core::Calibration> FromProto(const v1::Calibration& c);
 v1::Calibration ToProto(const core::Calibration& c);
 // The 15 joints of a Pose (world mm).
 absl::StatusOr<core::Joints> JointsFromProto(const v1::Pose& pose);
 // Applies a TrackerConfig onto defaults; zero fields keep the defaults.
-absl::StatusOr<core::ParticleFilter::Options> FilterOptionsFromProto(const v1::TrackerConfig& config,
-                                                                     int max_particles);
+absl::StatusOr<core::ParticleFilter::Options> FilterOptionsFromProto(
+    const v1::TrackerConfig& config, int max_particles);
 v1::Algorithm AlgorithmToProto(core::Algorithm a);
 void FillEstimate(const core::FrameResult& result, v1::PoseEstimate* out);
 

@@ -8,8 +8,10 @@
 namespace posestream::server {
 
 void LogLine(const std::string& message) {
-  const std::string when = absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", absl::Now(), absl::UTCTimeZone());
-  std::fprintf(stderr, "%s posestream-server: %s\n", when.c_str(), message.c_str());
+  const std::string when = absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", absl::Now(),
+                                            absl::UTCTimeZone());
+  std::fprintf(stderr, "%s posestream-server: %s\n", when.c_str(),
+               message.c_str());
 }
 
 }  // namespace posestream::server

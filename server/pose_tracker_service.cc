@@ -11,7 +11,8 @@
 namespace posestream::server {
 namespace {
 
-grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* ctx, const grpc::Status& status) {
+grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* ctx,
+                                      const grpc::Status& status) {
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
   reactor->Finish(status);
   return reactor;
@@ -35,16 +36,18 @@ const char* CodeName(grpc::StatusCode code) {
 std::string SessionIdOf(const grpc::CallbackServerContext* ctx) {
   const auto& md = ctx->client_metadata();
   const auto it = md.find("x-session-id");
-  return it == md.end() ? std::string() : std::string(it->second.data(), it->second.size());
+  return it == md.end() ? std::string()
+                        : std::string(it->second.data(), it->second.size());
 }
 
 }  // namespace
 
-// One Track stream. States: reading (waiting for the client's next frame), working
-// (a worker is tracking it), writing (its answer is on the wire): one at a time.
-// Finish is always called outside mu_, once (guarded by finished_), because OnDone
-// deletes the reactor.
-class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate> {
+// One Track stream. States: reading (waiting for the client's next frame),
+// working (a worker is tracking it), writing (its answer is on the wire): one
+// at a time. Finish is always called outside mu_, once (guarded by finished_),
+// because OnDone deletes the reactor.
+class TrackReactor final
+    : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate> {
  public:
   TrackReactor(PoseTrackerService* service, std::shared_ptr<SessionEntry> entry)
       : service_(service), entry_(std::move(entry)) {
@@ -52,9 +55,9 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEst
     StartRead(&frame_);
   }
 
-  // For draining: claims the finish of a stream that waits for the client, so that
-  // the caller can Finish it; a stream with a frame in flight answers it first and
-  // then finishes by itself (OnWriteDone sees the drain).
+  // For draining: claims the finish of a stream that waits for the client, so
+  // that the caller can Finish it; a stream with a frame in flight answers it
+  // first and then finishes by itself (OnWriteDone sees the drain).
   bool ClaimForDrain() {
     std::lock_guard<std::mutex> lock(mu_);
     if (finished_ || state_ != State::kReading) return false;
@@ -88,7 +91,9 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEst
       if (finished_) return;
       if (!ok || service_->draining()) {
         finished_ = true;
-        finish = ok ? Unavailable() : grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading");
+        finish = ok ? Unavailable()
+                    : grpc::Status(grpc::StatusCode::CANCELLED,
+                                   "the client stopped reading");
       } else {
         state_ = State::kReading;
       }
@@ -101,13 +106,17 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEst
   }
 
   void OnDone() override {
-    LogLine(absl::StrCat("stream on session ", entry_->id, " ended after frame ", frame_.frame_index()));
+    LogLine(absl::StrCat("stream on session ", entry_->id,
+                         " ended after frame ", frame_.frame_index()));
     service_->sessions_->ReleaseStream(entry_);
     service_->Unregister(this);
     delete this;
   }
 
-  static grpc::Status Unavailable() { return grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"); }
+  static grpc::Status Unavailable() {
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        "server is shutting down");
+  }
 
  private:
   enum class State { kReading, kWorking, kWriting };
@@ -115,7 +124,8 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEst
   void Work() {
     {
       std::lock_guard<std::mutex> session_lock(entry_->mu);
-      absl::StatusOr<core::FrameResult> result = entry_->tracker->ProcessJpeg(frame_.frame_index(), frame_.jpeg());
+      absl::StatusOr<core::FrameResult> result =
+          entry_->tracker->ProcessJpeg(frame_.frame_index(), frame_.jpeg());
       entry_->last_used = std::chrono::steady_clock::now();
       if (result.ok()) {
         wire::FillEstimate(*result, &answer_);
@@ -146,71 +156,86 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEst
 };
 
 // A stream that ends at once with a status.
-class RefusedStream final : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate> {
+class RefusedStream final
+    : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate> {
  public:
   explicit RefusedStream(const grpc::Status& status) { Finish(status); }
   void OnDone() override { delete this; }
 };
 
-PoseTrackerService::PoseTrackerService(SessionManager* sessions, WorkerPool* workers, ServerMetrics* metrics)
+PoseTrackerService::PoseTrackerService(SessionManager* sessions,
+                                       WorkerPool* workers,
+                                       ServerMetrics* metrics)
     : sessions_(sessions), workers_(workers), metrics_(metrics) {}
-
-
 
 PoseTrackerService::~PoseTrackerService() = default;
 
-grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(grpc::CallbackServerContext* ctx,
-                                                            const v1::CreateSessionRequest* request,
-                                                            v1::Session* response) {
-  if (draining_) return FinishUnary(ctx, grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
-  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Create(*request);
+grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
+    grpc::CallbackServerContext* ctx, const v1::CreateSessionRequest* request,
+    v1::Session* response) {
+  if (draining_)
+    return FinishUnary(ctx, grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                         "server is shutting down"));
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
+      sessions_->Create(*request);
   if (!entry.ok()) {
     LogLine(absl::StrCat("CreateSession refused: ", entry.status().ToString()));
     return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   }
   DescribeSession(**entry, response);
-  LogLine(absl::StrCat("session ", response->session_id(), " ready (", core::AlgorithmName((*entry)->algorithm),
-                       ", model ", request->motion_model(), ")"));
+  LogLine(absl::StrCat("session ", response->session_id(), " ready (",
+                       core::AlgorithmName((*entry)->algorithm), ", model ",
+                       request->motion_model(), ")"));
   metrics_->SetActiveSessions(sessions_->active_sessions());
   return FinishUnary(ctx, grpc::Status::OK);
 }
 
-grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* PoseTrackerService::Track(grpc::CallbackServerContext* ctx) {
-  if (draining_) return new RefusedStream(grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
+grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* PoseTrackerService::Track(
+    grpc::CallbackServerContext* ctx) {
+  if (draining_)
+    return new RefusedStream(
+        grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
   const std::string id = SessionIdOf(ctx);
   if (id.empty()) {
-    return new RefusedStream(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "metadata x-session-id is required"));
+    return new RefusedStream(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                          "metadata x-session-id is required"));
   }
-  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->AcquireStream(id);
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
+      sessions_->AcquireStream(id);
   if (!entry.ok()) return new RefusedStream(ToGrpcStatus(entry.status()));
   LogLine(absl::StrCat("stream opened on session ", id));
   return new TrackReactor(this, std::move(*entry));
 }
 
-grpc::ServerUnaryReactor* PoseTrackerService::GetSession(grpc::CallbackServerContext* ctx,
-                                                         const v1::GetSessionRequest* request, v1::Session* response) {
-  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Get(request->session_id());
+grpc::ServerUnaryReactor* PoseTrackerService::GetSession(
+    grpc::CallbackServerContext* ctx, const v1::GetSessionRequest* request,
+    v1::Session* response) {
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
+      sessions_->Get(request->session_id());
   if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   DescribeSession(**entry, response);
   return FinishUnary(ctx, grpc::Status::OK);
 }
 
-grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(grpc::CallbackServerContext* ctx,
-                                                           const v1::CloseSessionRequest* request,
-                                                           v1::Session* response) {
-  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = sessions_->Close(request->session_id());
+grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(
+    grpc::CallbackServerContext* ctx, const v1::CloseSessionRequest* request,
+    v1::Session* response) {
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
+      sessions_->Close(request->session_id());
   if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   DescribeSession(**entry, response);
   metrics_->SetActiveSessions(sessions_->active_sessions());
-  LogLine(absl::StrCat("session ", response->session_id(), " closed after ", response->frames_processed(),
-                       " frames (", response->frames_failed(), " refused)"));
+  LogLine(absl::StrCat("session ", response->session_id(), " closed after ",
+                       response->frames_processed(), " frames (",
+                       response->frames_failed(), " refused)"));
   return FinishUnary(ctx, grpc::Status::OK);
 }
 
-grpc::ServerUnaryReactor* PoseTrackerService::ListMotionModels(grpc::CallbackServerContext* ctx,
-                                                               const v1::ListMotionModelsRequest*,
-                                                               v1::ListMotionModelsResponse* response) {
-  for (const std::string& name : sessions_->ModelNames()) response->add_names(name);
+grpc::ServerUnaryReactor* PoseTrackerService::ListMotionModels(
+    grpc::CallbackServerContext* ctx, const v1::ListMotionModelsRequest*,
+    v1::ListMotionModelsResponse* response) {
+  for (const std::string& name : sessions_->ModelNames())
+    response->add_names(name);
   return FinishUnary(ctx, grpc::Status::OK);
 }
 
@@ -223,7 +248,8 @@ void PoseTrackerService::BeginDrain() {
       if (r->ClaimForDrain()) waiting.push_back(r);
     }
   }
-  // Claimed reactors cannot reach OnDone before their Finish, so they are alive here.
+  // Claimed reactors cannot reach OnDone before their Finish, so they are alive
+  // here.
   for (TrackReactor* r : waiting) r->Finish(TrackReactor::Unavailable());
 }
 

@@ -1,12 +1,12 @@
 #ifndef POSESTREAM_SERVER_POSE_TRACKER_SERVICE_H_
 #define POSESTREAM_SERVER_POSE_TRACKER_SERVICE_H_
 
+#include <grpcpp/grpcpp.h>
+
 #include <atomic>
 #include <memory>
 #include <mutex>
 #include <set>
-
-#include <grpcpp/grpcpp.h>
 
 #include "posestream/v1/tracker.grpc.pb.h"
 #include "server/server_metrics.h"
@@ -17,27 +17,33 @@ namespace posestream::server {
 
 class TrackReactor;
 
-// DESIGN §6 on gRPC's callback API. Frames are processed on a bounded worker pool;
-// each stream has one frame in flight (the next is read only after its answer is
-// written), so no client can make the server queue frames.
+// DESIGN §6 on gRPC's callback API. Frames are processed on a bounded worker
+// pool; each stream has one frame in flight (the next is read only after its
+// answer is written), so no client can make the server queue frames.
 class PoseTrackerService final : public v1::PoseTracker::CallbackService {
  public:
-  PoseTrackerService(SessionManager* sessions, WorkerPool* workers, ServerMetrics* metrics);
+  PoseTrackerService(SessionManager* sessions, WorkerPool* workers,
+                     ServerMetrics* metrics);
   ~PoseTrackerService() override;
 
-  grpc::ServerUnaryReactor* CreateSession(grpc::CallbackServerContext* ctx, const v1::CreateSessionRequest* request,
-                                          v1::Session* response) override;
-  grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* Track(grpc::CallbackServerContext* ctx) override;
-  grpc::ServerUnaryReactor* GetSession(grpc::CallbackServerContext* ctx, const v1::GetSessionRequest* request,
+  grpc::ServerUnaryReactor* CreateSession(
+      grpc::CallbackServerContext* ctx, const v1::CreateSessionRequest* request,
+      v1::Session* response) override;
+  grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* Track(
+      grpc::CallbackServerContext* ctx) override;
+  grpc::ServerUnaryReactor* GetSession(grpc::CallbackServerContext* ctx,
+                                       const v1::GetSessionRequest* request,
                                        v1::Session* response) override;
-  grpc::ServerUnaryReactor* CloseSession(grpc::CallbackServerContext* ctx, const v1::CloseSessionRequest* request,
+  grpc::ServerUnaryReactor* CloseSession(grpc::CallbackServerContext* ctx,
+                                         const v1::CloseSessionRequest* request,
                                          v1::Session* response) override;
-  grpc::ServerUnaryReactor* ListMotionModels(grpc::CallbackServerContext* ctx,
-                                             const v1::ListMotionModelsRequest* request,
-                                             v1::ListMotionModelsResponse* response) override;
+  grpc::ServerUnaryReactor* ListMotionModels(
+      grpc::CallbackServerContext* ctx,
+      const v1::ListMotionModelsRequest* request,
+      v1::ListMotionModelsResponse* response) override;
 
-  // Stops taking work: new streams get UNAVAILABLE, open streams finish their frame in
-  // flight and end with UNAVAILABLE.
+  // Stops taking work: new streams get UNAVAILABLE, open streams finish their
+  // frame in flight and end with UNAVAILABLE.
   void BeginDrain();
   bool draining() const { return draining_; }
   int open_streams() const;

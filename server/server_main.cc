@@ -11,20 +11,32 @@
 #include "server/log.h"
 #include "server/tracker_server.h"
 
-ABSL_FLAG(std::string, address, "0.0.0.0:50051", "host:port to listen on (port 0 picks a free one)");
-ABSL_FLAG(std::string, model_dir, "models", "directory of *.model files; a model's name is its file name");
-ABSL_FLAG(int, max_sessions, 16, "sessions held at once; more get RESOURCE_EXHAUSTED");
-ABSL_FLAG(absl::Duration, session_ttl, absl::Seconds(300), "an idle session is dropped after this");
+ABSL_FLAG(std::string, address, "0.0.0.0:50051",
+          "host:port to listen on (port 0 picks a free one)");
+ABSL_FLAG(std::string, model_dir, "models",
+          "directory of *.model files; a model's name is its file name");
+ABSL_FLAG(int, max_sessions, 16,
+          "sessions held at once; more get RESOURCE_EXHAUSTED");
+ABSL_FLAG(absl::Duration, session_ttl, absl::Seconds(300),
+          "an idle session is dropped after this");
 ABSL_FLAG(int, max_message_bytes, 8 << 20, "largest gRPC message accepted");
 ABSL_FLAG(int, max_frame_bytes, 4 << 20, "largest JPEG accepted");
-ABSL_FLAG(int, max_jpeg_width, 4096, "largest JPEG width accepted, read from the header before decoding (px)");
-ABSL_FLAG(int, max_jpeg_height, 4096, "largest JPEG height accepted, read from the header before decoding (px)");
-ABSL_FLAG(int, max_background_frames, 120, "most background JPEGs in CreateSession");
+ABSL_FLAG(
+    int, max_jpeg_width, 4096,
+    "largest JPEG width accepted, read from the header before decoding (px)");
+ABSL_FLAG(
+    int, max_jpeg_height, 4096,
+    "largest JPEG height accepted, read from the header before decoding (px)");
+ABSL_FLAG(int, max_background_frames, 120,
+          "most background JPEGs in CreateSession");
 ABSL_FLAG(int, max_particles, 5000, "most particles a session may ask for");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
-ABSL_FLAG(absl::Duration, shutdown_grace, absl::Seconds(10), "on SIGTERM/SIGINT, time left to open streams");
-ABSL_FLAG(int, metrics_port, 0, "Prometheus text metrics on http://0.0.0.0:PORT/metrics (0: off)");
-ABSL_FLAG(absl::Duration, min_ping_interval, absl::Seconds(10), "keepalive pings faster than this are refused");
+ABSL_FLAG(absl::Duration, shutdown_grace, absl::Seconds(10),
+          "on SIGTERM/SIGINT, time left to open streams");
+ABSL_FLAG(int, metrics_port, 0,
+          "Prometheus text metrics on http://0.0.0.0:PORT/metrics (0: off)");
+ABSL_FLAG(absl::Duration, min_ping_interval, absl::Seconds(10),
+          "keepalive pings faster than this are refused");
 
 namespace {
 volatile std::sig_atomic_t g_signal = 0;
@@ -32,42 +44,55 @@ void OnSignal(int sig) { g_signal = sig; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage("posestream-server --model_dir DIR [--address HOST:PORT] [flags]");
+  absl::SetProgramUsageMessage(
+      "posestream-server --model_dir DIR [--address HOST:PORT] [flags]");
   absl::ParseCommandLine(argc, argv);
   namespace ps = posestream::server;
   absl::StatusOr<std::map<std::string, posestream::core::MotionModel>> models =
       ps::LoadModelDirectory(absl::GetFlag(FLAGS_model_dir));
   if (!models.ok()) {
-    std::fprintf(stderr, "posestream-server: %s\n", std::string(models.status().message()).c_str());
+    std::fprintf(stderr, "posestream-server: %s\n",
+                 std::string(models.status().message()).c_str());
     return 1;
   }
   ps::TrackerServer::Options o;
   o.address = absl::GetFlag(FLAGS_address);
   o.sessions.max_sessions = absl::GetFlag(FLAGS_max_sessions);
-  o.sessions.session_ttl = absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_session_ttl));
+  o.sessions.session_ttl =
+      absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_session_ttl));
   o.sessions.max_background_frames = absl::GetFlag(FLAGS_max_background_frames);
   o.sessions.max_particles = absl::GetFlag(FLAGS_max_particles);
-  o.sessions.jpeg.max_bytes = static_cast<std::size_t>(absl::GetFlag(FLAGS_max_frame_bytes));
+  o.sessions.jpeg.max_bytes =
+      static_cast<std::size_t>(absl::GetFlag(FLAGS_max_frame_bytes));
   o.sessions.jpeg.max_width = absl::GetFlag(FLAGS_max_jpeg_width);
   o.sessions.jpeg.max_height = absl::GetFlag(FLAGS_max_jpeg_height);
   o.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   o.workers = absl::GetFlag(FLAGS_workers);
-  if (absl::GetFlag(FLAGS_metrics_port) > 0) o.metrics_address = absl::StrCat("0.0.0.0:", absl::GetFlag(FLAGS_metrics_port));
-  o.min_ping_interval = absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_min_ping_interval));
+  if (absl::GetFlag(FLAGS_metrics_port) > 0)
+    o.metrics_address =
+        absl::StrCat("0.0.0.0:", absl::GetFlag(FLAGS_metrics_port));
+  o.min_ping_interval =
+      absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_min_ping_interval));
   const std::size_t model_count = models->size();
-  absl::StatusOr<std::unique_ptr<ps::TrackerServer>> server = ps::TrackerServer::Start(o, std::move(*models));
+  absl::StatusOr<std::unique_ptr<ps::TrackerServer>> server =
+      ps::TrackerServer::Start(o, std::move(*models));
   if (!server.ok()) {
-    std::fprintf(stderr, "posestream-server: %s\n", std::string(server.status().message()).c_str());
+    std::fprintf(stderr, "posestream-server: %s\n",
+                 std::string(server.status().message()).c_str());
     return 1;
   }
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGINT, OnSignal);
-  ps::LogLine(absl::StrCat("listening on port ", (*server)->port(), " with ", model_count, " motion model(s)"));
-  while (g_signal == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ps::LogLine(absl::StrCat("signal ", static_cast<int>(g_signal), ", draining (grace ",
-                           absl::FormatDuration(absl::GetFlag(FLAGS_shutdown_grace)), ")"));
+  ps::LogLine(absl::StrCat("listening on port ", (*server)->port(), " with ",
+                           model_count, " motion model(s)"));
+  while (g_signal == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ps::LogLine(absl::StrCat(
+      "signal ", static_cast<int>(g_signal), ", draining (grace ",
+      absl::FormatDuration(absl::GetFlag(FLAGS_shutdown_grace)), ")"));
   (*server)->BeginDrain();
-  (*server)->Shutdown(absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_shutdown_grace)));
+  (*server)->Shutdown(
+      absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_shutdown_grace)));
   (*server).reset();  // finishes queued frames and frees every session
   ps::LogLine("stopped");
   return 0;

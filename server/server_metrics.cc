@@ -9,15 +9,16 @@ namespace {
 
 const prometheus::Histogram::BucketBoundaries& LatencyBuckets() {
   // 0.1 ms .. 1 s: a 60 Hz frame has 16.7 ms.
-  static const prometheus::Histogram::BucketBoundaries b = {0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.0075,
-                                                             0.01,   0.0125,  0.015,  0.02,  0.025,  0.05,  0.1,
-                                                             0.25,   0.5,     1.0};
+  static const prometheus::Histogram::BucketBoundaries b = {
+      0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.0075, 0.01, 0.0125,
+      0.015,  0.02,    0.025,  0.05,  0.1,    0.25,  0.5,    1.0};
   return b;
 }
 
 }  // namespace
 
-ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry>()) {
+ServerMetrics::ServerMetrics()
+    : registry_(std::make_shared<prometheus::Registry>()) {
   frames_ = &prometheus::BuildCounter()
                  .Name("posestream_frames_total")
                  .Help("Frames tracked")
@@ -27,8 +28,16 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                  .Name("posestream_frame_errors_total")
                  .Help("Frames refused, by reason (gRPC status code)")
                  .Register(*registry_);
-  sessions_ = &prometheus::BuildGauge().Name("posestream_active_sessions").Help("Sessions held").Register(*registry_).Add({});
-  streams_ = &prometheus::BuildGauge().Name("posestream_open_streams").Help("Track streams open").Register(*registry_).Add({});
+  sessions_ = &prometheus::BuildGauge()
+                   .Name("posestream_active_sessions")
+                   .Help("Sessions held")
+                   .Register(*registry_)
+                   .Add({});
+  streams_ = &prometheus::BuildGauge()
+                  .Name("posestream_open_streams")
+                  .Help("Track streams open")
+                  .Register(*registry_)
+                  .Add({});
   evaluated_ = &prometheus::BuildCounter()
                     .Name("posestream_particles_evaluated_total")
                     .Help("Bottom-layer likelihood evaluations")
@@ -49,14 +58,16 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
   total_ = &latency.Add({{"stage", "total"}}, LatencyBuckets());
 }
 
-absl::StatusOr<std::unique_ptr<ServerMetrics>> ServerMetrics::Create(const std::string& bind) {
+absl::StatusOr<std::unique_ptr<ServerMetrics>> ServerMetrics::Create(
+    const std::string& bind) {
   std::unique_ptr<ServerMetrics> m(new ServerMetrics);
   if (!bind.empty()) {
     try {
       m->exposer_ = std::make_unique<prometheus::Exposer>(bind);
       m->exposer_->RegisterCollectable(m->registry_);
     } catch (const std::exception& e) {
-      return absl::UnavailableError(absl::StrCat("metrics: cannot serve on ", bind, ": ", e.what()));
+      return absl::UnavailableError(
+          absl::StrCat("metrics: cannot serve on ", bind, ": ", e.what()));
     }
   }
   return m;
@@ -72,7 +83,9 @@ void ServerMetrics::RecordFrame(const core::FrameResult& r) {
   total_->Observe(1e-6 * r.total_us);
 }
 
-void ServerMetrics::RecordFrameError(const std::string& reason) { errors_->Add({{"reason", reason}}).Increment(); }
+void ServerMetrics::RecordFrameError(const std::string& reason) {
+  errors_->Add({{"reason", reason}}).Increment();
+}
 void ServerMetrics::SetActiveSessions(int n) { sessions_->Set(n); }
 void ServerMetrics::SetOpenStreams(int n) { streams_->Set(n); }
 
@@ -82,6 +95,8 @@ int ServerMetrics::port() const {
   return ports.empty() ? 0 : ports.front();
 }
 
-std::string ServerMetrics::Text() const { return prometheus::TextSerializer().Serialize(registry_->Collect()); }
+std::string ServerMetrics::Text() const {
+  return prometheus::TextSerializer().Serialize(registry_->Collect());
+}
 
 }  // namespace posestream::server

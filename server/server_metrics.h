@@ -1,26 +1,28 @@
 #ifndef POSESTREAM_SERVER_SERVER_METRICS_H_
 #define POSESTREAM_SERVER_SERVER_METRICS_H_
 
-#include <memory>
-#include <string>
-
 #include <prometheus/counter.h>
 #include <prometheus/exposer.h>
 #include <prometheus/gauge.h>
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 
+#include <memory>
+#include <string>
+
 #include "absl/status/statusor.h"
 #include "core/tracking_session.h"
 
 namespace posestream::server {
 
-// Prometheus metrics of the service, served as text on /metrics when a port is given.
-// Latencies are in seconds, as Prometheus expects.
+// Prometheus metrics of the service, served as text on /metrics when a port is
+// given. Latencies are in seconds, as Prometheus expects.
 class ServerMetrics {
  public:
-  // `bind` like "0.0.0.0:9100"; empty serves nothing (the metrics are still counted).
-  static absl::StatusOr<std::unique_ptr<ServerMetrics>> Create(const std::string& bind);
+  // `bind` like "0.0.0.0:9100"; empty serves nothing (the metrics are still
+  // counted).
+  static absl::StatusOr<std::unique_ptr<ServerMetrics>> Create(
+      const std::string& bind);
 
   void RecordFrame(const core::FrameResult& result);
   // `reason` is the gRPC status code's name, e.g. INVALID_ARGUMENT.

@@ -15,7 +15,9 @@ constexpr std::size_t kMaxSessionIdLength = 128;
 bool ValidSessionId(const std::string& id) {
   if (id.empty() || id.size() > kMaxSessionIdLength) return false;
   for (char c : id) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) return false;
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ||
+          c == '.'))
+      return false;
   }
   return true;
 }
@@ -23,55 +25,72 @@ bool ValidSessionId(const std::string& id) {
 }  // namespace
 
 absl::Status SessionManager::Options::Validate() const {
-  if (max_sessions < 1 || max_sessions > 100000) return absl::InvalidArgumentError("max_sessions must be in 1..100000");
-  if (session_ttl.count() < 1) return absl::InvalidArgumentError("session_ttl must be positive");
+  if (max_sessions < 1 || max_sessions > 100000)
+    return absl::InvalidArgumentError("max_sessions must be in 1..100000");
+  if (session_ttl.count() < 1)
+    return absl::InvalidArgumentError("session_ttl must be positive");
   if (max_background_frames < 1 || max_background_frames > 1000) {
-    return absl::InvalidArgumentError("max_background_frames must be in 1..1000");
+    return absl::InvalidArgumentError(
+        "max_background_frames must be in 1..1000");
   }
-  if (max_particles < 1 || max_particles > 100000) return absl::InvalidArgumentError("max_particles must be in 1..100000");
+  if (max_particles < 1 || max_particles > 100000)
+    return absl::InvalidArgumentError("max_particles must be in 1..100000");
   return jpeg.Validate();
 }
 
-SessionManager::SessionManager(const Options& options, std::map<std::string, core::MotionModel> models)
+SessionManager::SessionManager(const Options& options,
+                               std::map<std::string, core::MotionModel> models)
     : options_(options), models_(std::move(models)) {}
 
-absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(const v1::CreateSessionRequest& request) {
+absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
+    const v1::CreateSessionRequest& request) {
   std::string fingerprint;
   request.SerializeToString(&fingerprint);
   if (!request.session_id().empty()) {
     if (!ValidSessionId(request.session_id())) {
-      return absl::InvalidArgumentError("session_id must be 1-128 characters of [A-Za-z0-9._-]");
+      return absl::InvalidArgumentError(
+          "session_id must be 1-128 characters of [A-Za-z0-9._-]");
     }
     std::lock_guard<std::mutex> lock(mu_);
     const auto it = sessions_.find(request.session_id());
     if (it != sessions_.end()) {
       if (it->second->request_fingerprint == fingerprint) return it->second;
-      return absl::AlreadyExistsError(absl::StrCat("session ", request.session_id(), " exists with another request"));
+      return absl::AlreadyExistsError(absl::StrCat(
+          "session ", request.session_id(), " exists with another request"));
     }
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-      return absl::ResourceExhaustedError(absl::StrCat("the server holds its limit of ", options_.max_sessions, " sessions"));
+      return absl::ResourceExhaustedError(
+          absl::StrCat("the server holds its limit of ", options_.max_sessions,
+                       " sessions"));
     }
   }
   const auto model = models_.find(request.motion_model());
   if (model == models_.end()) {
-    return absl::InvalidArgumentError(absl::StrCat("unknown motion model '", request.motion_model().substr(0, 64), "'"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "unknown motion model '", request.motion_model().substr(0, 64), "'"));
   }
   absl::StatusOr<core::Calibration> camera = wire::FromProto(request.camera());
   if (!camera.ok()) return camera.status();
-  absl::StatusOr<core::ParticleFilter::Options> filter = wire::FilterOptionsFromProto(request.tracker(), options_.max_particles);
+  absl::StatusOr<core::ParticleFilter::Options> filter =
+      wire::FilterOptionsFromProto(request.tracker(), options_.max_particles);
   if (!filter.ok()) return filter.status();
-  if (request.background_jpeg_size() < 1 || request.background_jpeg_size() > options_.max_background_frames) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("give 1..", options_.max_background_frames, " background JPEGs, got ", request.background_jpeg_size()));
+  if (request.background_jpeg_size() < 1 ||
+      request.background_jpeg_size() > options_.max_background_frames) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "give 1..", options_.max_background_frames, " background JPEGs, got ",
+        request.background_jpeg_size()));
   }
   core::JpegDecoder decoder(options_.jpeg);
   std::vector<cv::Mat> background;
   for (int i = 0; i < request.background_jpeg_size(); ++i) {
-    absl::StatusOr<cv::Mat> frame = decoder.Decode(request.background_jpeg(i), cv::Size(camera->width, camera->height));
-    if (!frame.ok()) return absl::InvalidArgumentError(absl::StrCat("background frame ", i, ": ", frame.status().message()));
+    absl::StatusOr<cv::Mat> frame = decoder.Decode(
+        request.background_jpeg(i), cv::Size(camera->width, camera->height));
+    if (!frame.ok())
+      return absl::InvalidArgumentError(
+          absl::StrCat("background frame ", i, ": ", frame.status().message()));
     background.push_back(std::move(*frame));
   }
   core::SessionConfig config;
@@ -81,11 +100,15 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(const v1::C
   config.jpeg = options_.jpeg;
   config.evidence.background.max_frames = options_.max_background_frames;
   if (request.has_initial_pose()) {
-    absl::StatusOr<core::Joints> pose = wire::JointsFromProto(request.initial_pose());
-    if (!pose.ok()) return absl::InvalidArgumentError(absl::StrCat("initial_pose: ", pose.status().message()));
+    absl::StatusOr<core::Joints> pose =
+        wire::JointsFromProto(request.initial_pose());
+    if (!pose.ok())
+      return absl::InvalidArgumentError(
+          absl::StrCat("initial_pose: ", pose.status().message()));
     config.initial_pose = *pose;
   }
-  absl::StatusOr<std::unique_ptr<core::TrackingSession>> tracker = core::TrackingSession::Create(config, background);
+  absl::StatusOr<std::unique_ptr<core::TrackingSession>> tracker =
+      core::TrackingSession::Create(config, background);
   if (!tracker.ok()) return tracker.status();
 
   auto entry = std::make_shared<SessionEntry>();
@@ -95,7 +118,8 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(const v1::C
   entry->last_used = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-    return absl::ResourceExhaustedError(absl::StrCat("the server holds its limit of ", options_.max_sessions, " sessions"));
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "the server holds its limit of ", options_.max_sessions, " sessions"));
   }
   if (request.session_id().empty()) {
     std::random_device rd;
@@ -104,38 +128,49 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(const v1::C
     } while (sessions_.count(entry->id));
   } else {
     entry->id = request.session_id();
-    const auto it = sessions_.find(entry->id);  // a concurrent identical create won the race
+    const auto it = sessions_.find(
+        entry->id);  // a concurrent identical create won the race
     if (it != sessions_.end()) {
-      if (it->second->request_fingerprint == entry->request_fingerprint) return it->second;
-      return absl::AlreadyExistsError(absl::StrCat("session ", entry->id, " exists with another request"));
+      if (it->second->request_fingerprint == entry->request_fingerprint)
+        return it->second;
+      return absl::AlreadyExistsError(
+          absl::StrCat("session ", entry->id, " exists with another request"));
     }
   }
   sessions_[entry->id] = entry;
   return entry;
 }
 
-absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Get(const std::string& id) {
+absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Get(
+    const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = sessions_.find(id);
-  if (it == sessions_.end()) return absl::NotFoundError(absl::StrCat("no session '", id.substr(0, 128), "'"));
+  if (it == sessions_.end())
+    return absl::NotFoundError(
+        absl::StrCat("no session '", id.substr(0, 128), "'"));
   return it->second;
 }
 
-absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Close(const std::string& id) {
+absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Close(
+    const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = sessions_.find(id);
-  if (it == sessions_.end()) return absl::NotFoundError(absl::StrCat("no session '", id.substr(0, 128), "'"));
+  if (it == sessions_.end())
+    return absl::NotFoundError(
+        absl::StrCat("no session '", id.substr(0, 128), "'"));
   std::shared_ptr<SessionEntry> entry = it->second;
   sessions_.erase(it);
   return entry;
 }
 
-absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::AcquireStream(const std::string& id) {
+absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::AcquireStream(
+    const std::string& id) {
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry = Get(id);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   if ((*entry)->streaming) {
-    return absl::FailedPreconditionError(absl::StrCat("session '", id, "' already has an active stream"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("session '", id, "' already has an active stream"));
   }
   (*entry)->streaming = true;
   (*entry)->last_used = std::chrono::steady_clock::now();
@@ -155,7 +190,8 @@ int SessionManager::ReapIdle(std::chrono::steady_clock::time_point now) {
     bool idle;
     {
       std::lock_guard<std::mutex> entry_lock(it->second->mu);
-      idle = !it->second->streaming && now - it->second->last_used > options_.session_ttl;
+      idle = !it->second->streaming &&
+             now - it->second->last_used > options_.session_ttl;
     }
     if (idle) {
       it = sessions_.erase(it);

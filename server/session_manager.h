@@ -15,8 +15,8 @@
 
 namespace posestream::server {
 
-// One client session: its tracker and counters. `mu` guards the tracker; one stream
-// at a time holds `streaming`.
+// One client session: its tracker and counters. `mu` guards the tracker; one
+// stream at a time holds `streaming`.
 struct SessionEntry {
   std::string id;
   std::string request_fingerprint;  // the CreateSessionRequest, for idempotency
@@ -39,16 +39,22 @@ class SessionManager {
   };
 
   // `models` by name (file name without .model).
-  SessionManager(const Options& options, std::map<std::string, core::MotionModel> models);
+  SessionManager(const Options& options,
+                 std::map<std::string, core::MotionModel> models);
 
-  // Idempotent for an identical request with the same id; ALREADY_EXISTS otherwise.
-  absl::StatusOr<std::shared_ptr<SessionEntry>> Create(const v1::CreateSessionRequest& request);
+  // Idempotent for an identical request with the same id; ALREADY_EXISTS
+  // otherwise.
+  absl::StatusOr<std::shared_ptr<SessionEntry>> Create(
+      const v1::CreateSessionRequest& request);
   absl::StatusOr<std::shared_ptr<SessionEntry>> Get(const std::string& id);
   absl::StatusOr<std::shared_ptr<SessionEntry>> Close(const std::string& id);
-  // Claims the session for a stream; FAILED_PRECONDITION when another stream has it.
-  absl::StatusOr<std::shared_ptr<SessionEntry>> AcquireStream(const std::string& id);
+  // Claims the session for a stream; FAILED_PRECONDITION when another stream
+  // has it.
+  absl::StatusOr<std::shared_ptr<SessionEntry>> AcquireStream(
+      const std::string& id);
   void ReleaseStream(const std::shared_ptr<SessionEntry>& entry);
-  // Drops sessions idle (and not streaming) for longer than the TTL; returns how many.
+  // Drops sessions idle (and not streaming) for longer than the TTL; returns
+  // how many.
   int ReapIdle(std::chrono::steady_clock::time_point now);
 
   std::vector<std::string> ModelNames() const;

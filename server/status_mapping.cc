@@ -6,7 +6,8 @@ namespace posestream::server {
 
 grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
-  const auto code = static_cast<grpc::StatusCode>(static_cast<int>(status.code()));
+  const auto code =
+      static_cast<grpc::StatusCode>(static_cast<int>(status.code()));
   switch (status.code()) {
     case absl::StatusCode::kInternal:
     case absl::StatusCode::kUnknown:

@@ -7,9 +7,9 @@
 
 namespace posestream::server {
 
-// The one place where absl::Status becomes grpc::Status. Client-facing codes keep
-// their message; INTERNAL, UNKNOWN and DATA_LOSS become a generic message so that no
-// internal detail (paths, library errors) leaks to clients.
+// The one place where absl::Status becomes grpc::Status. Client-facing codes
+// keep their message; INTERNAL, UNKNOWN and DATA_LOSS become a generic message
+// so that no internal detail (paths, library errors) leaks to clients.
 grpc::Status ToGrpcStatus(const absl::Status& status);
 
 }  // namespace posestream::server

@@ -1,23 +1,26 @@
 #include "server/tracker_server.h"
 
-#include <filesystem>
-#include <thread>
-
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+
+#include <filesystem>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "server/log.h"
 
 namespace posestream::server {
 
-absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(const std::string& dir) {
+absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(
+    const std::string& dir) {
   std::map<std::string, core::MotionModel> models;
   std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec)) return absl::NotFoundError(absl::StrCat(dir, ": not a directory"));
+  if (!std::filesystem::is_directory(dir, ec))
+    return absl::NotFoundError(absl::StrCat(dir, ": not a directory"));
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     if (e.path().extension() != ".model") continue;
-    absl::StatusOr<core::MotionModel> m = core::LoadMotionModel(e.path().string());
+    absl::StatusOr<core::MotionModel> m =
+        core::LoadMotionModel(e.path().string());
     if (!m.ok()) return m.status();
     models[e.path().stem().string()] = std::move(*m);
   }
@@ -26,38 +29,52 @@ absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(cons
 
 absl::Status TrackerServer::Options::Validate() const {
   if (address.empty()) return absl::InvalidArgumentError("address is empty");
-  if (workers < 0 || workers > 256) return absl::InvalidArgumentError("workers must be in 0..256");
-  if (max_message_bytes < 1024) return absl::InvalidArgumentError("max_message_bytes must be at least 1024");
-  if (reap_interval.count() < 1) return absl::InvalidArgumentError("reap_interval must be positive");
+  if (workers < 0 || workers > 256)
+    return absl::InvalidArgumentError("workers must be in 0..256");
+  if (max_message_bytes < 1024)
+    return absl::InvalidArgumentError(
+        "max_message_bytes must be at least 1024");
+  if (reap_interval.count() < 1)
+    return absl::InvalidArgumentError("reap_interval must be positive");
   return sessions.Validate();
 }
 
-absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(const Options& options,
-                                                                    std::map<std::string, core::MotionModel> models) {
+absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
+    const Options& options, std::map<std::string, core::MotionModel> models) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   std::unique_ptr<TrackerServer> t(new TrackerServer);
-  absl::StatusOr<std::unique_ptr<ServerMetrics>> metrics = ServerMetrics::Create(options.metrics_address);
+  absl::StatusOr<std::unique_ptr<ServerMetrics>> metrics =
+      ServerMetrics::Create(options.metrics_address);
   if (!metrics.ok()) return metrics.status();
   t->metrics_ = std::move(*metrics);
-  t->sessions_ = std::make_unique<SessionManager>(options.sessions, std::move(models));
-  const int workers = options.workers > 0 ? options.workers : std::max(1u, std::thread::hardware_concurrency());
+  t->sessions_ =
+      std::make_unique<SessionManager>(options.sessions, std::move(models));
+  const int workers = options.workers > 0
+                          ? options.workers
+                          : std::max(1u, std::thread::hardware_concurrency());
   t->workers_ = std::make_unique<WorkerPool>(workers);
-  t->service_ = std::make_unique<PoseTrackerService>(t->sessions_.get(), t->workers_.get(), t->metrics_.get());
+  t->service_ = std::make_unique<PoseTrackerService>(
+      t->sessions_.get(), t->workers_.get(), t->metrics_.get());
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.address, grpc::InsecureServerCredentials(), &t->port_);
+  builder.AddListeningPort(options.address, grpc::InsecureServerCredentials(),
+                           &t->port_);
   builder.RegisterService(t->service_.get());
   builder.SetMaxReceiveMessageSize(options.max_message_bytes);
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
-                             static_cast<int>(options.min_ping_interval.count()));
+  builder.AddChannelArgument(
+      GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+      static_cast<int>(options.min_ping_interval.count()));
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 2);
   t->server_ = builder.BuildAndStart();
   if (!t->server_ || t->port_ == 0) {
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.address));
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on ", options.address));
   }
   t->server_->GetHealthCheckService()->SetServingStatus(true);
-  t->reaper_ = std::thread([raw = t.get(), interval = options.reap_interval] { raw->ReapLoop(interval); });
+  t->reaper_ = std::thread([raw = t.get(), interval = options.reap_interval] {
+    raw->ReapLoop(interval);
+  });
   return t;
 }
 
@@ -65,7 +82,9 @@ void TrackerServer::ReapLoop(std::chrono::milliseconds interval) {
   std::unique_lock<std::mutex> lock(mu_);
   while (!cv_.wait_for(lock, interval, [this] { return stopping_; })) {
     lock.unlock();
-    if (const int reaped = sessions_->ReapIdle(std::chrono::steady_clock::now()); reaped > 0) {
+    if (const int reaped =
+            sessions_->ReapIdle(std::chrono::steady_clock::now());
+        reaped > 0) {
       LogLine(absl::StrCat("dropped ", reaped, " idle session(s)"));
     }
     metrics_->SetActiveSessions(sessions_->active_sessions());
@@ -92,11 +111,12 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
     stopping_ = true;
   }
   cv_.notify_all();
-  // Give open streams the grace to answer their frame in flight and end; then stop at
-  // once. (gRPC's own Shutdown(deadline) waits for the whole deadline with callback
-  // services even when nothing is open.)
+  // Give open streams the grace to answer their frame in flight and end; then
+  // stop at once. (gRPC's own Shutdown(deadline) waits for the whole deadline
+  // with callback services even when nothing is open.)
   const auto deadline = std::chrono::steady_clock::now() + grace;
-  while (service_->open_streams() > 0 && std::chrono::steady_clock::now() < deadline) {
+  while (service_->open_streams() > 0 &&
+         std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   server_->Shutdown(std::chrono::system_clock::now());

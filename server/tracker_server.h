@@ -1,6 +1,8 @@
 #ifndef POSESTREAM_SERVER_TRACKER_SERVER_H_
 #define POSESTREAM_SERVER_TRACKER_SERVER_H_
 
+#include <grpcpp/grpcpp.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <map>
@@ -8,8 +10,6 @@
 #include <mutex>
 #include <string>
 #include <thread>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/statusor.h"
 #include "server/pose_tracker_service.h"
@@ -20,33 +20,36 @@ namespace posestream::server {
 
 // Loads every `*.model` in a directory; a model's name is its file name without
 // `.model`. A damaged model file fails the whole load with its path.
-absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(const std::string& dir);
+absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(
+    const std::string& dir);
 
-// posestream-server without its flags: the gRPC server, health and reflection, the
-// session reaper and graceful shutdown.
+// posestream-server without its flags: the gRPC server, health and reflection,
+// the session reaper and graceful shutdown.
 class TrackerServer {
  public:
   struct Options {
     std::string address = "0.0.0.0:50051";  // port 0 picks a free one
     SessionManager::Options sessions;
-    int workers = 0;                          // 0: one per core
-    int max_message_bytes = 8 << 20;          // gRPC receive limit per message
+    int workers = 0;                  // 0: one per core
+    int max_message_bytes = 8 << 20;  // gRPC receive limit per message
     std::chrono::milliseconds reap_interval{5000};
-    // Keepalive enforcement: pings more often than this without data count as abuse.
+    // Keepalive enforcement: pings more often than this without data count as
+    // abuse.
     std::chrono::milliseconds min_ping_interval{10000};
     // Prometheus text on http://metrics_address/metrics; empty serves none.
     std::string metrics_address;
     absl::Status Validate() const;
   };
 
-  static absl::StatusOr<std::unique_ptr<TrackerServer>> Start(const Options& options,
-                                                              std::map<std::string, core::MotionModel> models);
+  static absl::StatusOr<std::unique_ptr<TrackerServer>> Start(
+      const Options& options, std::map<std::string, core::MotionModel> models);
   ~TrackerServer();
 
   int port() const { return port_; }
-  // Health turns NOT_SERVING, new streams and sessions get UNAVAILABLE, open streams
-  // answer their frame in flight and end with UNAVAILABLE. The server still answers
-  // health checks and unary calls, so that probes and balancers see the change.
+  // Health turns NOT_SERVING, new streams and sessions get UNAVAILABLE, open
+  // streams answer their frame in flight and end with UNAVAILABLE. The server
+  // still answers health checks and unary calls, so that probes and balancers
+  // see the change.
   void BeginDrain();
   // BeginDrain, then stop; calls still running after `grace` are cancelled.
   void Shutdown(std::chrono::milliseconds grace);

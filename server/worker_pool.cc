@@ -5,7 +5,8 @@
 namespace posestream::server {
 
 WorkerPool::WorkerPool(int threads) {
-  for (int i = 0; i < std::max(1, threads); ++i) threads_.emplace_back([this] { Loop(); });
+  for (int i = 0; i < std::max(1, threads); ++i)
+    threads_.emplace_back([this] { Loop(); });
 }
 
 WorkerPool::~WorkerPool() {

@@ -10,9 +10,9 @@
 
 namespace posestream::server {
 
-// A fixed set of threads taking tasks in arrival order. Each stream has at most one
-// frame queued, so arrival order serves the streams in turn and no session can starve
-// the others.
+// A fixed set of threads taking tasks in arrival order. Each stream has at most
+// one frame queued, so arrival order serves the streams in turn and no session
+// can starve the others.
 class WorkerPool {
  public:
   explicit WorkerPool(int threads);

@@ -1,17 +1,18 @@
 #include "core/camera.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 namespace posestream::core {
 namespace {
 
-const std::string kCamDir = std::string(POSESTREAM_SHARED_DIR) + "/data/humaneva_camera";
+const std::string kCamDir =
+    std::string(POSESTREAM_SHARED_DIR) + "/data/humaneva_camera";
 
 Calibration RealCalibration() {
   absl::StatusOr<Calibration> cal = ReadCalFile(kCamDir + "/S1_C1.cal");
@@ -85,7 +86,8 @@ TEST(CameraTest, RefusesMalformedCal) {
   Calibration no_focal = RealCalibration();
   no_focal.fx = 0;
   EXPECT_FALSE(ParseCal(FormatCal(no_focal)).ok());
-  EXPECT_EQ(ReadCalFile("/nonexistent/x.cal").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(ReadCalFile("/nonexistent/x.cal").status().code(),
+            absl::StatusCode::kNotFound);
 }
 
 TEST(CameraTest, RayInvertsProjectionAndMeetsTheGround) {
@@ -129,7 +131,8 @@ TEST(CameraTest, BehindTheCameraDoesNotProject) {
   const Calibration cal = RealCalibration();
   absl::StatusOr<Camera> camera = Camera::Create(cal);
   ASSERT_TRUE(camera.ok());
-  const Eigen::Vector3d behind = camera->centre() - 1000 * cal.rotation.row(2).transpose();
+  const Eigen::Vector3d behind =
+      camera->centre() - 1000 * cal.rotation.row(2).transpose();
   EXPECT_FALSE(camera->Project(behind).has_value());
 }
 

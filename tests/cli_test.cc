@@ -1,10 +1,10 @@
 // The `posestream` CLI as a user runs it: exit codes, messages and files.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "core/camera.h"
 #include "core/humaneva.h"
@@ -37,15 +37,18 @@ std::string Quote(const std::string& s) { return "'" + s + "'"; }
 TEST(CliTest, ProjectWritesPixelsThatMatchTheCamera) {
   const TrialId id{"S1", "Walking", 1, "C1"};
   const std::string out = testing::TempDir() + "/projected.csv";
-  const CliRun r = Cli("project --calibration " + Quote(CalibrationPath(kDataset, "S1", "C1")) + " --joints " +
-                    Quote(GroundTruthPath(kDataset, id)) + " --out " + Quote(out));
+  const CliRun r =
+      Cli("project --calibration " +
+          Quote(CalibrationPath(kDataset, "S1", "C1")) + " --joints " +
+          Quote(GroundTruthPath(kDataset, id)) + " --out " + Quote(out));
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(out);
   std::string header, row;
   std::getline(in, header);
   EXPECT_EQ(header.rfind("frame,pelvis_u,pelvis_v,thorax_u", 0), 0u);
   std::getline(in, row);
-  const Camera camera = *Camera::Create(*ReadCalFile(CalibrationPath(kDataset, "S1", "C1")));
+  const Camera camera =
+      *Camera::Create(*ReadCalFile(CalibrationPath(kDataset, "S1", "C1")));
   const PoseSequence truth = *ReadPoseCsv(GroundTruthPath(kDataset, id));
   const Eigen::Vector2d head = *camera.Project(truth.poses[0].col(kHead));
   std::vector<double> v;
@@ -65,11 +68,14 @@ TEST(CliTest, OverlayWritesPngFrames) {
   const TrialId id{"S1", "Walking", 1, "C2"};
   const std::string out = testing::TempDir() + "/overlay";
   std::filesystem::remove_all(out);
-  const CliRun r = Cli("overlay --video " + Quote(VideoPath(kDataset, id)) + " --calibration " +
-                    Quote(CalibrationPath(kDataset, "S1", "C2")) + " --poses " +
-                    Quote(GroundTruthPath(kDataset, id)) + " --out " + Quote(out) + " --range 10:30 --every 10");
+  const CliRun r =
+      Cli("overlay --video " + Quote(VideoPath(kDataset, id)) +
+          " --calibration " + Quote(CalibrationPath(kDataset, "S1", "C2")) +
+          " --poses " + Quote(GroundTruthPath(kDataset, id)) + " --out " +
+          Quote(out) + " --range 10:30 --every 10");
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* name : {"frame_000010.png", "frame_000020.png", "frame_000030.png"}) {
+  for (const char* name :
+       {"frame_000010.png", "frame_000020.png", "frame_000030.png"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + name)) << name;
   }
   EXPECT_FALSE(std::filesystem::exists(out + "/frame_000040.png"));
@@ -88,7 +94,9 @@ TEST(CliTest, BadInputGetsAClearErrorAndExitCode) {
   r = Cli("synth");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
-  r = Cli("overlay --video x.avi --calibration y.cal --poses z.csv --out d --range 5");
+  r =
+      Cli("overlay --video x.avi --calibration y.cal --poses z.csv --out d "
+          "--range 5");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--range"), std::string::npos) << r.output;
 }

@@ -1,9 +1,10 @@
-// The client against an in-process server: replay and load, and replay == track.
+// The client against an in-process server: replay and load, and replay ==
+// track.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-
-#include <gtest/gtest.h>
 
 #include "client/load_command.h"
 #include "client/replay_command.h"
@@ -25,8 +26,8 @@ class ClientTest : public testing::Test {
  protected:
   void SetUp() override {
     model_path_ = testing::TempDir() + "/client_walking.model";
-    const core::MotionModel model =
-        *core::TrainMotionModel({*core::ReadPoseCsv(core::MotionPath(kDataset, "S1", "Walking", 3))});
+    const core::MotionModel model = *core::TrainMotionModel(
+        {*core::ReadPoseCsv(core::MotionPath(kDataset, "S1", "Walking", 3))});
     ASSERT_TRUE(core::SaveMotionModel(model_path_, model).ok());
     server::TrackerServer::Options o;
     o.address = "127.0.0.1:0";
@@ -68,7 +69,8 @@ TEST_F(ClientTest, ReplayWritesItsFilesAndEqualsTrack) {
   t.filter.num_particles = 60;
   t.filter.seed = 5;
   ASSERT_TRUE(RunTrack(t).ok());
-  const std::string replayed = Slurp(r.out + "/poses.csv"), tracked = Slurp(t.out + "/poses.csv");
+  const std::string replayed = Slurp(r.out + "/poses.csv"),
+                    tracked = Slurp(t.out + "/poses.csv");
   EXPECT_FALSE(replayed.empty());
   EXPECT_EQ(replayed, tracked);  // same frames, decoder, session code and seed
 }
@@ -81,8 +83,10 @@ TEST_F(ClientTest, LoadRunsConcurrentSessions) {
   l.json = testing::TempDir() + "/load.json";
   ASSERT_TRUE(RunLoad(l).ok());
   const std::string json = Slurp(l.json);
-  for (const char* key : {"\"sessions\": 3", "\"frames_total\": 45", "\"frames_failed\": 0", "\"frames_per_second\"",
-                          "\"latency_ms\"", "\"errors_by_code\"", "\"per_session\""}) {
+  for (const char* key :
+       {"\"sessions\": 3", "\"frames_total\": 45", "\"frames_failed\": 0",
+        "\"frames_per_second\"", "\"latency_ms\"", "\"errors_by_code\"",
+        "\"per_session\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
   }
 }

@@ -1,9 +1,9 @@
 #include "core/humaneva.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 namespace posestream::core {
 namespace {
@@ -30,29 +30,36 @@ TEST(HumanEvaTest, ScanFindsEveryFileOfAGeneratedDataset) {
     EXPECT_TRUE(e.has_ground_truth) << e.id.Stem();
     EXPECT_TRUE(e.has_sync) << e.id.Stem();
   }
-  EXPECT_EQ(index->background_cameras, (std::vector<std::string>{"C1", "C2", "C3"}));
-  EXPECT_EQ(index->calibrations, (std::vector<std::string>{"S1/C1", "S1/C2", "S1/C3"}));
-  EXPECT_NE(std::find(index->motion_files.begin(), index->motion_files.end(), "S1/Mocap_Data/Walking_3.csv"),
+  EXPECT_EQ(index->background_cameras,
+            (std::vector<std::string>{"C1", "C2", "C3"}));
+  EXPECT_EQ(index->calibrations,
+            (std::vector<std::string>{"S1/C1", "S1/C2", "S1/C3"}));
+  EXPECT_NE(std::find(index->motion_files.begin(), index->motion_files.end(),
+                      "S1/Mocap_Data/Walking_3.csv"),
             index->motion_files.end());
 }
 
 TEST(HumanEvaTest, ReadsATrial) {
-  absl::StatusOr<TrialData> trial = ReadTrial(kDataset, TrialId{"S1", "Walking", 1, "C2"});
+  absl::StatusOr<TrialData> trial =
+      ReadTrial(kDataset, TrialId{"S1", "Walking", 1, "C2"});
   ASSERT_TRUE(trial.ok()) << trial.status();
   ASSERT_TRUE(trial->ground_truth.has_value());
   EXPECT_EQ(trial->ground_truth->size(), 150u);
   EXPECT_EQ(trial->ground_truth->frames.front(), 0);
   ASSERT_TRUE(trial->sync.has_value());
   EXPECT_EQ(trial->sync->mocap_scale, 1);
-  absl::StatusOr<std::vector<cv::Mat>> frames = ReadVideoFrames(trial->video_path, -1);
+  absl::StatusOr<std::vector<cv::Mat>> frames =
+      ReadVideoFrames(trial->video_path, -1);
   ASSERT_TRUE(frames.ok()) << frames.status();
   EXPECT_EQ(frames->size(), 150u);
   EXPECT_EQ(frames->front().size(), cv::Size(640, 480));
-  absl::StatusOr<std::vector<cv::Mat>> background = ReadVideoFrames(trial->background_path, 10);
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      ReadVideoFrames(trial->background_path, 10);
   ASSERT_TRUE(background.ok());
   EXPECT_EQ(background->size(), 10u);
   // The training motion is there too, longer and different.
-  absl::StatusOr<PoseSequence> motion = ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3));
+  absl::StatusOr<PoseSequence> motion =
+      ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3));
   ASSERT_TRUE(motion.ok());
   EXPECT_EQ(motion->size(), 300u);
 }
@@ -62,24 +69,34 @@ TEST(HumanEvaTest, NamesTheMissingFile) {
   fs::remove(CalibrationPath(root, "S1", "C1"));
   absl::Status s = ReadTrial(root, TrialId{}).status();
   EXPECT_EQ(s.code(), absl::StatusCode::kNotFound);
-  EXPECT_NE(s.message().find("missing calibration S1/Calibration_Data/C1.cal"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("missing calibration S1/Calibration_Data/C1.cal"),
+            std::string::npos)
+      << s;
   fs::remove(BackgroundVideoPath(root, "C2"));
   s = ReadTrial(root, TrialId{"S1", "Walking", 1, "C2"}).status();
-  EXPECT_NE(s.message().find("missing background video Background/Background_1_(C2).avi"), std::string::npos) << s;
+  EXPECT_NE(s.message().find(
+                "missing background video Background/Background_1_(C2).avi"),
+            std::string::npos)
+      << s;
   s = ReadTrial(root, TrialId{"S1", "Walking", 2, "C3"}).status();
-  EXPECT_NE(s.message().find("missing video S1/Image_Data/Walking_2_(C3).avi"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("missing video S1/Image_Data/Walking_2_(C3).avi"),
+            std::string::npos)
+      << s;
   fs::remove(GroundTruthPath(root, TrialId{"S1", "Walking", 1, "C3"}));
   TrialReadOptions need_truth;
   need_truth.require_ground_truth = true;
   s = ReadTrial(root, TrialId{"S1", "Walking", 1, "C3"}, need_truth).status();
   EXPECT_NE(s.message().find("missing ground truth"), std::string::npos) << s;
-  EXPECT_TRUE(ReadTrial(root, TrialId{"S1", "Walking", 1, "C3"}).ok());  // truth is optional by default
+  EXPECT_TRUE(ReadTrial(root, TrialId{"S1", "Walking", 1, "C3"})
+                  .ok());  // truth is optional by default
 }
 
 TEST(HumanEvaTest, NamesTheMalformedFile) {
   const std::string root = CopyOfDataset("malformed");
   const TrialId id{"S1", "Walking", 1, "C1"};
-  { std::ofstream(GroundTruthPath(root, id), std::ios::app) << "12,not,a,row\n"; }
+  {
+    std::ofstream(GroundTruthPath(root, id), std::ios::app) << "12,not,a,row\n";
+  }
   absl::Status s = ReadTrial(root, id).status();
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find("Walking_1_(C1).csv"), std::string::npos) << s;
@@ -95,7 +112,10 @@ TEST(HumanEvaTest, NamesTheMalformedFile) {
   s = ReadTrial(root, id3).status();
   EXPECT_NE(s.message().find("C3.cal"), std::string::npos) << s;
 
-  { std::ofstream(VideoPath(root, id3), std::ios::binary) << "this is not a video"; }
+  {
+    std::ofstream(VideoPath(root, id3), std::ios::binary)
+        << "this is not a video";
+  }
   s = ReadVideoFrames(VideoPath(root, id3), -1).status();
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("Walking_1_(C3).avi"), std::string::npos) << s;

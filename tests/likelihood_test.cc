@@ -1,6 +1,7 @@
 #include "core/likelihood.h"
 
 #include <gtest/gtest.h>
+
 #include <opencv2/imgproc.hpp>
 
 #include "core/synth_motion.h"
@@ -18,7 +19,8 @@ class LikelihoodTest : public testing::Test {
     cal.fx = cal.fy = 760;
     cal.cx = 320.3;
     cal.cy = 240.2;
-    const Eigen::Vector3d centre = pose_.col(kPelvis) + Eigen::Vector3d(0, -4500, 0);
+    const Eigen::Vector3d centre =
+        pose_.col(kPelvis) + Eigen::Vector3d(0, -4500, 0);
     cal.rotation << 1, 0, 0, 0, 0, -1, 0, 1, 0;
     cal.translation = -cal.rotation * centre;
     camera_ = *Camera::Create(cal);
@@ -27,8 +29,8 @@ class LikelihoodTest : public testing::Test {
     lik_ = *Likelihood::Create({}, *camera_, shape_, bounds_, 0.25);
   }
 
-  // Evidence whose silhouette is the body model itself (rendered at full and quarter scale).
-  // A renderer drawing exactly as the likelihood's does.
+  // Evidence whose silhouette is the body model itself (rendered at full and
+  // quarter scale). A renderer drawing exactly as the likelihood's does.
   std::unique_ptr<BodyRenderer> SameRenderer() {
     BodyRenderer::Options o;
     o.ring_points = lik_->options().ring_points;
@@ -39,12 +41,14 @@ class LikelihoodTest : public testing::Test {
     auto renderer = SameRenderer();
     RenderedBody full, small;
     EXPECT_TRUE(renderer->Render(pose, shape_, *camera_, &full).ok());
-    EXPECT_TRUE(renderer->Render(pose, shape_, camera_->Scaled(0.25), &small).ok());
+    EXPECT_TRUE(
+        renderer->Render(pose, shape_, camera_->Scaled(0.25), &small).ok());
     ImageEvidence e;
     e.has_person = true;
     e.silhouette = full.mask;
     e.bounds = full.bounds;
-    cv::dilate(full.mask, e.dilated, cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11}));
+    cv::dilate(full.mask, e.dilated,
+               cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11}));
     e.small_silhouette = small.mask;
     e.small_area = cv::countNonZero(small.mask);
     e.scale = 0.25;
@@ -79,11 +83,13 @@ TEST_F(LikelihoodTest, EEdgeIsTheMeanTruncatedDistanceOnTheOutline) {
   EXPECT_NEAR(lik_->Evaluate(pose_, e).e_edge, 3.0, 1e-9);
   // 0 px on the left half, tau on the right: the mean is tau times the share of
   // outline points on the right, which the test counts itself.
-  const int split = static_cast<int>(std::lround(camera_->Project(pose_.col(kPelvis))->x()));
+  const int split =
+      static_cast<int>(std::lround(camera_->Project(pose_.col(kPelvis))->x()));
   e.distance.colRange(0, split).setTo(0.0f);
   auto renderer = SameRenderer();
   RenderedBody small;
-  ASSERT_TRUE(renderer->Render(pose_, shape_, camera_->Scaled(0.25), &small).ok());
+  ASSERT_TRUE(
+      renderer->Render(pose_, shape_, camera_->Scaled(0.25), &small).ok());
   int right = 0, total = 0;
   for (int y = 0; y < small.outline.rows; ++y) {
     for (int x = 0; x < small.outline.cols; ++x) {
@@ -96,7 +102,9 @@ TEST_F(LikelihoodTest, EEdgeIsTheMeanTruncatedDistanceOnTheOutline) {
   EXPECT_NEAR(lik_->Evaluate(pose_, e).e_edge, 3.0 * right / total, 1e-9);
   // The cost combines both terms with the documented weights.
   const LikelihoodTerms t = lik_->Evaluate(pose_, e);
-  EXPECT_NEAR(t.cost, lik_->options().a * t.e_sil + lik_->options().b * t.e_edge, 1e-12);
+  EXPECT_NEAR(t.cost,
+              lik_->options().a * t.e_sil + lik_->options().b * t.e_edge,
+              1e-12);
 }
 
 TEST_F(LikelihoodTest, CriterionOneRejectsAHandOutsideTheSilhouette) {
@@ -105,10 +113,12 @@ TEST_F(LikelihoodTest, CriterionOneRejectsAHandOutsideTheSilhouette) {
   ASSERT_TRUE(lik_->ProjectJoints(pose_, &px));
   EXPECT_TRUE(lik_->LimbsInside(px, e));
   Joints reaching = pose_;
-  reaching.col(kRWrist) += Eigen::Vector3d(450, 0, 250);  // the hand far out to the side
+  reaching.col(kRWrist) +=
+      Eigen::Vector3d(450, 0, 250);  // the hand far out to the side
   ASSERT_TRUE(lik_->ProjectJoints(reaching, &px));
   EXPECT_FALSE(lik_->LimbsInside(px, e));
-  EXPECT_TRUE(lik_->HeadAndFootInBounds(px, e));  // criterion II does not look at hands
+  EXPECT_TRUE(
+      lik_->HeadAndFootInBounds(px, e));  // criterion II does not look at hands
 }
 
 TEST_F(LikelihoodTest, CriterionTwoRejectsAPoseShrunkInsideTheSilhouette) {
@@ -116,9 +126,12 @@ TEST_F(LikelihoodTest, CriterionTwoRejectsAPoseShrunkInsideTheSilhouette) {
   Joints2d px;
   ASSERT_TRUE(lik_->ProjectJoints(pose_, &px));
   EXPECT_TRUE(lik_->HeadAndFootInBounds(px, e));
-  // Scaled to 75 % about the pelvis: every limb stays inside, the head and feet do not reach the box.
+  // Scaled to 75 % about the pelvis: every limb stays inside, the head and feet
+  // do not reach the box.
   Joints shrunk = pose_;
-  for (int j = 0; j < kNumJoints; ++j) shrunk.col(j) = pose_.col(kPelvis) + 0.75 * (pose_.col(j) - pose_.col(kPelvis));
+  for (int j = 0; j < kNumJoints; ++j)
+    shrunk.col(j) =
+        pose_.col(kPelvis) + 0.75 * (pose_.col(j) - pose_.col(kPelvis));
   ASSERT_TRUE(lik_->ProjectJoints(shrunk, &px));
   EXPECT_TRUE(lik_->LimbsInside(px, e));
   EXPECT_FALSE(lik_->HeadAndFootInBounds(px, e));

@@ -1,8 +1,8 @@
 #include "core/metrics.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "core/pose.h"
 #include "core/synth_motion.h"
@@ -44,12 +44,15 @@ TEST(MetricsTest, ATurnIsHeadingErrorAndJointError) {
   const Joints truth = APose();
   const Eigen::Matrix3d turn = RotationFromOrientation({0, 0, 10 * M_PI / 180});
   Joints est;
-  for (int j = 0; j < kNumJoints; ++j) est.col(j) = turn * (truth.col(j) - truth.col(0)) + truth.col(0);
+  for (int j = 0; j < kNumJoints; ++j)
+    est.col(j) = turn * (truth.col(j) - truth.col(0)) + truth.col(0);
   const FrameMeasures m = MeasureFrame(est, truth);
   EXPECT_NEAR(m.rotation_error_deg.z(), 10, 1e-6);
   EXPECT_NEAR(m.rotation_error_deg.x(), 0, 1e-6);
-  EXPECT_GT(m.joint_error, 10);  // pelvis-relative errors include orientation (paper Table 1)
-  // Each joint moves by 2 r sin(5°) for its distance r from the vertical axis through the pelvis.
+  EXPECT_GT(m.joint_error,
+            10);  // pelvis-relative errors include orientation (paper Table 1)
+  // Each joint moves by 2 r sin(5°) for its distance r from the vertical axis
+  // through the pelvis.
   const int j = kHead;
   const double r = (truth.col(j) - truth.col(0)).head<2>().norm();
   EXPECT_NEAR(m.per_joint[j - 1], 2 * r * std::sin(5 * M_PI / 180), 1e-6);
@@ -68,7 +71,8 @@ TEST(MetricsTest, SummariesAndRuns) {
   FrameMeasures nan;
   nan.rotation_error_deg.setConstant(std::nan(""));
   acc.Add(nan);
-  EXPECT_TRUE(std::isfinite(acc.RotationErrorDeg()[0].mean));  // non-finite frames are left out
+  EXPECT_TRUE(std::isfinite(
+      acc.RotationErrorDeg()[0].mean));  // non-finite frames are left out
 }
 
 }  // namespace

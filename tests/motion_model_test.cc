@@ -1,8 +1,8 @@
 #include "core/motion_model.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "core/random.h"
 #include "core/synth_motion.h"
@@ -10,9 +10,11 @@
 namespace posestream::core {
 namespace {
 
-// A walk whose pelvis and heading follow known processes: constant velocity with
-// Gaussian acceleration noise, and a heading turning at a known rate with noise.
-PoseSequence KnownMotion(int frames, double sigma_acc, double mu_turn, double sigma_turn, uint64_t seed) {
+// A walk whose pelvis and heading follow known processes: constant velocity
+// with Gaussian acceleration noise, and a heading turning at a known rate with
+// noise.
+PoseSequence KnownMotion(int frames, double sigma_acc, double mu_turn,
+                         double sigma_turn, uint64_t seed) {
   WalkOptions w;
   w.frames = frames;
   w.seed = seed;
@@ -49,7 +51,8 @@ TEST(MotionModelTest, LearnsTheDynamicsOfKnownMotion) {
 }
 
 TEST(MotionModelTest, GapsSplitTheRunsOfTheDynamics) {
-  // Two runs far apart: a jump across the gap must not count as an acceleration.
+  // Two runs far apart: a jump across the gap must not count as an
+  // acceleration.
   PoseSequence a = KnownMotion(400, 1.0, 0.01, 0.001, 5);
   PoseSequence gapped;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -79,7 +82,8 @@ TEST(MotionModelTest, ReconstructsTrainingPoses) {
 }
 
 TEST(MotionModelTest, FileRoundTripsAndRefusesDamage) {
-  const MotionModel m = *TrainMotionModel({KnownMotion(300, 1.0, 0.01, 0.001, 7)});
+  const MotionModel m =
+      *TrainMotionModel({KnownMotion(300, 1.0, 0.01, 0.001, 7)});
   const std::string text = SerializeMotionModel(m);
   absl::StatusOr<MotionModel> back = ParseMotionModel(text);
   ASSERT_TRUE(back.ok()) << back.status();
@@ -89,16 +93,20 @@ TEST(MotionModelTest, FileRoundTripsAndRefusesDamage) {
   EXPECT_EQ(back->sample_g, m.sample_g);
   EXPECT_EQ(SerializeMotionModel(*back), text);
 
-  auto message = [](const std::string& t) { return std::string(ParseMotionModel(t).status().message()); };
+  auto message = [](const std::string& t) {
+    return std::string(ParseMotionModel(t).status().message());
+  };
   EXPECT_NE(message("hello").find("not a motion model"), std::string::npos);
-  EXPECT_NE(message(text.substr(0, text.size() / 2)).find("truncated"), std::string::npos);
+  EXPECT_NE(message(text.substr(0, text.size() / 2)).find("truncated"),
+            std::string::npos);
   std::string flipped = text;
   flipped[text.find("mean ") + 10] ^= 1;
   EXPECT_NE(message(flipped).find("checksum mismatch"), std::string::npos);
   std::string v2 = text;
   v2.replace(v2.find(" 1\n"), 3, " 2\n");
   EXPECT_FALSE(ParseMotionModel(v2).ok());
-  EXPECT_EQ(LoadMotionModel("/nonexistent.model").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(LoadMotionModel("/nonexistent.model").status().code(),
+            absl::StatusCode::kNotFound);
   const std::string path = testing::TempDir() + "/m.model";
   ASSERT_TRUE(SaveMotionModel(path, m).ok());
   EXPECT_TRUE(LoadMotionModel(path).ok());
@@ -110,7 +118,8 @@ TEST(MotionModelTest, RefusesTooLittleData) {
   EXPECT_FALSE(TrainMotionModel({tiny}).ok());
   TrainOptions bad;
   bad.variance_to_keep = 2;
-  EXPECT_FALSE(TrainMotionModel({KnownMotion(100, 1.0, 0.01, 0.001, 8)}, bad).ok());
+  EXPECT_FALSE(
+      TrainMotionModel({KnownMotion(100, 1.0, 0.01, 0.001, 8)}, bad).ok());
 }
 
 }  // namespace

@@ -19,23 +19,29 @@ struct Fixture {
   std::unique_ptr<EvidenceExtractor> extractor;
 };
 
-// The generated test dataset's C1 video and a model trained on its Walking_3 motion.
+// The generated test dataset's C1 video and a model trained on its Walking_3
+// motion.
 const Fixture& Data() {
   static const Fixture* data = [] {
     auto* f = new Fixture;
-    f->model = *TrainMotionModel({*ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3))});
+    f->model = *TrainMotionModel(
+        {*ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3))});
     f->model.shape = BodyShape::ForHeight(1750);
-    for (PartShape& p : f->model.shape.parts) {  // the training command's fitted width for this generator
+    for (PartShape& p :
+         f->model.shape.parts) {  // the training command's fitted width for
+                                  // this generator
       p.proximal_width *= 1.2;
       p.distal_width *= 1.2;
       p.proximal_depth *= 1.2;
       p.distal_depth *= 1.2;
     }
-    const TrialData trial = *ReadTrial(kDataset, TrialId{"S1", "Walking", 1, "C1"});
+    const TrialData trial =
+        *ReadTrial(kDataset, TrialId{"S1", "Walking", 1, "C1"});
     f->camera = *Camera::Create(trial.calibration);
     f->frames = *ReadVideoFrames(trial.video_path, -1);
     f->truth = *trial.ground_truth;
-    f->extractor = *EvidenceExtractor::Create({}, *ReadVideoFrames(trial.background_path, -1));
+    f->extractor = *EvidenceExtractor::Create(
+        {}, *ReadVideoFrames(trial.background_path, -1));
     return f;
   }();
   return *data;
@@ -61,7 +67,8 @@ TEST(ParticleFilterTest, SameSeedSameEstimatesOtherSeedOthers) {
   const auto a = RunFilter(o, 12), b = RunFilter(o, 12);
   o.seed = 2;
   const auto c = RunFilter(o, 12);
-  for (std::size_t f = 0; f < a.size(); ++f) EXPECT_TRUE(a[f].joints == b[f].joints) << f;
+  for (std::size_t f = 0; f < a.size(); ++f)
+    EXPECT_TRUE(a[f].joints == b[f].joints) << f;
   EXPECT_FALSE(a.back().joints == c.back().joints);
 }
 
@@ -90,7 +97,8 @@ TEST(ParticleFilterTest, CriteriaPruneAndReportRedraws) {
     EXPECT_LE(e.extra_rounds, o.max_extra_rounds);
   }
   EXPECT_GT(pruned, 0);
-  EXPECT_EQ(est[0].particles_evaluated, 200);  // frame 0: every particle sits on the true pose
+  EXPECT_EQ(est[0].particles_evaluated,
+            200);  // frame 0: every particle sits on the true pose
 }
 
 TEST(ParticleFilterTest, TracksTheGeneratedWalkWithinABound) {
@@ -99,12 +107,15 @@ TEST(ParticleFilterTest, TracksTheGeneratedWalkWithinABound) {
   const Fixture& d = Data();
   const auto est = RunFilter(o, 150);
   MetricsAccumulator m;
-  for (std::size_t f = 0; f < est.size(); ++f) m.Add(MeasureFrame(est[f].joints, d.truth.poses[f]));
-  std::printf("ICPF, 300 particles, 150 frames of C1: joint error %.1f mm, position error %.1f mm\n",
-              m.JointError().mean, m.PositionError().mean);
-  // A guard against a broken tracker, not the accuracy bars (those are measured on the
-  // full videos in docs/RESULTS.md): a lost track is metres off; this run measured
-  // 45.5 mm and 448 mm.
+  for (std::size_t f = 0; f < est.size(); ++f)
+    m.Add(MeasureFrame(est[f].joints, d.truth.poses[f]));
+  std::printf(
+      "ICPF, 300 particles, 150 frames of C1: joint error %.1f mm, position "
+      "error %.1f mm\n",
+      m.JointError().mean, m.PositionError().mean);
+  // A guard against a broken tracker, not the accuracy bars (those are measured
+  // on the full videos in docs/RESULTS.md): a lost track is metres off; this
+  // run measured 45.5 mm and 448 mm.
   EXPECT_LT(m.JointError().mean, 60);
   EXPECT_LT(m.PositionError().mean, 600);
   EXPECT_LE(m.LongestRunAbove(150), 30);
@@ -119,8 +130,10 @@ TEST(ParticleFilterTest, AutoInitialisationStartsNearTheTruth) {
   ASSERT_TRUE(filter->InitFromEvidence(e).ok());
   const Estimate first = filter->Step(e, 0);
   const FrameMeasures m = MeasureFrame(first.joints, d.truth.poses[0]);
-  std::printf("auto-initialisation: MPJPE %.1f mm, position %.1f mm, heading %.1f deg\n", m.mpjpe, m.position_error,
-              m.rotation_error_deg[2]);
+  std::printf(
+      "auto-initialisation: MPJPE %.1f mm, position %.1f mm, heading %.1f "
+      "deg\n",
+      m.mpjpe, m.position_error, m.rotation_error_deg[2]);
   EXPECT_LT(m.position_error, 400);
   ImageEvidence empty = e;
   empty.has_person = false;
@@ -143,17 +156,20 @@ TEST(ParticleFilterTest, SystematicResamplingCopiesInProportionToWeight) {
     EXPECT_TRUE(std::is_sorted(idx.begin(), idx.end()));
   }
   // Uniform weights copy every particle once.
-  const std::vector<int> same = SystematicResample(Eigen::VectorXd::Constant(4, 0.25), 0.1);
+  const std::vector<int> same =
+      SystematicResample(Eigen::VectorXd::Constant(4, 0.25), 0.1);
   EXPECT_EQ(same, (std::vector<int>{0, 1, 2, 3}));
 }
 
 TEST(ParticleFilterTest, RefusesBadOptions) {
   ParticleFilter::Options o;
   o.num_particles = 0;
-  EXPECT_FALSE(ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
+  EXPECT_FALSE(
+      ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
   o = {};
   o.diffusion_scale = -1;
-  EXPECT_FALSE(ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
+  EXPECT_FALSE(
+      ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
   EXPECT_FALSE(ParseAlgorithm("kalman").ok());
   EXPECT_EQ(*ParseAlgorithm("apsopf"), Algorithm::kApsopf);
 }

@@ -1,8 +1,8 @@
 #include "core/pose_csv.h"
 
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "core/random.h"
 
@@ -15,7 +15,9 @@ PoseSequence RandomSequenceWithGaps() {
   for (int64_t f : {0, 1, 2, 5, 6, 40, 41, 1000}) {
     Joints j;
     for (int c = 0; c < kNumJoints; ++c) {
-      j.col(c) = Eigen::Vector3d(rng.Uniform(-3000, 3000), rng.Uniform(-3000, 3000), rng.Uniform(0, 1800));
+      j.col(c) =
+          Eigen::Vector3d(rng.Uniform(-3000, 3000), rng.Uniform(-3000, 3000),
+                          rng.Uniform(0, 1800));
     }
     seq.Append(f, j);
   }
@@ -37,7 +39,8 @@ TEST(PoseCsvTest, GapsRoundTripBitExactly) {
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_EQ(back->frames, seq.frames);
   ASSERT_EQ(back->size(), seq.size());
-  for (std::size_t i = 0; i < seq.size(); ++i) EXPECT_TRUE(back->poses[i] == seq.poses[i]);
+  for (std::size_t i = 0; i < seq.size(); ++i)
+    EXPECT_TRUE(back->poses[i] == seq.poses[i]);
   EXPECT_NE(back->Find(40), nullptr);
   EXPECT_EQ(back->Find(3), nullptr);
   EXPECT_EQ(back->Find(2000), nullptr);
@@ -46,7 +49,8 @@ TEST(PoseCsvTest, GapsRoundTripBitExactly) {
 TEST(PoseCsvTest, RefusesMalformedFilesWithTheLine) {
   const std::string good = FormatPoseCsv(RandomSequenceWithGaps());
   const std::string header = PoseCsvHeader() + "\n";
-  const std::string row = good.substr(header.size(), good.find('\n', header.size()) - header.size());
+  const std::string row = good.substr(
+      header.size(), good.find('\n', header.size()) - header.size());
 
   auto message = [](const std::string& text) {
     absl::StatusOr<PoseSequence> r = ParsePoseCsv(text);
@@ -55,16 +59,22 @@ TEST(PoseCsvTest, RefusesMalformedFilesWithTheLine) {
   };
   EXPECT_NE(message("").find("header"), std::string::npos);
   EXPECT_NE(message("frame,a,b\n").find("header"), std::string::npos);
-  EXPECT_NE(message(header + "0,1,2\n").find("line 2: expected 46 fields"), std::string::npos);
-  EXPECT_NE(message(header + row + "\n" + row + "\n").find("line 3: frame 0 does not follow"), std::string::npos);
+  EXPECT_NE(message(header + "0,1,2\n").find("line 2: expected 46 fields"),
+            std::string::npos);
+  EXPECT_NE(message(header + row + "\n" + row + "\n")
+                .find("line 3: frame 0 does not follow"),
+            std::string::npos);
   std::string nan_row = row;
   nan_row.replace(nan_row.find(',') + 1, 0, "nan");
-  EXPECT_NE(message(header + nan_row + "\n").find("not a finite number"), std::string::npos);
+  EXPECT_NE(message(header + nan_row + "\n").find("not a finite number"),
+            std::string::npos);
   std::string neg = row;
   neg.replace(0, 1, "-1");
-  EXPECT_NE(message(header + neg + "\n").find("non-negative integer"), std::string::npos);
+  EXPECT_NE(message(header + neg + "\n").find("non-negative integer"),
+            std::string::npos);
   // Windows line ends and a trailing empty line are fine.
-  std::string crlf = header.substr(0, header.size() - 1) + "\r\n" + row + "\r\n\n";
+  std::string crlf =
+      header.substr(0, header.size() - 1) + "\r\n" + row + "\r\n\n";
   EXPECT_TRUE(ParsePoseCsv(crlf).ok());
 }
 

@@ -1,9 +1,9 @@
 #include "core/pose.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "core/random.h"
 #include "core/synth_motion.h"
@@ -14,8 +14,10 @@ namespace {
 TEST(PoseTest, OrientationRoundTrips) {
   Rng rng(3);
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector3d o(rng.Uniform(-1.2, 1.2), rng.Uniform(-1.4, 1.4), rng.Uniform(-3.1, 3.1));
-    const Eigen::Vector3d back = OrientationFromRotation(RotationFromOrientation(o));
+    const Eigen::Vector3d o(rng.Uniform(-1.2, 1.2), rng.Uniform(-1.4, 1.4),
+                            rng.Uniform(-3.1, 3.1));
+    const Eigen::Vector3d back =
+        OrientationFromRotation(RotationFromOrientation(o));
     EXPECT_NEAR((back - o).norm(), 0, 1e-9) << o.transpose();
   }
 }
@@ -23,13 +25,15 @@ TEST(PoseTest, OrientationRoundTrips) {
 TEST(PoseTest, JointsToStateToJointsOnAWalk) {
   WalkOptions options;
   options.frames = 300;
-  absl::StatusOr<std::vector<WalkFrame>> walk = GenerateWalk(options, SynthBody{});
+  absl::StatusOr<std::vector<WalkFrame>> walk =
+      GenerateWalk(options, SynthBody{});
   ASSERT_TRUE(walk.ok());
   double worst = 0;
   for (const WalkFrame& f : *walk) {
     absl::StatusOr<PoseState> s = StateFromJoints(f.joints);
     ASSERT_TRUE(s.ok()) << s.status();
-    worst = std::max(worst, (JointsFromState(*s) - f.joints).colwise().norm().maxCoeff());
+    worst = std::max(
+        worst, (JointsFromState(*s) - f.joints).colwise().norm().maxCoeff());
     // Upright walking: small tilts, the heading is the free angle.
     EXPECT_LT(std::abs(s->orientation.x()), 0.3);
     EXPECT_LT(std::abs(s->orientation.y()), 0.3);
@@ -49,7 +53,8 @@ TEST(PoseTest, BodyFrameOfAnUprightPoseFacingY) {
   absl::StatusOr<PoseState> s = StateFromJoints(j);
   ASSERT_TRUE(s.ok());
   EXPECT_NEAR(s->orientation.norm(), 0, 1e-12);
-  EXPECT_NEAR((s->local.col(kThorax - 1) - Eigen::Vector3d(0, 0, 500)).norm(), 0, 1e-9);
+  EXPECT_NEAR((s->local.col(kThorax - 1) - Eigen::Vector3d(0, 0, 500)).norm(),
+              0, 1e-9);
 }
 
 TEST(PoseTest, RotatingThePoseChangesOnlyTheHeading) {
@@ -59,7 +64,8 @@ TEST(PoseTest, RotatingThePoseChangesOnlyTheHeading) {
   const PoseState s = *StateFromJoints(j);
   const Eigen::Matrix3d turn = RotationFromOrientation({0, 0, 0.7});
   Joints turned;
-  for (int k = 0; k < kNumJoints; ++k) turned.col(k) = turn * (j.col(k) - j.col(0)) + j.col(0);
+  for (int k = 0; k < kNumJoints; ++k)
+    turned.col(k) = turn * (j.col(k) - j.col(0)) + j.col(0);
   const PoseState t = *StateFromJoints(turned);
   EXPECT_NEAR(WrapAngle(t.orientation.z() - s.orientation.z()), 0.7, 1e-9);
   EXPECT_NEAR((t.local - s.local).cwiseAbs().maxCoeff(), 0, 1e-9);
@@ -78,7 +84,8 @@ TEST(PoseTest, DegeneratePosesAreRefused) {
 
 TEST(PoseTest, WrapAngle) {
   EXPECT_NEAR(WrapAngle(3 * std::numbers::pi), std::numbers::pi, 1e-12);
-  EXPECT_NEAR(WrapAngle(-3 * std::numbers::pi / 2), std::numbers::pi / 2, 1e-12);
+  EXPECT_NEAR(WrapAngle(-3 * std::numbers::pi / 2), std::numbers::pi / 2,
+              1e-12);
   EXPECT_NEAR(WrapAngle(0.25), 0.25, 1e-15);
 }
 

@@ -1,8 +1,8 @@
 #include "core/renderer.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "core/synth_motion.h"
@@ -10,7 +10,8 @@
 namespace posestream::core {
 namespace {
 
-// A distortion-free camera at the world origin looking along +z (world = camera frame).
+// A distortion-free camera at the world origin looking along +z (world = camera
+// frame).
 Camera PinholeCamera() {
   Calibration cal;
   cal.fx = cal.fy = 800;
@@ -29,11 +30,12 @@ std::unique_ptr<BodyRenderer> MakeRenderer() {
 TEST(RendererTest, CylinderMaskMatchesAnalyticAreaAndBox) {
   const Camera camera = PinholeCamera();
   const double f = 800, r = 100, half = 500, depth = 5000;
-  const PlacedPart cylinder = MakeRoundPart({0, -half, depth}, {0, half, depth}, r, r);
+  const PlacedPart cylinder =
+      MakeRoundPart({0, -half, depth}, {0, half, depth}, r, r);
   RenderedBody out;
   ASSERT_TRUE(MakeRenderer()->RenderParts({&cylinder, 1}, camera, &out).ok());
-  // Silhouette width of a cylinder at distance d: 2 f r / sqrt(d^2 - r^2); its length
-  // reaches f * half / (d - r) at the near rim of each end.
+  // Silhouette width of a cylinder at distance d: 2 f r / sqrt(d^2 - r^2); its
+  // length reaches f * half / (d - r) at the near rim of each end.
   const double width = 2 * f * r / std::sqrt(depth * depth - r * r);
   const double height = 2 * f * half / (depth - r);
   EXPECT_NEAR(out.bounds.width, width, 1.5);
@@ -49,18 +51,22 @@ TEST(RendererTest, CylinderMaskMatchesAnalyticAreaAndBox) {
 
 TEST(RendererTest, ConeIsNarrowerAtItsThinEnd) {
   const Camera camera = PinholeCamera();
-  const PlacedPart cone = MakeRoundPart({0, -400, 4000}, {0, 400, 4000}, 120, 40);
+  const PlacedPart cone =
+      MakeRoundPart({0, -400, 4000}, {0, 400, 4000}, 120, 40);
   RenderedBody out;
   ASSERT_TRUE(MakeRenderer()->RenderParts({&cone, 1}, camera, &out).ok());
-  const int top = out.bounds.y + 3, bottom = out.bounds.y + out.bounds.height - 4;
-  const int wide = cv::countNonZero(out.mask.row(top)), narrow = cv::countNonZero(out.mask.row(bottom));
+  const int top = out.bounds.y + 3,
+            bottom = out.bounds.y + out.bounds.height - 4;
+  const int wide = cv::countNonZero(out.mask.row(top)),
+            narrow = cv::countNonZero(out.mask.row(bottom));
   EXPECT_NEAR(wide, 2 * 800 * 120 / 4000.0, 2.5);
   EXPECT_NEAR(narrow, 2 * 800 * 40 / 4000.0, 2.5);
 }
 
 TEST(RendererTest, OutlineIsTheMaskBoundary) {
   const Camera camera = PinholeCamera();
-  const PlacedPart cylinder = MakeRoundPart({0, -500, 5000}, {0, 500, 5000}, 100, 100);
+  const PlacedPart cylinder =
+      MakeRoundPart({0, -500, 5000}, {0, 500, 5000}, 100, 100);
   RenderedBody out;
   ASSERT_TRUE(MakeRenderer()->RenderParts({&cylinder, 1}, camera, &out).ok());
   cv::Mat outside_mask;
@@ -79,7 +85,8 @@ TEST(RendererTest, BodyCoversItsJointsAndScales) {
   cal.fx = cal.fy = 760;
   cal.cx = 320;
   cal.cy = 240;
-  const Eigen::Vector3d centre = joints.col(kPelvis) + Eigen::Vector3d(0, -4000, 0);
+  const Eigen::Vector3d centre =
+      joints.col(kPelvis) + Eigen::Vector3d(0, -4000, 0);
   cal.rotation << 1, 0, 0, 0, 0, -1, 0, 1, 0;
   cal.translation = -cal.rotation * centre;
   const Camera camera = *Camera::Create(cal);
@@ -87,16 +94,19 @@ TEST(RendererTest, BodyCoversItsJointsAndScales) {
   const BodyShape shape = BodyShape::ForHeight(1750);
   RenderedBody full, quarter;
   ASSERT_TRUE(renderer->Render(joints, shape, camera, &full).ok());
-  ASSERT_TRUE(renderer->Render(joints, shape, camera.Scaled(0.25), &quarter).ok());
+  ASSERT_TRUE(
+      renderer->Render(joints, shape, camera.Scaled(0.25), &quarter).ok());
   for (int j = 0; j < kNumJoints; ++j) {
     const Eigen::Vector2d px = *camera.Project(joints.col(j));
-    EXPECT_EQ(full.mask.at<uint8_t>(static_cast<int>(std::lround(px.y())), static_cast<int>(std::lround(px.x()))),
+    EXPECT_EQ(full.mask.at<uint8_t>(static_cast<int>(std::lround(px.y())),
+                                    static_cast<int>(std::lround(px.x()))),
               255)
         << kJointNames[j];
   }
   // About 1.75 m tall at 4 m: f * 1750 / 4000 px.
   EXPECT_NEAR(full.bounds.height, 760 * 1750 / 4000.0, 25);
-  const double ratio = cv::countNonZero(quarter.mask) / static_cast<double>(cv::countNonZero(full.mask));
+  const double ratio = cv::countNonZero(quarter.mask) /
+                       static_cast<double>(cv::countNonZero(full.mask));
   EXPECT_NEAR(ratio, 1.0 / 16, 0.01);
   EXPECT_EQ(quarter.mask.cols, 160);
 }
@@ -108,9 +118,11 @@ TEST(RendererTest, RefusesBadOptions) {
 }
 
 TEST(RendererTest, ShapeForHeightScalesAndValidates) {
-  const BodyShape tall = BodyShape::ForHeight(1900), small = BodyShape::ForHeight(1500);
+  const BodyShape tall = BodyShape::ForHeight(1900),
+                  small = BodyShape::ForHeight(1500);
   EXPECT_TRUE(tall.Validate().ok());
-  EXPECT_GT(tall.parts[kTorso].proximal_width, small.parts[kTorso].proximal_width);
+  EXPECT_GT(tall.parts[kTorso].proximal_width,
+            small.parts[kTorso].proximal_width);
   BodyShape bad = tall;
   bad.parts[kHeadPart].distal_width = -1;
   EXPECT_FALSE(bad.Validate().ok());

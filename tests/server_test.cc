@@ -1,17 +1,17 @@
-// The service on a real channel: an in-process server on 127.0.0.1 and a client stub.
-#include <chrono>
-#include <thread>
-
+// The service on a real channel: an in-process server on 127.0.0.1 and a client
+// stub.
 #include <arpa/inet.h>
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <grpcpp/generic/generic_stub.h>
-#include <grpcpp/grpcpp.h>
-#include <gtest/gtest.h>
+#include <chrono>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "core/humaneva.h"
 #include "core/tracking_session.h"
@@ -41,10 +41,14 @@ struct Data {
 const Data& TestData() {
   static const Data* d = [] {
     auto* d = new Data;
-    d->model = *core::TrainMotionModel({*core::ReadPoseCsv(core::MotionPath(kDataset, "S1", "Walking", 3))});
-    d->trial = *core::ReadTrial(kDataset, core::TrialId{"S1", "Walking", 1, "C1"});
-    const std::vector<cv::Mat> video = *core::ReadVideoFrames(d->trial.video_path, 100);
-    const std::vector<cv::Mat> background = *core::ReadVideoFrames(d->trial.background_path, 20);
+    d->model = *core::TrainMotionModel(
+        {*core::ReadPoseCsv(core::MotionPath(kDataset, "S1", "Walking", 3))});
+    d->trial =
+        *core::ReadTrial(kDataset, core::TrialId{"S1", "Walking", 1, "C1"});
+    const std::vector<cv::Mat> video =
+        *core::ReadVideoFrames(d->trial.video_path, 100);
+    const std::vector<cv::Mat> background =
+        *core::ReadVideoFrames(d->trial.background_path, 20);
     for (const cv::Mat& f : video) d->frames.push_back(Jpeg(f));
     for (const cv::Mat& f : background) d->background.push_back(Jpeg(f));
     return d;
@@ -83,12 +87,13 @@ std::unique_ptr<core::TrackingSession> Offline(int particles = 60) {
   c.initial_pose = d.trial.ground_truth->poses.front();
   core::JpegDecoder decoder(c.jpeg);
   std::vector<cv::Mat> background;
-  for (const std::string& b : d.background) background.push_back(*decoder.Decode(b));
+  for (const std::string& b : d.background)
+    background.push_back(*decoder.Decode(b));
   return *core::TrackingSession::Create(c, background);
 }
 
-// grpc.health.v1.Health/Check for the whole server, through a generic stub: returns
-// the status enum (1 SERVING, 2 NOT_SERVING) or -1.
+// grpc.health.v1.Health/Check for the whole server, through a generic stub:
+// returns the status enum (1 SERVING, 2 NOT_SERVING) or -1.
 int HealthStatus(const std::shared_ptr<grpc::Channel>& channel) {
   grpc::GenericStub stub(channel);
   grpc::ClientContext ctx;
@@ -99,21 +104,25 @@ int HealthStatus(const std::shared_ptr<grpc::Channel>& channel) {
   std::condition_variable cv;
   bool done = false;
   grpc::Status status;
-  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
-                 [&](grpc::Status s) {
+  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(),
+                 &request, &response, [&](grpc::Status s) {
                    std::lock_guard<std::mutex> lock(mu);
                    status = s;
                    done = true;
                    cv.notify_one();
                  });
   std::unique_lock<std::mutex> lock(mu);
-  if (!cv.wait_for(lock, std::chrono::seconds(6), [&] { return done; }) || !status.ok()) return -1;
+  if (!cv.wait_for(lock, std::chrono::seconds(6), [&] { return done; }) ||
+      !status.ok())
+    return -1;
   std::vector<grpc::Slice> slices;
   if (!response.Dump(&slices).ok()) return -1;
   std::string bytes;
-  for (const grpc::Slice& sl : slices) bytes.append(reinterpret_cast<const char*>(sl.begin()), sl.size());
+  for (const grpc::Slice& sl : slices)
+    bytes.append(reinterpret_cast<const char*>(sl.begin()), sl.size());
   // HealthCheckResponse{status = 1}: field 1, varint.
-  return bytes.size() == 2 && bytes[0] == 0x08 ? bytes[1] : (bytes.empty() ? 0 : -1);
+  return bytes.size() == 2 && bytes[0] == 0x08 ? bytes[1]
+                                               : (bytes.empty() ? 0 : -1);
 }
 
 // GET http://127.0.0.1:port/path over a plain socket, with a receive timeout.
@@ -127,7 +136,8 @@ std::string HttpGet(int port, const std::string& path) {
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   std::string out;
   if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0) {
-    const std::string req = "GET " + path + " HTTP/1.0\r\nHost: localhost\r\n\r\n";
+    const std::string req =
+        "GET " + path + " HTTP/1.0\r\nHost: localhost\r\n\r\n";
     if (write(fd, req.data(), req.size()) == static_cast<ssize_t>(req.size())) {
       char buf[4096];
       ssize_t n;
@@ -143,16 +153,20 @@ class ServerTest : public testing::Test {
   void StartServer(TrackerServer::Options o = {}) {
     o.address = "127.0.0.1:0";
     server_ = *TrackerServer::Start(o, {{"walking", TestData().model}});
-    channel_ = grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()), grpc::InsecureChannelCredentials());
+    channel_ =
+        grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
+                            grpc::InsecureChannelCredentials());
     stub_ = v1::PoseTracker::NewStub(channel_);
   }
   void SetUp() override { StartServer(); }
 
   std::string Create(const std::string& id, int particles = 60) {
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    ctx.set_deadline(std::chrono::system_clock::now() +
+                     std::chrono::seconds(30));
     v1::Session s;
-    const grpc::Status st = stub_->CreateSession(&ctx, Request(id, particles), &s);
+    const grpc::Status st =
+        stub_->CreateSession(&ctx, Request(id, particles), &s);
     EXPECT_TRUE(st.ok()) << st.error_message();
     return s.session_id();
   }
@@ -165,11 +179,13 @@ class ServerTest : public testing::Test {
     Stream s;
     s.ctx = std::make_unique<grpc::ClientContext>();
     s.ctx->AddMetadata("x-session-id", id);
-    s.ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    s.ctx->set_deadline(std::chrono::system_clock::now() +
+                        std::chrono::seconds(60));
     s.rw = stub_->Track(s.ctx.get());
     return s;
   }
-  static v1::PoseEstimate Send(Stream& s, int64_t index, const std::string& jpeg) {
+  static v1::PoseEstimate Send(Stream& s, int64_t index,
+                               const std::string& jpeg) {
     v1::Frame f;
     f.set_frame_index(index);
     f.set_jpeg(jpeg);
@@ -182,7 +198,8 @@ class ServerTest : public testing::Test {
     s.rw->WritesDone();
     return s.rw->Finish();
   }
-  static void ExpectSame(const v1::PoseEstimate& e, const core::FrameResult& r) {
+  static void ExpectSame(const v1::PoseEstimate& e,
+                         const core::FrameResult& r) {
     ASSERT_FALSE(e.has_error()) << e.error().message();
     ASSERT_EQ(e.frame_index(), r.frame_index);
     ASSERT_EQ(e.pose().joints_size(), core::kNumJoints);
@@ -224,7 +241,8 @@ TEST_F(ServerTest, BadFramesGetErrorsAndLeaveTheFilterAsItWas) {
   cv::resize(*core::JpegDecoder({}).Decode(frames[2]), small, {320, 240});
   std::vector<uint8_t> png;
   cv::imencode(".png", small, png);
-  // A tiny JPEG whose header declares 16000x16000 (the SOF0 height and width bytes patched).
+  // A tiny JPEG whose header declares 16000x16000 (the SOF0 height and width
+  // bytes patched).
   std::string huge = Jpeg(cv::Mat(8, 8, CV_8UC3, cv::Scalar(50, 60, 70)));
   const std::size_t sof = huge.find("\xff\xc0");
   ASSERT_NE(sof, std::string::npos);
@@ -240,17 +258,21 @@ TEST_F(ServerTest, BadFramesGetErrorsAndLeaveTheFilterAsItWas) {
   };
   auto offline = Offline();
   Stream s = Open(id);
-  for (int f = 0; f < 2; ++f) ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+  for (int f = 0; f < 2; ++f)
+    ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
   for (const auto& [what, bytes] : bad) {
     const v1::PoseEstimate e = Send(s, 2, bytes);
     EXPECT_TRUE(e.has_error()) << what;
     EXPECT_EQ(e.error().code(), grpc::StatusCode::INVALID_ARGUMENT) << what;
     EXPECT_FALSE(e.error().message().empty()) << what;
   }
-  const v1::PoseEstimate repeated = Send(s, 1, frames[2]);  // an index that does not increase
+  const v1::PoseEstimate repeated =
+      Send(s, 1, frames[2]);  // an index that does not increase
   EXPECT_TRUE(repeated.has_error());
-  EXPECT_NE(repeated.error().message().find("does not follow"), std::string::npos);
-  for (int f = 2; f < 5; ++f) ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+  EXPECT_NE(repeated.error().message().find("does not follow"),
+            std::string::npos);
+  for (int f = 2; f < 5; ++f)
+    ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
   EXPECT_TRUE(Close(s).ok());
 }
 
@@ -272,9 +294,11 @@ TEST_F(ServerTest, StreamLevelFailures) {
   v1::Session s;
   v1::CreateSessionRequest other = Request("busy");
   other.mutable_tracker()->set_num_particles(61);
-  EXPECT_EQ(stub_->CreateSession(&ctx, other, &s).error_code(), grpc::StatusCode::ALREADY_EXISTS);
+  EXPECT_EQ(stub_->CreateSession(&ctx, other, &s).error_code(),
+            grpc::StatusCode::ALREADY_EXISTS);
   grpc::ClientContext ctx2;
-  EXPECT_TRUE(stub_->CreateSession(&ctx2, Request("busy"), &s).ok());  // identical: idempotent
+  EXPECT_TRUE(stub_->CreateSession(&ctx2, Request("busy"), &s)
+                  .ok());  // identical: idempotent
   EXPECT_EQ(s.session_id(), "busy");
 }
 
@@ -287,7 +311,8 @@ TEST_F(ServerTest, SessionLimitGivesResourceExhausted) {
   Create("b");
   grpc::ClientContext ctx;
   v1::Session s;
-  EXPECT_EQ(stub_->CreateSession(&ctx, Request("c"), &s).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(stub_->CreateSession(&ctx, Request("c"), &s).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
   grpc::ClientContext close_ctx;
   v1::CloseSessionRequest close;
   close.set_session_id("a");
@@ -301,12 +326,14 @@ TEST_F(ServerTest, ReconnectingContinuesTheSession) {
   const auto& frames = TestData().frames;
   {
     Stream s = Open(id);
-    for (int f = 0; f < 5; ++f) ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+    for (int f = 0; f < 5; ++f)
+      ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
     s.ctx->TryCancel();  // the client goes away mid-stream
     s.rw->Finish();
   }
-  // The cancelled stream's end reaches the server asynchronously: until then the
-  // session is still busy (FAILED_PRECONDITION), so retry for a bounded time.
+  // The cancelled stream's end reaches the server asynchronously: until then
+  // the session is still busy (FAILED_PRECONDITION), so retry for a bounded
+  // time.
   v1::Frame f;
   f.set_frame_index(5);
   f.set_jpeg(frames[5]);
@@ -315,12 +342,14 @@ TEST_F(ServerTest, ReconnectingContinuesTheSession) {
   for (int attempt = 0; attempt < 100; ++attempt) {
     if (s.rw->Write(f) && s.rw->Read(&e)) break;
     const grpc::Status st = s.rw->Finish();
-    ASSERT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << st.error_message();
+    ASSERT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
+        << st.error_message();
     std::this_thread::sleep_for(milliseconds(20));
     s = Open(id);
   }
   ExpectSame(e, *offline->ProcessJpeg(5, frames[5]));
-  for (int k = 6; k < 10; ++k) ExpectSame(Send(s, k, frames[k]), *offline->ProcessJpeg(k, frames[k]));
+  for (int k = 6; k < 10; ++k)
+    ExpectSame(Send(s, k, frames[k]), *offline->ProcessJpeg(k, frames[k]));
   EXPECT_TRUE(Close(s).ok());
 }
 
@@ -346,7 +375,8 @@ TEST_F(ServerTest, IdleSessionIsReaped) {
 
 TEST_F(ServerTest, EightConcurrentStreams) {
   std::vector<std::string> ids;
-  for (int i = 0; i < 8; ++i) ids.push_back(Create("many" + std::to_string(i), 30));
+  for (int i = 0; i < 8; ++i)
+    ids.push_back(Create("many" + std::to_string(i), 30));
   std::vector<std::thread> clients;
   std::atomic<int> answered{0}, failed{0};
   for (const std::string& id : ids) {
@@ -377,14 +407,20 @@ TEST_F(ServerTest, MetricsAreServedAsPrometheusText) {
   EXPECT_TRUE(Close(s).ok());
   const std::string text = server_->metrics().Text();
   EXPECT_NE(text.find("posestream_frames_total 2"), std::string::npos) << text;
-  EXPECT_NE(text.find("posestream_frame_errors_total{reason=\"INVALID_ARGUMENT\"} 1"), std::string::npos) << text;
+  EXPECT_NE(
+      text.find("posestream_frame_errors_total{reason=\"INVALID_ARGUMENT\"} 1"),
+      std::string::npos)
+      << text;
   EXPECT_NE(text.find("posestream_active_sessions 1"), std::string::npos);
-  EXPECT_NE(text.find("posestream_stage_latency_seconds_bucket{stage=\"filter\""), std::string::npos);
+  EXPECT_NE(
+      text.find("posestream_stage_latency_seconds_bucket{stage=\"filter\""),
+      std::string::npos);
   const int port = server_->metrics_port();
   ASSERT_GT(port, 0);
   const std::string http = HttpGet(port, "/metrics");
   EXPECT_NE(http.find("200 OK"), std::string::npos) << http.substr(0, 200);
-  EXPECT_NE(http.find("posestream_particles_evaluated_total"), std::string::npos);
+  EXPECT_NE(http.find("posestream_particles_evaluated_total"),
+            std::string::npos);
 }
 
 TEST_F(ServerTest, RefusesOversizedMessagesAndTooManyBackgroundFrames) {
@@ -396,14 +432,18 @@ TEST_F(ServerTest, RefusesOversizedMessagesAndTooManyBackgroundFrames) {
   grpc::ClientContext ctx;
   v1::Session s;
   // 20 background frames of ~30 KB: over the message limit.
-  EXPECT_EQ(stub_->CreateSession(&ctx, Request("big"), &s).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(stub_->CreateSession(&ctx, Request("big"), &s).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
   v1::CreateSessionRequest six = Request("six");
-  six.mutable_background_jpeg()->DeleteSubrange(1, six.background_jpeg_size() - 1);
-  for (int i = 0; i < 5; ++i) six.add_background_jpeg(six.background_jpeg(0).substr(0, 10));
+  six.mutable_background_jpeg()->DeleteSubrange(1,
+                                                six.background_jpeg_size() - 1);
+  for (int i = 0; i < 5; ++i)
+    six.add_background_jpeg(six.background_jpeg(0).substr(0, 10));
   grpc::ClientContext ctx2;
   const grpc::Status st = stub_->CreateSession(&ctx2, six, &s);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(st.error_message().find("background JPEGs"), std::string::npos) << st.error_message();
+  EXPECT_NE(st.error_message().find("background JPEGs"), std::string::npos)
+      << st.error_message();
 }
 
 TEST_F(ServerTest, KeepalivePingFloodsAreCutOff) {
@@ -417,8 +457,9 @@ TEST_F(ServerTest, KeepalivePingFloodsAreCutOff) {
   args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 1000);
   args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
-  auto channel = grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(server_->port()),
-                                           grpc::InsecureChannelCredentials(), args);
+  auto channel =
+      grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(server_->port()),
+                                grpc::InsecureChannelCredentials(), args);
   auto stub = v1::PoseTracker::NewStub(channel);
   grpc::ClientContext ctx;
   ctx.AddMetadata("x-session-id", id);
@@ -453,9 +494,11 @@ TEST_F(ServerTest, ShutdownDrainsOpenStreamsWithinItsGrace) {
   v1::Frame f;
   late.rw->Write(f);
   EXPECT_EQ(Close(late).error_code(), grpc::StatusCode::UNAVAILABLE);
-  // A stream still open when the server stops: Shutdown returns within its grace.
+  // A stream still open when the server stops: Shutdown returns within its
+  // grace.
   Stream stuck = Open("nobody-but-open");
-  std::thread stopper([this] { server_->Shutdown(std::chrono::milliseconds(2000)); });
+  std::thread stopper(
+      [this] { server_->Shutdown(std::chrono::milliseconds(2000)); });
   stopper.join();
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(4));
   grpc::ClientContext ctx;

@@ -1,8 +1,9 @@
-// The generator, the camera and the CSV agree: background subtraction against the
-// background video gives a silhouette that holds every projected ground-truth joint.
-#include <cstdlib>
-
+// The generator, the camera and the CSV agree: background subtraction against
+// the background video gives a silhouette that holds every projected
+// ground-truth joint.
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
 #include "core/background_model.h"
@@ -11,9 +12,11 @@
 namespace posestream::core {
 namespace {
 
-// POSESTREAM_DATASET measures another generated dataset (e.g. the full-size one).
-const std::string kDataset =
-    std::getenv("POSESTREAM_DATASET") ? std::getenv("POSESTREAM_DATASET") : POSESTREAM_TEST_DATASET;
+// POSESTREAM_DATASET measures another generated dataset (e.g. the full-size
+// one).
+const std::string kDataset = std::getenv("POSESTREAM_DATASET")
+                                 ? std::getenv("POSESTREAM_DATASET")
+                                 : POSESTREAM_TEST_DATASET;
 
 class SilhouetteTest : public testing::TestWithParam<std::string> {};
 
@@ -24,13 +27,16 @@ TEST_P(SilhouetteTest, HoldsEveryProjectedJointInAlmostEveryFrame) {
   absl::StatusOr<TrialData> trial = ReadTrial(kDataset, id, need_truth);
   ASSERT_TRUE(trial.ok()) << trial.status();
   const Camera camera = *Camera::Create(trial->calibration);
-  absl::StatusOr<std::vector<cv::Mat>> background = ReadVideoFrames(trial->background_path, -1);
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      ReadVideoFrames(trial->background_path, -1);
   ASSERT_TRUE(background.ok());
-  absl::StatusOr<std::unique_ptr<BackgroundModel>> model = BackgroundModel::Create({}, *background);
+  absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
+      BackgroundModel::Create({}, *background);
   ASSERT_TRUE(model.ok()) << model.status();
   absl::StatusOr<VideoReader> video = VideoReader::Open(trial->video_path);
   ASSERT_TRUE(video.ok());
-  const cv::Mat dilate_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11});  // 5 px
+  const cv::Mat dilate_kernel =
+      cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11});  // 5 px
   cv::Mat frame, dilated;
   int frames = 0, holding = 0;
   for (int64_t f = 0; video->Read(&frame); ++f) {
@@ -42,8 +48,10 @@ TEST_P(SilhouetteTest, HoldsEveryProjectedJointInAlmostEveryFrame) {
     bool all = true;
     for (int j = 0; j < kNumJoints; ++j) {
       const Eigen::Vector2d px = *camera.Project(truth->col(j));
-      const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
-      all &= u >= 0 && v >= 0 && u < dilated.cols && v < dilated.rows && dilated.at<uint8_t>(v, u) != 0;
+      const int u = static_cast<int>(std::lround(px.x())),
+                v = static_cast<int>(std::lround(px.y()));
+      all &= u >= 0 && v >= 0 && u < dilated.cols && v < dilated.rows &&
+             dilated.at<uint8_t>(v, u) != 0;
     }
     ++frames;
     holding += all;
@@ -51,19 +59,23 @@ TEST_P(SilhouetteTest, HoldsEveryProjectedJointInAlmostEveryFrame) {
   ASSERT_EQ(frames, static_cast<int>(trial->ground_truth->size()));
   const double fraction = static_cast<double>(holding) / frames;
   RecordProperty("fraction", std::to_string(fraction));
-  std::printf("%s: all 15 joints inside the 5 px dilated silhouette in %d of %d frames (%.1f %%)\n",
-              GetParam().c_str(), holding, frames, 100 * fraction);
+  std::printf(
+      "%s: all 15 joints inside the 5 px dilated silhouette in %d of %d frames "
+      "(%.1f %%)\n",
+      GetParam().c_str(), holding, frames, 100 * fraction);
   EXPECT_GE(fraction, 0.95);
 }
 
-INSTANTIATE_TEST_SUITE_P(Cameras, SilhouetteTest, testing::Values("C1", "C2", "C3"));
+INSTANTIATE_TEST_SUITE_P(Cameras, SilhouetteTest,
+                         testing::Values("C1", "C2", "C3"));
 
 TEST(BackgroundModelTest, EmptySceneHasNoPersonAndBadInputIsRefused) {
   absl::StatusOr<std::vector<cv::Mat>> background =
       ReadVideoFrames(BackgroundVideoPath(kDataset, "C1"), -1);
   ASSERT_TRUE(background.ok());
   std::vector<cv::Mat> learn(background->begin(), background->begin() + 20);
-  absl::StatusOr<std::unique_ptr<BackgroundModel>> model = BackgroundModel::Create({}, learn);
+  absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
+      BackgroundModel::Create({}, learn);
   ASSERT_TRUE(model.ok());
   absl::StatusOr<Silhouette> s = (*model)->Extract(background->back());
   ASSERT_TRUE(s.ok());
@@ -73,7 +85,8 @@ TEST(BackgroundModelTest, EmptySceneHasNoPersonAndBadInputIsRefused) {
   EXPECT_FALSE((*model)->Extract(cv::Mat(480, 640, CV_8UC1)).ok());
   BackgroundModel::Options limited;
   limited.max_frames = 5;
-  const absl::Status too_many = BackgroundModel::Create(limited, learn).status();
+  const absl::Status too_many =
+      BackgroundModel::Create(limited, learn).status();
   EXPECT_EQ(too_many.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(too_many.message().find("limit"), std::string::npos);
   EXPECT_FALSE(BackgroundModel::Create({}, {}).ok());

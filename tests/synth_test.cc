@@ -1,10 +1,10 @@
 #include "core/synth.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-
-#include <gtest/gtest.h>
 
 #include "core/synth_motion.h"
 
@@ -24,7 +24,8 @@ TEST(SynthTest, CamerasAreLikeHumanEvas) {
     EXPECT_LE(cal->fx, 770);
     EXPECT_EQ(cal->width, 640);
     EXPECT_EQ(cal->height, 480);
-    EXPECT_LT(cal->distortion[0], -0.1);  // barrel distortion like HumanEva's lenses
+    EXPECT_LT(cal->distortion[0],
+              -0.1);  // barrel distortion like HumanEva's lenses
     const Camera camera = *Camera::Create(*cal);
     const double distance = camera.centre().head<2>().norm();
     EXPECT_GE(distance, 4400);
@@ -43,7 +44,8 @@ TEST(SynthTest, TheWalkStaysInEveryCamerasView) {
     for (const WalkFrame& f : walk) {
       for (int j = 0; j < kNumJoints; ++j) {
         const auto px = camera.Project(f.joints.col(j));
-        if (!px || px->x() < 5 || px->y() < 5 || px->x() > 635 || px->y() > 475) ++outside;
+        if (!px || px->x() < 5 || px->y() < 5 || px->x() > 635 || px->y() > 475)
+          ++outside;
       }
     }
     EXPECT_EQ(outside, 0) << name;
@@ -51,7 +53,8 @@ TEST(SynthTest, TheWalkStaysInEveryCamerasView) {
 }
 
 TEST(SynthTest, SameSeedSameBytes) {
-  const std::string a = testing::TempDir() + "/synth_a", b = testing::TempDir() + "/synth_b";
+  const std::string a = testing::TempDir() + "/synth_a",
+                    b = testing::TempDir() + "/synth_b";
   for (const std::string& dir : {a, b}) {
     SynthOptions o;
     o.out_dir = dir;
@@ -62,9 +65,10 @@ TEST(SynthTest, SameSeedSameBytes) {
     o.cameras = {"C2"};
     ASSERT_TRUE(GenerateDataset(o).ok());
   }
-  for (const char* rel : {"S1/Image_Data/Walking_1_(C2).avi", "S1/Mocap_Data/Walking_1_(C2).csv",
-                          "S1/Mocap_Data/Walking_3.csv", "S1/Calibration_Data/C2.cal",
-                          "Background/Background_1_(C2).avi"}) {
+  for (const char* rel :
+       {"S1/Image_Data/Walking_1_(C2).avi", "S1/Mocap_Data/Walking_1_(C2).csv",
+        "S1/Mocap_Data/Walking_3.csv", "S1/Calibration_Data/C2.cal",
+        "Background/Background_1_(C2).avi"}) {
     const std::string x = Slurp(a + "/" + rel), y = Slurp(b + "/" + rel);
     EXPECT_FALSE(x.empty()) << rel;
     EXPECT_EQ(x, y) << rel;
