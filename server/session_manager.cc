@@ -143,23 +143,24 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Get(
     const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
-  const auto it = sessions_.find(id);
-  if (it == sessions_.end())
-    return absl::NotFoundError(
-        absl::StrCat("no session '", id.substr(0, 128), "'"));
-  return it->second;
+  return Take(id, /*remove=*/false);
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Close(
     const std::string& id) {
+  return Take(id, /*remove=*/true);
+}
+
+absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Take(
+    const std::string& id, bool remove) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = sessions_.find(id);
-  if (it == sessions_.end())
+  if (it == sessions_.end()) {
     return absl::NotFoundError(
         absl::StrCat("no session '", id.substr(0, 128), "'"));
+  }
   std::shared_ptr<SessionEntry> entry = it->second;
-  sessions_.erase(it);
+  if (remove) sessions_.erase(it);
   return entry;
 }
 

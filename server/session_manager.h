@@ -62,6 +62,10 @@ class SessionManager {
   const Options& options() const { return options_; }
 
  private:
+  // The session named `id`, removed from the map when `remove`.
+  absl::StatusOr<std::shared_ptr<SessionEntry>> Take(const std::string& id,
+                                                     bool remove);
+
   Options options_;
   std::map<std::string, core::MotionModel> models_;
   mutable std::mutex mu_;

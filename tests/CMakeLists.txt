@@ -40,7 +40,7 @@ add_test(NAME npz_to_csv_test
           ${POSESTREAM_SHARED_DIR}/data/humaneva_camera/S1_C1.cal)
 set_tests_properties(npz_to_csv_test PROPERTIES TIMEOUT 60)
 
-posestream_test(server_test posestream_server_lib)
+posestream_test(server_test posestream_server_lib posestream_client_lib)
 set_tests_properties(server_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 posestream_test(metrics_test posestream_core)
 posestream_test(client_test posestream_client_lib posestream_server_lib)

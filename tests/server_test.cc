@@ -1,7 +1,6 @@
 // The service on a real channel: an in-process server on 127.0.0.1 and a client
 // stub.
 #include <arpa/inet.h>
-#include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -13,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "client/health_check.h"
 #include "core/humaneva.h"
 #include "core/tracking_session.h"
 #include "posestream/v1/tracker.grpc.pb.h"
@@ -90,39 +90,6 @@ std::unique_ptr<core::TrackingSession> Offline(int particles = 60) {
   for (const std::string& b : d.background)
     background.push_back(*decoder.Decode(b));
   return *core::TrackingSession::Create(c, background);
-}
-
-// grpc.health.v1.Health/Check for the whole server, through a generic stub:
-// returns the status enum (1 SERVING, 2 NOT_SERVING) or -1.
-int HealthStatus(const std::shared_ptr<grpc::Channel>& channel) {
-  grpc::GenericStub stub(channel);
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
-  grpc::Slice empty("", 0);
-  grpc::ByteBuffer request(&empty, 1), response;
-  std::mutex mu;
-  std::condition_variable cv;
-  bool done = false;
-  grpc::Status status;
-  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(),
-                 &request, &response, [&](grpc::Status s) {
-                   std::lock_guard<std::mutex> lock(mu);
-                   status = s;
-                   done = true;
-                   cv.notify_one();
-                 });
-  std::unique_lock<std::mutex> lock(mu);
-  if (!cv.wait_for(lock, std::chrono::seconds(6), [&] { return done; }) ||
-      !status.ok())
-    return -1;
-  std::vector<grpc::Slice> slices;
-  if (!response.Dump(&slices).ok()) return -1;
-  std::string bytes;
-  for (const grpc::Slice& sl : slices)
-    bytes.append(reinterpret_cast<const char*>(sl.begin()), sl.size());
-  // HealthCheckResponse{status = 1}: field 1, varint.
-  return bytes.size() == 2 && bytes[0] == 0x08 ? bytes[1]
-                                               : (bytes.empty() ? 0 : -1);
 }
 
 // GET http://127.0.0.1:port/path over a plain socket, with a receive timeout.
@@ -208,6 +175,15 @@ class ServerTest : public testing::Test {
       EXPECT_EQ(e.pose().joints(j).y(), r.estimate.joints(1, j));
       EXPECT_EQ(e.pose().joints(j).z(), r.estimate.joints(2, j));
     }
+  }
+
+  // grpc.health.v1 for the whole server: true SERVING, false NOT_SERVING.
+  bool Health() {
+    absl::StatusOr<bool> serving =
+        client::CheckServing("127.0.0.1:" + std::to_string(server_->port()),
+                             std::chrono::milliseconds(5000));
+    EXPECT_TRUE(serving.ok()) << serving.status();
+    return serving.value_or(false);
   }
 
   std::unique_ptr<TrackerServer> server_;
@@ -480,13 +456,13 @@ TEST_F(ServerTest, ListsModels) {
 }
 
 TEST_F(ServerTest, ShutdownDrainsOpenStreamsWithinItsGrace) {
-  EXPECT_EQ(HealthStatus(channel_), 1);  // SERVING
+  EXPECT_EQ(Health(), true);  // SERVING
   const std::string id = Create("drain");
   Stream s = Open(id);
   Send(s, 0, TestData().frames[0]);
   const auto start = std::chrono::steady_clock::now();
   server_->BeginDrain();
-  EXPECT_EQ(HealthStatus(channel_), 2);  // NOT_SERVING while draining
+  EXPECT_EQ(Health(), false);  // NOT_SERVING while draining
   v1::PoseEstimate e;
   EXPECT_FALSE(s.rw->Read(&e));  // the open stream ends
   EXPECT_EQ(s.rw->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
