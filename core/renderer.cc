@@ -55,10 +55,20 @@ cv::Rect FillConvex(const std::vector<cv::Point2f>& hull, cv::Mat* mask) {
   return cv::Rect(xmin, rows_min, xmax - xmin + 1, rows_max - rows_min + 1);
 }
 
+// Makes `canvas` an all-zero CV_8U image of `size`. A canvas reused from the
+// previous render of the same size only needs its old bounds cleared, which saves
+// clearing whole frames for every particle.
+void ResetCanvas(cv::Size size, const cv::Rect& previous_bounds, cv::Mat* canvas) {
+  if (canvas->size() == size && canvas->type() == CV_8U) {
+    if (previous_bounds.area() > 0) (*canvas)(previous_bounds).setTo(0);
+    return;
+  }
+  canvas->create(size, CV_8U);
+  canvas->setTo(0);
+}
+
 void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds,
                  cv::Mat* outline) {
-  outline->create(mask.size(), CV_8U);
-  outline->setTo(0);
   for (int y = bounds.y; y < bounds.y + bounds.height; ++y) {
     const uint8_t* row = mask.ptr<uint8_t>(y);
     const uint8_t* up = y > 0 ? mask.ptr<uint8_t>(y - 1) : nullptr;
@@ -108,8 +118,10 @@ absl::Status BodyRenderer::Render(const Joints& world_joints,
 absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
                                        const Camera& camera,
                                        RenderedBody* out) const {
-  out->mask.create(camera.height(), camera.width(), CV_8U);
-  out->mask.setTo(0);
+  const cv::Size size(camera.width(), camera.height());
+  const cv::Rect previous = out->bounds & cv::Rect(cv::Point(0, 0), size);
+  ResetCanvas(size, previous, &out->mask);
+  ResetCanvas(size, previous, &out->outline);
   const int n = options_.ring_points;
   std::vector<cv::Point2f> projected(2 * n);
   std::vector<cv::Point2f> hull;

@@ -15,7 +15,8 @@
 namespace posestream::core {
 
 // What the renderer draws for one pose, in the pixel grid of the camera it was
-// given (pass Camera::Scaled for a reduced scale).
+// given (pass Camera::Scaled for a reduced scale). It may be reused between
+// renders: only the previous `bounds` are cleared, so do not draw into it.
 struct RenderedBody {
   cv::Mat mask;     // CV_8U, camera size, 255 inside the body model
   cv::Mat outline;  // CV_8U, 255 on mask pixels with a 4-neighbour outside it
