@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(POSESTREAM_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(POSESTREAM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 
 # Warnings as errors on our own targets only (generated protobuf code is exempt).
 set(POSESTREAM_WARNINGS -Wall -Wextra -Werror)
@@ -28,6 +29,11 @@ add_subdirectory(proto)
 add_subdirectory(core)
 add_subdirectory(server)
 add_subdirectory(client)
+
+if(POSESTREAM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
 
 if(POSESTREAM_BUILD_TESTS)
   find_package(GTest REQUIRED)

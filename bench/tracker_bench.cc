@@ -1,0 +1,115 @@
+// Per-stage costs of tracking one 640x480 frame, on a scene the generator renders
+// in-process (no files needed).
+#include <benchmark/benchmark.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/image_evidence.h"
+#include "core/jpeg_decoder.h"
+#include "core/particle_filter.h"
+#include "core/synth.h"
+#include "core/synth_motion.h"
+#include "core/synth_scene.h"
+
+namespace posestream::core {
+namespace {
+
+struct Scene {
+  std::optional<Camera> camera;
+  MotionModel model;
+  std::vector<WalkFrame> walk;
+  std::vector<cv::Mat> background;
+  cv::Mat frame;
+  std::string jpeg;
+  std::unique_ptr<EvidenceExtractor> extractor;
+  ImageEvidence evidence;
+};
+
+const Scene& TheScene() {
+  static const Scene* scene = [] {
+    auto* s = new Scene;
+    s->camera = *Camera::Create(*SynthCalibration("C1", 1));
+    const SynthBody body = SynthBody::ForHeight(1750);
+    WalkOptions w;
+    w.frames = 600;
+    s->walk = *GenerateWalk(w, body);
+    PoseSequence seq;
+    for (std::size_t f = 0; f < s->walk.size(); ++f) seq.Append(f, s->walk[f].joints);
+    s->model = *TrainMotionModel({seq});
+    const SceneRenderer renderer(*s->camera, 7);
+    Rng rng(3);
+    for (int i = 0; i < 30; ++i) s->background.push_back(renderer.RenderEmpty(rng));
+    s->frame = renderer.RenderPerson(s->walk[100], body, SynthAppearance::FromSeed(1), rng);
+    std::vector<uint8_t> buf;
+    cv::imencode(".jpg", s->frame, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
+    s->jpeg.assign(buf.begin(), buf.end());
+    s->extractor = *EvidenceExtractor::Create({}, s->background);
+    s->evidence = *s->extractor->Extract(s->frame);
+    return s;
+  }();
+  return *scene;
+}
+
+void BM_JpegDecode(benchmark::State& state) {
+  const Scene& s = TheScene();
+  JpegDecoder decoder({});
+  for (auto _ : state) benchmark::DoNotOptimize(decoder.Decode(s.jpeg));
+}
+BENCHMARK(BM_JpegDecode)->Unit(benchmark::kMicrosecond);
+
+void BM_EvidencePerFrame(benchmark::State& state) {
+  const Scene& s = TheScene();
+  for (auto _ : state) benchmark::DoNotOptimize(s.extractor->Extract(s.frame));
+}
+BENCHMARK(BM_EvidencePerFrame)->Unit(benchmark::kMicrosecond);
+
+void BM_CriteriaPerParticle(benchmark::State& state) {
+  const Scene& s = TheScene();
+  auto lik = *Likelihood::Create({}, *s.camera, s.model.shape, s.model.joint_bounds, 0.25);
+  const Joints& pose = s.walk[100].joints;
+  Joints2d px;
+  for (auto _ : state) {
+    const bool ok = lik->ProjectJoints(pose, &px) && lik->LimbsInside(px, s.evidence) &&
+                    lik->HeadAndFootInBounds(px, s.evidence);
+    benchmark::DoNotOptimize(ok);
+  }
+}
+BENCHMARK(BM_CriteriaPerParticle)->Unit(benchmark::kMicrosecond);
+
+void BM_BottomLayerPerParticle(benchmark::State& state) {
+  const Scene& s = TheScene();
+  auto lik = *Likelihood::Create({}, *s.camera, s.model.shape, s.model.joint_bounds, 0.25);
+  const Joints& pose = s.walk[100].joints;
+  for (auto _ : state) benchmark::DoNotOptimize(lik->Evaluate(pose, s.evidence));
+}
+BENCHMARK(BM_BottomLayerPerParticle)->Unit(benchmark::kMicrosecond);
+
+// One filter step (prediction, criteria with re-draws, bottom layer, estimate) for N particles.
+void BM_FilterStep(benchmark::State& state, Algorithm algorithm) {
+  const Scene& s = TheScene();
+  ParticleFilter::Options o;
+  o.algorithm = algorithm;
+  o.num_particles = static_cast<int>(state.range(0));
+  auto filter = *ParticleFilter::Create(o, s.model, *s.camera, 0.25);
+  int64_t evaluated = 0, pruned = 0;
+  for (auto _ : state) {
+    // A step from the previous frame's true pose to this frame, as in tracking.
+    state.PauseTiming();
+    (void)filter->InitFromJoints(s.walk[99].joints);
+    state.ResumeTiming();
+    const Estimate e = filter->Step(s.evidence, 1);
+    evaluated += e.particles_evaluated;
+    pruned += e.particles_pruned;
+  }
+  state.counters["evaluated"] = benchmark::Counter(static_cast<double>(evaluated), benchmark::Counter::kAvgIterations);
+  state.counters["pruned"] = benchmark::Counter(static_cast<double>(pruned), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK_CAPTURE(BM_FilterStep, icpf, Algorithm::kIcpf)->Arg(100)->Arg(500)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FilterStep, condensation, Algorithm::kCondensation)
+    ->Arg(100)
+    ->Arg(500)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace posestream::core
