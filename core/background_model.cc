@@ -71,9 +71,9 @@ absl::StatusOr<std::unique_ptr<BackgroundModel>> BackgroundModel::Create(
 }
 
 BackgroundModel::BackgroundModel(const Options& options, cv::Mat mean,
-                                 cv::Mat spread)
-    : options_(options), mean_(std::move(mean)), spread_(std::move(spread)) {
-  cv::max(spread_, options_.min_spread, threshold_);
+                                 const cv::Mat& spread)
+    : options_(options), mean_(std::move(mean)) {
+  cv::max(spread, options_.min_spread, threshold_);
   threshold_ *= options_.threshold_sigmas;
 }
 

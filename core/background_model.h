@@ -54,13 +54,14 @@ class BackgroundModel {
 
   cv::Size size() const { return mean_.size(); }
   const cv::Mat& mean() const { return mean_; }      // CV_32FC3, BGR levels
-  const cv::Mat& spread() const { return spread_; }  // CV_32FC3, BGR levels
 
  private:
-  BackgroundModel(const Options& options, cv::Mat mean, cv::Mat spread);
+  BackgroundModel(const Options& options, cv::Mat mean, const cv::Mat& spread);
   Options options_;
-  cv::Mat mean_, spread_;
-  cv::Mat threshold_;  // CV_32FC3: threshold_sigmas * max(spread, min_spread)
+  cv::Mat mean_;
+  // CV_32FC3: threshold_sigmas * max(spread, min_spread); the spread itself is not
+  // kept (a session holds 3.7 MB less).
+  cv::Mat threshold_;
 };
 
 }  // namespace posestream::core
