@@ -85,6 +85,9 @@ ABSL_FLAG(std::string, rate, "max",
 ABSL_FLAG(int, window, 4, "replay, load: frames in flight per session");
 ABSL_FLAG(int, sessions, 4, "load: concurrent sessions");
 ABSL_FLAG(std::string, json, "", "load: the summary file");
+ABSL_FLAG(int, threads, 1,
+          "track: threads evaluating each frame's particles (results do not "
+          "depend on it)");
 ABSL_FLAG(double, render_scale, 0.25,
           "track: scale at which the body model is rendered");
 
@@ -222,6 +225,7 @@ int RunTrackCommand() {
   o.filter.diffusion_scale = absl::GetFlag(FLAGS_diffusion_scale);
   o.filter.min_survivors_fraction = absl::GetFlag(FLAGS_min_survivors);
   o.filter.max_extra_rounds = absl::GetFlag(FLAGS_max_extra_rounds);
+  o.filter.threads = absl::GetFlag(FLAGS_threads);
   o.filter.likelihood.a = absl::GetFlag(FLAGS_likelihood_a);
   o.filter.likelihood.b = absl::GetFlag(FLAGS_likelihood_b);
   o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);

@@ -103,20 +103,26 @@ bool Likelihood::HeadAndFootInBounds(const Joints2d& px,
 
 LikelihoodTerms Likelihood::Evaluate(const Joints& world,
                                      const ImageEvidence& e) const {
+  return Evaluate(world, e, &scratch_);
+}
+
+LikelihoodTerms Likelihood::Evaluate(const Joints& world,
+                                     const ImageEvidence& e,
+                                     RenderedBody* scratch) const {
   LikelihoodTerms t;
-  if (!renderer_->Render(world, shape_, small_camera_, &scratch_).ok() ||
-      scratch_.bounds.area() == 0) {
+  if (!renderer_->Render(world, shape_, small_camera_, scratch).ok() ||
+      scratch->bounds.area() == 0) {
     t.e_sil = 1;
     t.e_edge = e.tau;
   } else {
-    const cv::Rect& r = scratch_.bounds;
+    const cv::Rect& r = scratch->bounds;
     int64_t overlap = 0, model = 0, outline_points = 0;
     double edge_sum = 0;
     const double inv = 1.0 / scale_;
     for (int y = r.y; y < r.y + r.height; ++y) {
-      const uint8_t* m = scratch_.mask.ptr<uint8_t>(y);
+      const uint8_t* m = scratch->mask.ptr<uint8_t>(y);
       const uint8_t* s = e.small_silhouette.ptr<uint8_t>(y);
-      const uint8_t* o = scratch_.outline.ptr<uint8_t>(y);
+      const uint8_t* o = scratch->outline.ptr<uint8_t>(y);
       const int vy =
           std::clamp(static_cast<int>(std::lround((y + 0.5) * inv - 0.5)), 0,
                      e.distance.rows - 1);

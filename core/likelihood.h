@@ -47,9 +47,14 @@ class Likelihood {
   // silhouette's box lie within the learned bounds.
   bool HeadAndFootInBounds(const Joints2d& pixels,
                            const ImageEvidence& evidence) const;
-  // The bottom layer for a pose (world mm).
+  // The bottom layer for a pose (world mm), drawing into the Likelihood's own
+  // scratch image (not for concurrent calls).
   LikelihoodTerms Evaluate(const Joints& world,
                            const ImageEvidence& evidence) const;
+  // The same with a caller's scratch image: safe to call from several threads
+  // at once, one scratch per thread.
+  LikelihoodTerms Evaluate(const Joints& world, const ImageEvidence& evidence,
+                           RenderedBody* scratch) const;
 
   // Normalised y (0 top, 1 bottom) of the head and of the lower ankle in `box`.
   static void NormalisedHeadFoot(const Joints2d& pixels, const cv::Rect& box,
@@ -69,8 +74,7 @@ class Likelihood {
   JointBounds bounds_;
   double scale_;
   std::unique_ptr<BodyRenderer> renderer_;
-  mutable RenderedBody scratch_;  // reused between calls; a Likelihood is not
-                                  // shared across threads
+  mutable RenderedBody scratch_;  // for the single-threaded Evaluate
 };
 
 }  // namespace posestream::core

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 
@@ -51,6 +52,8 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("max_extra_rounds must be in 0..50");
   if (!(diffusion_scale > 0 && diffusion_scale <= 100))
     return absl::InvalidArgumentError("diffusion_scale must be in (0, 100]");
+  if (threads < 1 || threads > 64)
+    return absl::InvalidArgumentError("threads must be in 1..64");
   if (pso_iterations < 0 || pso_iterations > 20)
     return absl::InvalidArgumentError("pso_iterations must be in 0..20");
   return likelihood.Validate();
@@ -77,6 +80,7 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
       rng_(options.seed) {
   particles_.setZero(kG + 2 * model_.dims(), options_.num_particles);
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
+  scratch_.resize(options_.threads);
 }
 
 Joints ParticleFilter::JointsOf(const Eigen::VectorXd& p) const {
@@ -343,11 +347,12 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   }
   Eigen::VectorXd cost =
       Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  std::vector<int> which;
   for (int i = 0; i < n; ++i) {
-    if (!alive[i]) continue;
-    cost[i] = likelihood_->Evaluate(joints[i], e).cost;
-    ++est.particles_evaluated;
+    if (alive[i]) which.push_back(i);
   }
+  EvaluateAll(which, joints, e, &cost);
+  est.particles_evaluated += static_cast<int>(which.size());
   if (options_.algorithm == Algorithm::kApsopf) RunSwarm(e, &cost, &est);
   const double best = cost.minCoeff();
   for (int i = 0; i < n; ++i)
@@ -359,6 +364,24 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   est.joints = summary.joints;
   est.effective_sample_size = summary.effective_sample_size;
   return est;
+}
+
+void ParticleFilter::EvaluateAll(const std::vector<int>& which,
+                                 const std::vector<Joints>& joints,
+                                 const ImageEvidence& e,
+                                 Eigen::VectorXd* cost) {
+  const int threads = std::max(
+      1, std::min<int>(options_.threads, static_cast<int>(which.size()) / 16));
+  auto run = [&](int t) {
+    for (std::size_t k = t; k < which.size(); k += threads) {
+      const int i = which[k];
+      (*cost)[i] = likelihood_->Evaluate(joints[i], e, &scratch_[t]).cost;
+    }
+  };
+  std::vector<std::thread> team;
+  for (int t = 1; t < threads; ++t) team.emplace_back(run, t);
+  run(0);
+  for (std::thread& th : team) th.join();
 }
 
 Estimate ParticleFilter::CurrentEstimate() const {

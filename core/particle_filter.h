@@ -65,6 +65,10 @@ class ParticleFilter {
     // weights.
     int pso_iterations = 3;
     double pso_inertia = 0.5, pso_cognitive = 1.2, pso_social = 1.2;
+    // Threads evaluating the bottom layer of one step. Results do not depend on
+    // it (prediction and criteria stay on one thread, in order). A server with
+    // several sessions leaves it at 1 and shares its worker pool instead.
+    int threads = 1;
     Likelihood::Options likelihood;
     absl::Status Validate() const;
   };
@@ -104,13 +108,19 @@ class ParticleFilter {
                       const ImageEvidence& evidence, Joints* joints) const;
   void RunSwarm(const ImageEvidence& evidence, Eigen::VectorXd* cost,
                 Estimate* est);
+  // cost[i] = the bottom layer of joints[i] for every i in `which`, on
+  // options_.threads threads.
+  void EvaluateAll(const std::vector<int>& which,
+                   const std::vector<Joints>& joints, const ImageEvidence& e,
+                   Eigen::VectorXd* cost);
 
   Options options_;
   MotionModel model_;
   std::unique_ptr<Likelihood> likelihood_;
   Rng rng_;
-  Eigen::MatrixXd particles_;  // rows: 8 + 2d, cols: N
-  Eigen::VectorXd weights_;    // normalised
+  Eigen::MatrixXd particles_;          // rows: 8 + 2d, cols: N
+  Eigen::VectorXd weights_;            // normalised
+  std::vector<RenderedBody> scratch_;  // one per evaluation thread
   bool initialised_ = false;
 };
 

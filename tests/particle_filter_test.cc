@@ -72,6 +72,17 @@ TEST(ParticleFilterTest, SameSeedSameEstimatesOtherSeedOthers) {
   EXPECT_FALSE(a.back().joints == c.back().joints);
 }
 
+TEST(ParticleFilterTest, ThreadsDoNotChangeTheEstimates) {
+  ParticleFilter::Options one;
+  one.num_particles = 120;
+  ParticleFilter::Options two = one;
+  two.threads = 2;
+  const auto a = RunFilter(one, 10), b = RunFilter(two, 10);
+  for (std::size_t f = 0; f < a.size(); ++f) {
+    EXPECT_TRUE(a[f].joints == b[f].joints) << f;
+  }
+}
+
 TEST(ParticleFilterTest, CondensationIsIcpfWithoutTheCriteria) {
   ParticleFilter::Options icpf;
   icpf.num_particles = 100;
