@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/synth_motion.h"
+#include "tests/test_cameras.h"
 
 namespace posestream::core {
 namespace {
@@ -15,15 +16,7 @@ class LikelihoodTest : public testing::Test {
     WalkOptions w;
     w.frames = 1;
     pose_ = (*GenerateWalk(w, SynthBody{}))[0].joints;
-    Calibration cal;
-    cal.fx = cal.fy = 760;
-    cal.cx = 320.3;
-    cal.cy = 240.2;
-    const Eigen::Vector3d centre =
-        pose_.col(kPelvis) + Eigen::Vector3d(0, -4500, 0);
-    cal.rotation << 1, 0, 0, 0, 0, -1, 0, 1, 0;
-    cal.translation = -cal.rotation * centre;
-    camera_ = *Camera::Create(cal);
+    camera_ = FrontCamera(pose_.col(kPelvis), 4500, 760, 320.3, 240.2);
     shape_ = BodyShape::ForHeight(1750);
     bounds_ = JointBounds{0.0, 0.12, 0.88, 1.0, "test"};
     lik_ = *Likelihood::Create({}, *camera_, shape_, bounds_, 0.25);

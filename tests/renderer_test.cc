@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/synth_motion.h"
+#include "tests/test_cameras.h"
 
 namespace posestream::core {
 namespace {
@@ -81,15 +82,7 @@ TEST(RendererTest, BodyCoversItsJointsAndScales) {
   walk.frames = 1;
   const Joints joints = (*GenerateWalk(walk, SynthBody{}))[0].joints;
   // Look at the body from 4 m away along world -y.
-  Calibration cal;
-  cal.fx = cal.fy = 760;
-  cal.cx = 320;
-  cal.cy = 240;
-  const Eigen::Vector3d centre =
-      joints.col(kPelvis) + Eigen::Vector3d(0, -4000, 0);
-  cal.rotation << 1, 0, 0, 0, 0, -1, 0, 1, 0;
-  cal.translation = -cal.rotation * centre;
-  const Camera camera = *Camera::Create(cal);
+  const Camera camera = FrontCamera(joints.col(kPelvis), 4000);
   const auto renderer = MakeRenderer();
   const BodyShape shape = BodyShape::ForHeight(1750);
   RenderedBody full, quarter;
