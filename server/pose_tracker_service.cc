@@ -224,6 +224,8 @@ grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(
       sessions_->Close(request->session_id());
   if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   DescribeSession(**entry, response);
+  entry->reset();  // the last reference unless a stream still ends
+  ReleaseFreedMemory();
   metrics_->SetActiveSessions(sessions_->active_sessions());
   LogLine(absl::StrCat("session ", response->session_id(), " closed after ",
                        response->frames_processed(), " frames (",

@@ -1,5 +1,7 @@
 #include "server/session_manager.h"
 
+#include <malloc.h>
+
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -214,6 +216,8 @@ int SessionManager::active_sessions() const {
   std::lock_guard<std::mutex> lock(mu_);
   return static_cast<int>(sessions_.size());
 }
+
+void ReleaseFreedMemory() { malloc_trim(0); }
 
 void DescribeSession(SessionEntry& entry, v1::Session* out) {
   std::lock_guard<std::mutex> lock(entry.mu);

@@ -85,6 +85,7 @@ void TrackerServer::ReapLoop(std::chrono::milliseconds interval) {
     if (const int reaped =
             sessions_->ReapIdle(std::chrono::steady_clock::now());
         reaped > 0) {
+      ReleaseFreedMemory();
       LogLine(absl::StrCat("dropped ", reaped, " idle session(s)"));
     }
     metrics_->SetActiveSessions(sessions_->active_sessions());
