@@ -19,6 +19,7 @@
 #include "client/track_command.h"
 #include "client/train_command.h"
 #include "core/synth.h"
+#include "proto/proto_conversion.h"
 
 // synth
 ABSL_FLAG(
@@ -251,19 +252,10 @@ absl::Status ReadSource(posestream::client::ReplaySource* s) {
     return absl::InvalidArgumentError(absl::StrCat(
         "--rate must be a positive number or max, got '", rate, "'"));
   }
-  const std::string algorithm = absl::GetFlag(FLAGS_algorithm);
-  posestream::v1::Algorithm a;
-  if (algorithm == "icpf") {
-    a = posestream::v1::ICPF;
-  } else if (algorithm == "condensation") {
-    a = posestream::v1::CONDENSATION;
-  } else if (algorithm == "apsopf") {
-    a = posestream::v1::APSOPF;
-  } else {
-    return absl::InvalidArgumentError(
-        absl::StrCat("unknown algorithm '", algorithm, "'"));
-  }
-  s->tracker.set_algorithm(a);
+  absl::StatusOr<posestream::core::Algorithm> algorithm =
+      posestream::core::ParseAlgorithm(absl::GetFlag(FLAGS_algorithm));
+  if (!algorithm.ok()) return algorithm.status();
+  s->tracker.set_algorithm(posestream::wire::AlgorithmToProto(*algorithm));
   s->tracker.set_num_particles(absl::GetFlag(FLAGS_particles));
   s->tracker.set_seed(absl::GetFlag(FLAGS_seed));
   if (absl::GetFlag(FLAGS_window) < 1)

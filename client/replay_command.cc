@@ -21,9 +21,6 @@
 namespace posestream::client {
 namespace {
 
-std::string Json(const core::MeanStd& m) {
-  return absl::StrFormat("{\"mean\": %.3f, \"std\": %.3f}", m.mean, m.std);
-}
 std::string Text(const core::MeanStd& m) {
   return absl::StrFormat("%.1f (%.1f)", m.mean, m.std);
 }
@@ -135,10 +132,11 @@ absl::Status RunReplay(const ReplayOptions& o) {
       "  \"mpjpe_mm\": %s,\n  \"latency_ms\": %s,\n  \"frames_per_second\": "
       "%.2f,\n  \"errors_by_code\": {%s}\n}\n",
       prepared->trial.id.Stem(), o.source.server, total, failed,
-      metrics.count(), Json(metrics.JointError()),
-      Json(metrics.MaxJointError()), Json(metrics.PositionError()),
-      Json(rot[0]), Json(rot[1]), Json(rot[2]), Json(metrics.Mpjpe()),
-      lat.Json(), fps, errors_json);
+      metrics.count(), core::MeanStdJson(metrics.JointError()),
+      core::MeanStdJson(metrics.MaxJointError()),
+      core::MeanStdJson(metrics.PositionError()), core::MeanStdJson(rot[0]),
+      core::MeanStdJson(rot[1]), core::MeanStdJson(rot[2]),
+      core::MeanStdJson(metrics.Mpjpe()), lat.Json(), fps, errors_json);
   if (absl::Status s = core::WriteTextFile(o.out + "/metrics.json", json);
       !s.ok())
     return s;

@@ -16,10 +16,6 @@
 namespace posestream::client {
 namespace {
 
-std::string Json(const core::MeanStd& m) {
-  return absl::StrFormat("{\"mean\": %.3f, \"std\": %.3f}", m.mean, m.std);
-}
-
 absl::Status ApplyConstraints(const std::string& c,
                               core::ParticleFilter::Options* f) {
   if (c == "both") {
@@ -191,13 +187,15 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "\"filter_ms_per_frame\": %.3f\n}\n",
       id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints,
       o.init, filter_options.num_particles, filter_options.seed, poses.size(),
-      metrics.count(), Json(metrics.JointError()),
-      Json(metrics.MaxJointError()), Json(metrics.PositionError()),
-      Json(rot[0]), Json(rot[1]), Json(rot[2]), Json(metrics.Mpjpe()),
-      joints_json, metrics.LongestRunAbove(150), fraction(truth_limb),
-      fraction(truth_joint), fraction(truth_both), evaluated / frames,
-      pruned / frames, frames / (evidence_s + filter_s),
-      1e3 * evidence_s / frames, 1e3 * filter_s / frames);
+      metrics.count(), core::MeanStdJson(metrics.JointError()),
+      core::MeanStdJson(metrics.MaxJointError()),
+      core::MeanStdJson(metrics.PositionError()), core::MeanStdJson(rot[0]),
+      core::MeanStdJson(rot[1]), core::MeanStdJson(rot[2]),
+      core::MeanStdJson(metrics.Mpjpe()), joints_json,
+      metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint),
+      fraction(truth_both), evaluated / frames, pruned / frames,
+      frames / (evidence_s + filter_s), 1e3 * evidence_s / frames,
+      1e3 * filter_s / frames);
   if (absl::Status s = core::WriteTextFile(dir + "/metrics.json", json);
       !s.ok())
     return s;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "absl/strings/str_format.h"
 #include "core/pose.h"
 
 namespace posestream::core {
@@ -34,6 +35,10 @@ FrameMeasures MeasureFrame(const Joints& est, const Joints& truth) {
     m.rotation_error_deg.setConstant(std::nan(""));
   }
   return m;
+}
+
+std::string MeanStdJson(const MeanStd& m) {
+  return absl::StrFormat("{\"mean\": %.3f, \"std\": %.3f}", m.mean, m.std);
 }
 
 template <typename F>

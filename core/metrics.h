@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <string>
 #include <vector>
 
 #include "core/skeleton.h"
@@ -28,6 +29,9 @@ FrameMeasures MeasureFrame(const Joints& estimate, const Joints& truth);
 struct MeanStd {
   double mean = 0, std = 0;
 };
+
+// {"mean": m, "std": s}, three decimals, for metrics.json files.
+std::string MeanStdJson(const MeanStd& m);
 
 // Mean and standard deviation over frames of every measure.
 class MetricsAccumulator {

@@ -81,16 +81,6 @@ absl::StatusOr<FrameResult> TrackingSession::ProcessJpeg(
   return Track(frame_index, *bgr, (NowNs() - start) / 1000, start);
 }
 
-absl::StatusOr<FrameResult> TrackingSession::ProcessFrame(int64_t frame_index,
-                                                          const cv::Mat& bgr) {
-  const int64_t start = NowNs();
-  if (absl::Status s = CheckIndex(frame_index); !s.ok()) {
-    ++frames_failed_;
-    return s;
-  }
-  return Track(frame_index, bgr, 0, start);
-}
-
 absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
                                                    const cv::Mat& bgr,
                                                    int64_t decode_us,

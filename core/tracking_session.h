@@ -46,8 +46,6 @@ class TrackingSession {
   // corrupt) returns an error and leaves the filter exactly as it was.
   absl::StatusOr<FrameResult> ProcessJpeg(int64_t frame_index,
                                           std::string_view jpeg);
-  absl::StatusOr<FrameResult> ProcessFrame(int64_t frame_index,
-                                           const cv::Mat& bgr);
 
   int64_t frames_processed() const { return frames_processed_; }
   int64_t frames_failed() const { return frames_failed_; }
