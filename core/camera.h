@@ -89,6 +89,21 @@ class Camera {
   Eigen::Vector3d centre_;
 };
 
+// Inline: the renderer projects a few hundred points per particle.
+inline bool Camera::ProjectCameraPoint(const Eigen::Vector3d& cam,
+                                Eigen::Vector2d* pixel) const {
+  if (cam.z() <= 1.0) return false;
+  const double x = cam.x() / cam.z();
+  const double y = cam.y() / cam.z();
+  const auto& d = cal_.distortion;
+  const double r2 = x * x + y * y;
+  const double radial = 1 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
+  const double xd = x * radial + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);
+  const double yd = y * radial + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y;
+  *pixel = {cal_.fx * (xd + cal_.skew * yd) + cal_.cx, cal_.fy * yd + cal_.cy};
+  return true;
+}
+
 }  // namespace posestream::core
 
 #endif  // POSESTREAM_CORE_CAMERA_H_

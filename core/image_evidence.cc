@@ -1,11 +1,31 @@
 #include "core/image_evidence.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
 
 namespace posestream::core {
+cv::Mat DistanceAtRenderScale(const cv::Mat& full, double scale) {
+  const cv::Size small(static_cast<int>(std::lround(full.cols * scale)),
+                       static_cast<int>(std::lround(full.rows * scale)));
+  cv::Mat out(small, CV_32F);
+  const double inv = 1.0 / scale;
+  const auto full_index = [inv](int i, int size) {
+    return std::clamp(static_cast<int>(std::lround((i + 0.5) * inv - 0.5)), 0,
+                      size - 1);
+  };
+  std::vector<int> columns(small.width);
+  for (int x = 0; x < small.width; ++x) columns[x] = full_index(x, full.cols);
+  for (int y = 0; y < small.height; ++y) {
+    const float* src = full.ptr<float>(full_index(y, full.rows));
+    float* dst = out.ptr<float>(y);
+    for (int x = 0; x < small.width; ++x) dst[x] = src[columns[x]];
+  }
+  return out;
+}
 
 absl::Status EvidenceExtractor::Options::Validate() const {
   if (!(render_scale > 0.05 && render_scale <= 1))
@@ -74,6 +94,7 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
       cv::min(dist, e.tau, dist);
       dist.copyTo(e.distance(e.roi));
     }
+    e.small_distance = DistanceAtRenderScale(e.distance, e.scale);
   } catch (const cv::Exception& ex) {
     return absl::InternalError(absl::StrCat("image evidence: ", ex.what()));
   }

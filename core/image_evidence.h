@@ -21,9 +21,17 @@ struct ImageEvidence {
       distance;  // CV_32F, px: distance to the nearest silhouette edge, <= tau
   cv::Mat small_silhouette;  // CV_8U 0/255 at the render scale (E_sil)
   int small_area = 0;        // px at the render scale
+  // CV_32F, full-resolution px: `distance` sampled at the full-resolution pixel
+  // each render-scale pixel maps to, u = round((u' + 0.5) / scale - 0.5).
+  cv::Mat small_distance;
   double scale = 0.25;       // render scale of small_silhouette
   double tau = 0;            // px, truncation of `distance`
 };
+
+// `distance` (CV_32F) sampled onto the grid `scale` times its size: each reduced
+// pixel takes the full pixel its centre falls in, u = round((u' + 0.5) / scale
+// - 0.5), as the edge term reads it.
+cv::Mat DistanceAtRenderScale(const cv::Mat& distance, double scale);
 
 class EvidenceExtractor {
  public:

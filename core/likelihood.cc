@@ -118,27 +118,23 @@ LikelihoodTerms Likelihood::Evaluate(const Joints& world,
     const cv::Rect& r = scratch->bounds;
     int64_t overlap = 0, model = 0, outline_points = 0;
     double edge_sum = 0;
-    const double inv = 1.0 / scale_;
+    // Branch-free over the model's box: masks are 0/255, and adding 0.0 for
+    // pixels off the outline leaves the sum as it was.
     for (int y = r.y; y < r.y + r.height; ++y) {
       const uint8_t* m = scratch->mask.ptr<uint8_t>(y);
       const uint8_t* s = e.small_silhouette.ptr<uint8_t>(y);
       const uint8_t* o = scratch->outline.ptr<uint8_t>(y);
-      const int vy =
-          std::clamp(static_cast<int>(std::lround((y + 0.5) * inv - 0.5)), 0,
-                     e.distance.rows - 1);
-      const float* dist = e.distance.ptr<float>(vy);
+      const float* dist = e.small_distance.ptr<float>(y);
+      int row_model = 0, row_overlap = 0, row_outline = 0;
       for (int x = r.x; x < r.x + r.width; ++x) {
-        if (!m[x]) continue;
-        ++model;
-        overlap += s[x] != 0;
-        if (o[x]) {
-          const int vx =
-              std::clamp(static_cast<int>(std::lround((x + 0.5) * inv - 0.5)),
-                         0, e.distance.cols - 1);
-          edge_sum += dist[vx];
-          ++outline_points;
-        }
+        row_model += m[x] & 1;
+        row_overlap += m[x] & s[x] & 1;
+        row_outline += o[x] & 1;
+        edge_sum += o[x] ? dist[x] : 0.0f;
       }
+      model += row_model;
+      overlap += row_overlap;
+      outline_points += row_outline;
     }
     const double Y = static_cast<double>(overlap),
                  B = static_cast<double>(model - overlap);

@@ -1,5 +1,7 @@
 #include "core/renderer.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -10,40 +12,72 @@
 namespace posestream::core {
 namespace {
 
+// Convex hull of `n` points by Andrew's monotone chain, counter-clockwise
+// in image coordinates, into `hull` (room for n + 1); returns its size. No
+// allocation: this runs ten times per particle.
+int ConvexHull(cv::Point2f* points, int n, cv::Point2f* hull) {
+  std::sort(points, points + n, [](const cv::Point2f& a, const cv::Point2f& b) {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+  });
+  const auto cross = [](const cv::Point2f& o, const cv::Point2f& a,
+                        const cv::Point2f& b) {
+    return static_cast<double>(a.x - o.x) * (b.y - o.y) -
+           static_cast<double>(a.y - o.y) * (b.x - o.x);
+  };
+  int k = 0;
+  for (int i = 0; i < n; ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  for (int i = n - 2, lower = k + 1; i >= 0; --i) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  return std::max(1, k - 1);  // the last point repeats the first
+}
+
 // Fills the pixels whose centres (integer coordinates, as in the projection)
 // lie inside a convex polygon; returns the filled rows' bounding box. Unlike
 // cv::fillConvexPoly, which also takes every pixel the boundary touches, this
-// keeps areas unbiased, which matters at a quarter scale.
-cv::Rect FillConvex(const std::vector<cv::Point2f>& hull, cv::Mat* mask) {
+// keeps areas unbiased, which matters at a quarter scale. Each edge is walked
+// once over its rows, widening that row's span.
+cv::Rect FillConvex(const cv::Point2f* hull, int n, cv::Mat* mask,
+                    std::vector<double>* left, std::vector<double>* right) {
   float ymin = hull[0].y, ymax = hull[0].y;
-  for (const cv::Point2f& p : hull) {
-    ymin = std::min(ymin, p.y);
-    ymax = std::max(ymax, p.y);
+  for (int i = 1; i < n; ++i) {
+    ymin = std::min(ymin, hull[i].y);
+    ymax = std::max(ymax, hull[i].y);
   }
   const int y0 = std::max(0, static_cast<int>(std::ceil(ymin)));
   const int y1 = std::min(mask->rows - 1, static_cast<int>(std::floor(ymax)));
-  int xmin = mask->cols, xmax = -1, rows_min = mask->rows, rows_max = -1;
-  const std::size_t n = hull.size();
-  for (int y = y0; y <= y1; ++y) {
-    double left = 1e30, right = -1e30;
-    for (std::size_t i = 0; i < n; ++i) {
-      const cv::Point2f& p = hull[i];
-      const cv::Point2f& q = hull[(i + 1) % n];
-      if ((p.y <= y && q.y >= y) || (q.y <= y && p.y >= y)) {
-        double x;
-        if (p.y == q.y) {
-          left = std::min<double>(left, std::min(p.x, q.x));
-          right = std::max<double>(right, std::max(p.x, q.x));
-          continue;
-        }
-        x = p.x + (y - p.y) * static_cast<double>(q.x - p.x) / (q.y - p.y);
-        left = std::min(left, x);
-        right = std::max(right, x);
+  if (y0 > y1) return cv::Rect();
+  left->assign(y1 - y0 + 1, 1e30);
+  right->assign(y1 - y0 + 1, -1e30);
+  for (int i = 0; i < n; ++i) {
+    const cv::Point2f& p = hull[i];
+    const cv::Point2f& q = hull[(i + 1) % n];
+    const int ya = std::max(y0, static_cast<int>(std::ceil(std::min(p.y, q.y))));
+    const int yb =
+        std::min(y1, static_cast<int>(std::floor(std::max(p.y, q.y))));
+    for (int y = ya; y <= yb; ++y) {
+      double& l = (*left)[y - y0];
+      double& r = (*right)[y - y0];
+      if (p.y == q.y) {
+        l = std::min<double>(l, std::min(p.x, q.x));
+        r = std::max<double>(r, std::max(p.x, q.x));
+        continue;
       }
+      const double x =
+          p.x + (y - p.y) * static_cast<double>(q.x - p.x) / (q.y - p.y);
+      l = std::min(l, x);
+      r = std::max(r, x);
     }
-    const int xl = std::max(0, static_cast<int>(std::ceil(left)));
-    const int xr =
-        std::min(mask->cols - 1, static_cast<int>(std::floor(right)));
+  }
+  int xmin = mask->cols, xmax = -1, rows_min = mask->rows, rows_max = -1;
+  for (int y = y0; y <= y1; ++y) {
+    const int xl = std::max(0, static_cast<int>(std::ceil((*left)[y - y0])));
+    const int xr = std::min(mask->cols - 1,
+                            static_cast<int>(std::floor((*right)[y - y0])));
     if (xl > xr) continue;
     std::memset(mask->ptr<uint8_t>(y) + xl, 255, xr - xl + 1);
     xmin = std::min(xmin, xl);
@@ -87,9 +121,9 @@ void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds,
 }  // namespace
 
 absl::Status BodyRenderer::Options::Validate() const {
-  if (ring_points < 4 || ring_points > 256) {
+  if (ring_points < 4 || ring_points > kMaxRingPoints) {
     return absl::InvalidArgumentError(
-        absl::StrCat("ring_points must be in 4..256, got ", ring_points));
+        absl::StrCat("ring_points must be in 4..", kMaxRingPoints, ", got ", ring_points));
   }
   return absl::OkStatus();
 }
@@ -123,36 +157,41 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
   ResetCanvas(size, previous, &out->mask);
   ResetCanvas(size, previous, &out->outline);
   const int n = options_.ring_points;
-  std::vector<cv::Point2f> projected(2 * n);
-  std::vector<cv::Point2f> hull;
+  std::array<cv::Point2f, 2 * kMaxRingPoints> projected;
+  std::array<cv::Point2f, 2 * kMaxRingPoints + 1> hull;
+  const Eigen::Matrix3d& rotation = camera.calibration().rotation;
   cv::Rect bounds;
-  try {
-    for (const PlacedPart& part : parts) {
-      bool visible = true;
-      for (int end = 0; end < 2 && visible; ++end) {
-        const Eigen::Vector3d& c = end == 0 ? part.start : part.end;
-        const double w = end == 0 ? part.start_width : part.end_width;
-        const double d = end == 0 ? part.start_depth : part.end_depth;
-        for (int i = 0; i < n; ++i) {
-          const Eigen::Vector3d p =
-              c + w * cos_[i] * part.width_axis + d * sin_[i] * part.depth_axis;
-          Eigen::Vector2d px;
-          if (!camera.ProjectCameraPoint(camera.WorldToCamera(p), &px) ||
-              std::abs(px.x()) > 1e6 || std::abs(px.y()) > 1e6) {
-            visible = false;
-            break;
-          }
-          projected[end * n + i] = cv::Point2f(static_cast<float>(px.x()),
-                                               static_cast<float>(px.y()));
+  for (const PlacedPart& part : parts) {
+    bool visible = true;
+    // The ring is placed in the camera frame once per end: a point is then
+    // centre + cos * width axis + sin * depth axis, without a rotation each.
+    const Eigen::Vector3d width_axis = rotation * part.width_axis;
+    const Eigen::Vector3d depth_axis = rotation * part.depth_axis;
+    for (int end = 0; end < 2 && visible; ++end) {
+      const Eigen::Vector3d centre =
+          camera.WorldToCamera(end == 0 ? part.start : part.end);
+      const Eigen::Vector3d w =
+          (end == 0 ? part.start_width : part.end_width) * width_axis;
+      const Eigen::Vector3d d =
+          (end == 0 ? part.start_depth : part.end_depth) * depth_axis;
+      for (int i = 0; i < n; ++i) {
+        Eigen::Vector2d px;
+        if (!camera.ProjectCameraPoint(centre + cos_[i] * w + sin_[i] * d,
+                                       &px) ||
+            std::abs(px.x()) > 1e6 || std::abs(px.y()) > 1e6) {
+          visible = false;
+          break;
         }
+        projected[end * n + i] = cv::Point2f(static_cast<float>(px.x()),
+                                             static_cast<float>(px.y()));
       }
-      if (!visible) continue;
-      cv::convexHull(projected, hull);
-      const cv::Rect r = FillConvex(hull, &out->mask);
-      if (r.area() > 0) bounds = bounds.area() == 0 ? r : (bounds | r);
     }
-  } catch (const cv::Exception& e) {
-    return absl::InternalError(absl::StrCat("render failed: ", e.what()));
+    if (!visible) continue;
+    const int hull_size = ConvexHull(projected.data(), 2 * n, hull.data());
+    const cv::Rect r =
+        FillConvex(hull.data(), hull_size, &out->mask, &out->span_left,
+                   &out->span_right);
+    if (r.area() > 0) bounds = bounds.area() == 0 ? r : (bounds | r);
   }
   out->bounds = bounds;
   MarkOutline(out->mask, out->bounds, &out->outline);

@@ -22,6 +22,7 @@ struct RenderedBody {
   cv::Mat outline;  // CV_8U, 255 on mask pixels with a 4-neighbour outside it
   cv::Rect
       bounds;  // bounding box of the mask (px); empty when nothing is visible
+  std::vector<double> span_left, span_right;  // scratch: one polygon's rows
 };
 
 // Draws the body model as the silhouette of its solids. Each solid is convex,
@@ -29,6 +30,7 @@ struct RenderedBody {
 // cross-sections; projecting through Camera keeps the lens distortion.
 class BodyRenderer {
  public:
+  static constexpr int kMaxRingPoints = 256;
   struct Options {
     // Points on each end cross-section; more is smoother and slower.
     int ring_points = 16;

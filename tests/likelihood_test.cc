@@ -47,6 +47,7 @@ class LikelihoodTest : public testing::Test {
     e.scale = 0.25;
     e.tau = 15;
     e.distance = cv::Mat(full.mask.size(), CV_32F, cv::Scalar(distance));
+    e.small_distance = DistanceAtRenderScale(e.distance, e.scale);
     return e;
   }
 
@@ -79,6 +80,7 @@ TEST_F(LikelihoodTest, EEdgeIsTheMeanTruncatedDistanceOnTheOutline) {
   const int split =
       static_cast<int>(std::lround(camera_->Project(pose_.col(kPelvis))->x()));
   e.distance.colRange(0, split).setTo(0.0f);
+  e.small_distance = DistanceAtRenderScale(e.distance, e.scale);
   auto renderer = SameRenderer();
   RenderedBody small;
   ASSERT_TRUE(
