@@ -6,6 +6,7 @@
 
 #include "core/image_evidence.h"
 #include "core/jpeg_decoder.h"
+#include "core/library_threads.h"
 #include "core/particle_filter.h"
 #include "core/synth.h"
 #include "core/synth_motion.h"
@@ -63,6 +64,13 @@ void BM_EvidencePerFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_EvidencePerFrame)->Unit(benchmark::kMicrosecond);
 
+// While tracking: the person is searched near the previous frame's silhouette.
+void BM_EvidencePerFrameTracking(benchmark::State& state) {
+  const Scene& s = TheScene();
+  for (auto _ : state) benchmark::DoNotOptimize(s.extractor->Extract(s.frame, s.evidence.bounds));
+}
+BENCHMARK(BM_EvidencePerFrameTracking)->Unit(benchmark::kMicrosecond);
+
 void BM_CriteriaPerParticle(benchmark::State& state) {
   const Scene& s = TheScene();
   auto lik = *Likelihood::Create({}, *s.camera, s.model.shape, s.model.joint_bounds, 0.25);
@@ -113,3 +121,12 @@ BENCHMARK_CAPTURE(BM_FilterStep, condensation, Algorithm::kCondensation)
 
 }  // namespace
 }  // namespace posestream::core
+
+int main(int argc, char** argv) {
+  posestream::core::RunLibrariesOnCallerThreads();  // as the server and CLI run
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -18,6 +18,7 @@
 #include "client/replay_command.h"
 #include "client/track_command.h"
 #include "client/train_command.h"
+#include "core/library_threads.h"
 #include "core/synth.h"
 #include "proto/proto_conversion.h"
 
@@ -309,6 +310,7 @@ int RunHealth() {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(kUsage);
+  posestream::core::RunLibrariesOnCallerThreads();
   std::vector<char*> args = absl::ParseCommandLine(argc, argv);
   if (args.size() != 2) {
     std::fputs(kUsage, stderr);

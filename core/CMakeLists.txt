@@ -6,6 +6,7 @@ add_library(posestream_core
   humaneva.cc
   image_evidence.cc
   jpeg_decoder.cc
+  library_threads.cc
   likelihood.cc
   metrics.cc
   particle_filter.cc
@@ -20,6 +21,7 @@ add_library(posestream_core
   synth_scene.cc
   video_writer.cc
   text_file.cc
+  thread_team.cc
 )
 target_include_directories(posestream_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(posestream_core PRIVATE ${POSESTREAM_WARNINGS})

@@ -26,6 +26,8 @@ absl::Status BackgroundModel::Options::Validate() const {
   }
   if (min_area < 0)
     return absl::InvalidArgumentError("min_area must not be negative");
+  if (search_margin_px < 0)
+    return absl::InvalidArgumentError("search_margin_px must not be negative");
   return absl::OkStatus();
 }
 
@@ -77,22 +79,34 @@ BackgroundModel::BackgroundModel(const Options& options, cv::Mat mean,
   threshold_ *= options_.threshold_sigmas;
 }
 
-absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(
-    const cv::Mat& frame) const {
+absl::Status BackgroundModel::CheckFrame(const cv::Mat& frame) const {
   if (frame.type() != CV_8UC3 || frame.size() != mean_.size()) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "frame is %dx%d of type %d, the background model is %dx%d BGR",
         frame.cols, frame.rows, frame.type(), mean_.cols, mean_.rows));
   }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(
+    const cv::Mat& frame) const {
+  if (absl::Status s = CheckFrame(frame); !s.ok()) return s;
   cv::Mat fg(frame.size(), CV_8U);
+  RawForegroundIn(frame, cv::Rect(0, 0, frame.cols, frame.rows), fg);
+  return fg;
+}
+
+void BackgroundModel::RawForegroundIn(const cv::Mat& frame,
+                                      const cv::Rect& region,
+                                      cv::Mat fg) const {
   const double min_ratio = options_.shadow_min_ratio;
   const double max_chroma = options_.shadow_max_chroma;
-  for (int y = 0; y < frame.rows; ++y) {
-    const cv::Vec3b* px = frame.ptr<cv::Vec3b>(y);
-    const cv::Vec3f* mu = mean_.ptr<cv::Vec3f>(y);
-    const cv::Vec3f* th = threshold_.ptr<cv::Vec3f>(y);
-    uint8_t* out = fg.ptr<uint8_t>(y);
-    for (int x = 0; x < frame.cols; ++x) {
+  for (int y = region.y; y < region.y + region.height; ++y) {
+    const cv::Vec3b* px = frame.ptr<cv::Vec3b>(y) + region.x;
+    const cv::Vec3f* mu = mean_.ptr<cv::Vec3f>(y) + region.x;
+    const cv::Vec3f* th = threshold_.ptr<cv::Vec3f>(y) + region.x;
+    uint8_t* out = fg.ptr<uint8_t>(y - region.y);
+    for (int x = 0; x < region.width; ++x) {
       bool differs = false;
       for (int c = 0; c < 3; ++c)
         differs |= std::abs(px[x][c] - mu[x][c]) > th[x][c];
@@ -112,16 +126,42 @@ absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(
       out[x] = differs ? 255 : 0;
     }
   }
-  return fg;
 }
 
 absl::StatusOr<Silhouette> BackgroundModel::Extract(
-    const cv::Mat& frame) const {
-  absl::StatusOr<cv::Mat> raw = RawForeground(frame);
-  if (!raw.ok()) return raw.status();
+    const cv::Mat& frame, const cv::Rect& near) const {
+  if (absl::Status s = CheckFrame(frame); !s.ok()) return s;
+  const cv::Rect full(0, 0, frame.cols, frame.rows);
+  const int m = options_.search_margin_px;
+  const cv::Rect region =
+      near.area() > 0 && m > 0
+          ? cv::Rect(near.x - m, near.y - m, near.width + 2 * m,
+                     near.height + 2 * m) &
+                full
+          : full;
+  absl::StatusOr<Silhouette> s = ExtractIn(frame, region);
+  if (!s.ok() || region == full) return s;
+  // The person left the searched region (or was not found in it): the whole
+  // frame decides. A component within the clean-up kernels of the border may
+  // have been cut, so that counts as leaving.
+  const int guard = std::max(options_.open_size, options_.close_size) + 1;
+  const int x0 = region.x > 0 ? region.x + guard : 0;
+  const int y0 = region.y > 0 ? region.y + guard : 0;
+  const int x1 = region.br().x < full.width ? region.br().x - guard : full.width;
+  const int y1 =
+      region.br().y < full.height ? region.br().y - guard : full.height;
+  const cv::Rect inner(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));
+  const bool cut = (s->bounds & inner) != s->bounds;
+  if (s->area == 0 || cut) return ExtractIn(frame, full);
+  return s;
+}
+
+absl::StatusOr<Silhouette> BackgroundModel::ExtractIn(
+    const cv::Mat& frame, const cv::Rect& region) const {
   Silhouette s;
   try {
-    cv::Mat fg = *raw;
+    cv::Mat fg(region.size(), CV_8U);
+    RawForegroundIn(frame, region, fg);
     if (options_.open_size > 1) {
       cv::morphologyEx(
           fg, fg, cv::MORPH_OPEN,
@@ -147,9 +187,9 @@ absl::StatusOr<Silhouette> BackgroundModel::Extract(
     }
     s.mask = cv::Mat::zeros(frame.size(), CV_8U);
     if (best > 0 && best_area >= options_.min_area) {
-      s.mask.setTo(255, labels == best);
-      s.bounds = cv::Rect(stats.at<int>(best, cv::CC_STAT_LEFT),
-                          stats.at<int>(best, cv::CC_STAT_TOP),
+      s.mask(region).setTo(255, labels == best);
+      s.bounds = cv::Rect(region.x + stats.at<int>(best, cv::CC_STAT_LEFT),
+                          region.y + stats.at<int>(best, cv::CC_STAT_TOP),
                           stats.at<int>(best, cv::CC_STAT_WIDTH),
                           stats.at<int>(best, cv::CC_STAT_HEIGHT));
       s.area = best_area;

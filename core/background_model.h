@@ -39,6 +39,10 @@ class BackgroundModel {
     int close_size = 7;
     // A component smaller than this (px) is not a person.
     int min_area = 200;
+    // With a previous silhouette's box, only that box grown by this margin
+    // (px) is searched; the whole frame is searched when the person is not
+    // found well inside it. 0 always searches the whole frame.
+    int search_margin_px = 64;
     absl::Status Validate() const;
   };
 
@@ -47,8 +51,9 @@ class BackgroundModel {
       const Options& options, const std::vector<cv::Mat>& frames);
 
   // The largest connected foreground component of a BGR frame of the model's
-  // size.
-  absl::StatusOr<Silhouette> Extract(const cv::Mat& frame) const;
+  // size. `near` (px, optional) is where the person was in the previous frame.
+  absl::StatusOr<Silhouette> Extract(const cv::Mat& frame,
+                                     const cv::Rect& near = {}) const;
   // The raw per-pixel foreground decision (before clean-up), CV_8U 0/255.
   absl::StatusOr<cv::Mat> RawForeground(const cv::Mat& frame) const;
 
@@ -57,6 +62,12 @@ class BackgroundModel {
 
  private:
   BackgroundModel(const Options& options, cv::Mat mean, const cv::Mat& spread);
+  absl::Status CheckFrame(const cv::Mat& frame) const;
+  // The raw decision for `region` of the frame into `fg` (region-sized).
+  void RawForegroundIn(const cv::Mat& frame, const cv::Rect& region,
+                       cv::Mat fg) const;
+  absl::StatusOr<Silhouette> ExtractIn(const cv::Mat& frame,
+                                       const cv::Rect& region) const;
   Options options_;
   cv::Mat mean_;
   // CV_32FC3: threshold_sigmas * max(spread, min_spread); the spread itself is not

@@ -60,8 +60,8 @@ EvidenceExtractor::EvidenceExtractor(
 }
 
 absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
-    const cv::Mat& frame) const {
-  absl::StatusOr<Silhouette> sil = background_->Extract(frame);
+    const cv::Mat& frame, const cv::Rect& near) const {
+  absl::StatusOr<Silhouette> sil = background_->Extract(frame, near);
   if (!sil.ok()) return sil.status();
   ImageEvidence e;
   e.scale = options_.render_scale;
@@ -73,7 +73,17 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
                        static_cast<int>(std::lround(frame.rows * e.scale)));
   e.distance = cv::Mat(frame.size(), CV_32F, cv::Scalar(e.tau));
   try {
-    cv::dilate(e.silhouette, e.dilated, dilate_kernel_);
+    // Dilation only reaches dilation_px beyond the silhouette's box.
+    e.dilated = cv::Mat::zeros(frame.size(), CV_8U);
+    if (e.has_person) {
+      const int d = options_.dilation_px + 1;
+      const cv::Rect grown =
+          cv::Rect(e.bounds.x - d, e.bounds.y - d, e.bounds.width + 2 * d,
+                   e.bounds.height + 2 * d) &
+          cv::Rect(0, 0, frame.cols, frame.rows);
+      cv::Mat part = e.dilated(grown);
+      cv::dilate(e.silhouette(grown), part, dilate_kernel_);
+    }
     cv::Mat resized;
     cv::resize(e.silhouette, resized, small, 0, 0, cv::INTER_AREA);
     cv::threshold(resized, e.small_silhouette, 127, 255, cv::THRESH_BINARY);

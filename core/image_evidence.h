@@ -49,8 +49,11 @@ class EvidenceExtractor {
   static absl::StatusOr<std::unique_ptr<EvidenceExtractor>> Create(
       const Options& options, const std::vector<cv::Mat>& background_frames);
 
-  // Evidence of one BGR frame of the background's size.
-  absl::StatusOr<ImageEvidence> Extract(const cv::Mat& frame) const;
+  // Evidence of one BGR frame of the background's size. `near` (px, optional)
+  // is the previous frame's silhouette box, where the person is looked for
+  // first.
+  absl::StatusOr<ImageEvidence> Extract(const cv::Mat& frame,
+                                        const cv::Rect& near = {}) const;
   const BackgroundModel& background() const { return *background_; }
   const Options& options() const { return options_; }
 

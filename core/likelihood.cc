@@ -117,9 +117,10 @@ LikelihoodTerms Likelihood::Evaluate(const Joints& world,
   } else {
     const cv::Rect& r = scratch->bounds;
     int64_t overlap = 0, model = 0, outline_points = 0;
-    double edge_sum = 0;
-    // Branch-free over the model's box: masks are 0/255, and adding 0.0 for
-    // pixels off the outline leaves the sum as it was.
+    // Masks are 0/255. The distances are 0 or at least 1 px, floats below 2^8,
+    // so every partial sum of a few thousand of them is exact in a double and
+    // the order of the sum (here four interleaved ones) cannot change it.
+    double edge_sums[4] = {0, 0, 0, 0};
     for (int y = r.y; y < r.y + r.height; ++y) {
       const uint8_t* m = scratch->mask.ptr<uint8_t>(y);
       const uint8_t* s = e.small_silhouette.ptr<uint8_t>(y);
@@ -130,12 +131,14 @@ LikelihoodTerms Likelihood::Evaluate(const Joints& world,
         row_model += m[x] & 1;
         row_overlap += m[x] & s[x] & 1;
         row_outline += o[x] & 1;
-        edge_sum += o[x] ? dist[x] : 0.0f;
+        edge_sums[x & 3] += o[x] ? dist[x] : 0.0f;
       }
       model += row_model;
       overlap += row_overlap;
       outline_points += row_outline;
     }
+    const double edge_sum =
+        (edge_sums[0] + edge_sums[1]) + (edge_sums[2] + edge_sums[3]);
     const double Y = static_cast<double>(overlap),
                  B = static_cast<double>(model - overlap);
     const double R = std::max(0.0, e.small_area - Y);

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <thread>
 
 #include "absl/strings/str_cat.h"
 
@@ -81,7 +80,14 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
   particles_.setZero(kG + 2 * model_.dims(), options_.num_particles);
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
   scratch_.resize(options_.threads);
+  team_ = std::make_unique<ThreadTeam>(options_.threads);
+  particle_rngs_.assign(options_.num_particles, Rng(0));
+  joints_.resize(options_.num_particles);
+  alive_.resize(options_.num_particles);
+  candidates_.resize(options_.threads);
 }
+
+ParticleFilter::~ParticleFilter() = default;
 
 Joints ParticleFilter::JointsOf(const Eigen::VectorXd& p) const {
   PoseState s;
@@ -189,26 +195,26 @@ absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
   return absl::OkStatus();
 }
 
-void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p) {
+void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
   const Dynamics& dyn = model_.dynamics;
   const double s = options_.diffusion_scale;
   const int d = dims();
   for (int axis = 0; axis < 2; ++axis) {
     const double sigma = axis == 0 ? dyn.sigma_rx : dyn.sigma_ry;
     const double next =
-        2 * p(kRx + axis) - p(kPrevX + axis) + s * sigma * rng_.Normal();
+        2 * p(kRx + axis) - p(kPrevX + axis) + s * sigma * rng->Normal();
     p(kPrevX + axis) = p(kRx + axis);
     p(kRx + axis) = next;
   }
-  p(kRz) = std::clamp(p(kRz) + s * dyn.sigma_rz * rng_.Normal(),
+  p(kRz) = std::clamp(p(kRz) + s * dyn.sigma_rz * rng->Normal(),
                       dyn.pelvis_height_min - kPelvisSlack,
                       dyn.pelvis_height_max + kPelvisSlack);
-  p(kOx) = dyn.mu_ox + s * dyn.sigma_ox * rng_.Normal();
-  p(kOy) = dyn.mu_oy + s * dyn.sigma_oy * rng_.Normal();
-  p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + s * dyn.sigma_oz * rng_.Normal());
+  p(kOx) = dyn.mu_ox + s * dyn.sigma_ox * rng->Normal();
+  p(kOy) = dyn.mu_oy + s * dyn.sigma_oy * rng->Normal();
+  p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + s * dyn.sigma_oz * rng->Normal());
   for (int k = 0; k < d; ++k) {
     const double next =
-        2 * p(kG + k) - p(kG + d + k) + s * dyn.sigma_g[k] * rng_.Normal();
+        2 * p(kG + k) - p(kG + d + k) + s * dyn.sigma_g[k] * rng->Normal();
     p(kG + d + k) = p(kG + k);
     p(kG + k) = std::clamp(next, -model_.g_bound[k], model_.g_bound[k]);
   }
@@ -246,9 +252,10 @@ bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
   if (!options_.limb_constraint && !options_.joint_constraint) return true;
   Joints2d px;
   if (!likelihood_->ProjectJoints(*joints, &px)) return false;
-  if (options_.limb_constraint && !likelihood_->LimbsInside(px, e))
-    return false;
+  // Criterion II first: it reads three joints, criterion I forty points.
   if (options_.joint_constraint && !likelihood_->HeadAndFootInBounds(px, e))
+    return false;
+  if (options_.limb_constraint && !likelihood_->LimbsInside(px, e))
     return false;
   return true;
 }
@@ -311,47 +318,60 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
       std::max(0, steps);  // 0: weigh the current particles without predicting
   const int n = options_.num_particles;
   Resample();
-  const Eigen::MatrixXd parents = particles_;
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < steps; ++k) Predict(particles_.col(i));
-  }
-  std::vector<char> alive(n, 1);
-  std::vector<Joints> joints(n);
-  int survivors = 0;
-  for (int i = 0; i < n; ++i) {
-    alive[i] = PassesCriteria(particles_.col(i), e, &joints[i]);
-    survivors += alive[i];
-  }
+  parents_ = particles_;
+  // Each particle draws from its own stream, derived from the seed, the step
+  // and its index, so the team's size cannot change any result.
+  const uint64_t step_seed = Rng::Derive(options_.seed, ++steps_taken_);
+  const int members = team_->size();
+  team_->Run([&](int member) {
+    for (int i = member; i < n; i += members) {
+      particle_rngs_[i] = Rng(Rng::Derive(step_seed, i));
+      for (int k = 0; k < steps; ++k)
+        Predict(particles_.col(i), &particle_rngs_[i]);
+      alive_[i] = PassesCriteria(particles_.col(i), e, &joints_[i]);
+    }
+  });
+  int survivors = static_cast<int>(std::count(alive_.begin(), alive_.end(), 1));
   est.particles_pruned = n - survivors;
   const int wanted =
       static_cast<int>(std::ceil(options_.min_survivors_fraction * n));
+  // Re-draws: in each round every pruned particle tries one more prediction
+  // from a random parent.
   while (survivors < wanted && est.extra_rounds < options_.max_extra_rounds) {
     ++est.extra_rounds;
-    for (int i = 0; i < n && survivors < n; ++i) {
-      if (alive[i]) continue;
-      Eigen::VectorXd candidate =
-          parents.col(static_cast<int>(rng_.Next() % n));
-      for (int k = 0; k < steps; ++k) Predict(candidate);
-      if (PassesCriteria(candidate, e, &joints[i])) {
-        particles_.col(i) = candidate;
-        alive[i] = 1;
+    team_->Run([&](int member) {
+      Eigen::VectorXd& candidate = candidates_[member];
+      for (int i = member; i < n; i += members) {
+        if (alive_[i]) continue;
+        Rng& rng = particle_rngs_[i];
+        candidate = parents_.col(static_cast<int>(rng.Next() % n));
+        for (int k = 0; k < steps; ++k) Predict(candidate, &rng);
+        if (PassesCriteria(candidate, e, &joints_[i])) {
+          particles_.col(i) = candidate;
+          alive_[i] = 2;  // survived in this round
+        }
+      }
+    });
+    for (int i = 0; i < n; ++i) {
+      if (alive_[i] == 2) {
+        alive_[i] = 1;
         ++survivors;
-      } else {
+      } else if (!alive_[i]) {
         ++est.particles_pruned;
       }
     }
   }
   if (survivors == 0) {  // never let the criteria kill the track
     est.criteria_fallback = true;
-    std::fill(alive.begin(), alive.end(), 1);
+    std::fill(alive_.begin(), alive_.end(), 1);
   }
   Eigen::VectorXd cost =
       Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
   std::vector<int> which;
   for (int i = 0; i < n; ++i) {
-    if (alive[i]) which.push_back(i);
+    if (alive_[i]) which.push_back(i);
   }
-  EvaluateAll(which, joints, e, &cost);
+  EvaluateAll(which, joints_, e, &cost);
   est.particles_evaluated += static_cast<int>(which.size());
   if (options_.algorithm == Algorithm::kApsopf) RunSwarm(e, &cost, &est);
   const double best = cost.minCoeff();
@@ -370,18 +390,13 @@ void ParticleFilter::EvaluateAll(const std::vector<int>& which,
                                  const std::vector<Joints>& joints,
                                  const ImageEvidence& e,
                                  Eigen::VectorXd* cost) {
-  const int threads = std::max(
-      1, std::min<int>(options_.threads, static_cast<int>(which.size()) / 16));
-  auto run = [&](int t) {
-    for (std::size_t k = t; k < which.size(); k += threads) {
+  const int members = team_->size();
+  team_->Run([&](int member) {
+    for (std::size_t k = member; k < which.size(); k += members) {
       const int i = which[k];
-      (*cost)[i] = likelihood_->Evaluate(joints[i], e, &scratch_[t]).cost;
+      (*cost)[i] = likelihood_->Evaluate(joints[i], e, &scratch_[member]).cost;
     }
-  };
-  std::vector<std::thread> team;
-  for (int t = 1; t < threads; ++t) team.emplace_back(run, t);
-  run(0);
-  for (std::thread& th : team) th.join();
+  });
 }
 
 Estimate ParticleFilter::CurrentEstimate() const {

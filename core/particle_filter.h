@@ -13,6 +13,7 @@
 #include "core/motion_model.h"
 #include "core/pose.h"
 #include "core/random.h"
+#include "core/thread_team.h"
 
 namespace posestream::core {
 
@@ -65,9 +66,10 @@ class ParticleFilter {
     // weights.
     int pso_iterations = 3;
     double pso_inertia = 0.5, pso_cognitive = 1.2, pso_social = 1.2;
-    // Threads evaluating the bottom layer of one step. Results do not depend on
-    // it (prediction and criteria stay on one thread, in order). A server with
-    // several sessions leaves it at 1 and shares its worker pool instead.
+    // Threads for the particles of one step (prediction, criteria, re-draws
+    // and the bottom layer). Results do not depend on it: every particle
+    // draws from its own random stream. A server with several sessions leaves
+    // it at 1 and shares its worker pool instead.
     int threads = 1;
     Likelihood::Options likelihood;
     absl::Status Validate() const;
@@ -76,6 +78,7 @@ class ParticleFilter {
   static absl::StatusOr<std::unique_ptr<ParticleFilter>> Create(
       const Options& options, const MotionModel& model, const Camera& camera,
       double render_scale);
+  ~ParticleFilter();
 
   // Starts every particle at a known pose (world mm), with the model's typical
   // velocity along the body's heading.
@@ -102,7 +105,7 @@ class ParticleFilter {
   ParticleFilter(const Options& options, const MotionModel& model,
                  std::unique_ptr<Likelihood> likelihood);
   int dims() const { return model_.dims(); }
-  void Predict(Eigen::Ref<Eigen::VectorXd> particle);
+  void Predict(Eigen::Ref<Eigen::VectorXd> particle, Rng* rng) const;
   void Resample();
   bool PassesCriteria(const Eigen::VectorXd& particle,
                       const ImageEvidence& evidence, Joints* joints) const;
@@ -120,7 +123,15 @@ class ParticleFilter {
   Rng rng_;
   Eigen::MatrixXd particles_;          // rows: 8 + 2d, cols: N
   Eigen::VectorXd weights_;            // normalised
-  std::vector<RenderedBody> scratch_;  // one per evaluation thread
+  std::vector<RenderedBody> scratch_;  // one per team member
+  std::unique_ptr<ThreadTeam> team_;
+  uint64_t steps_taken_ = 0;  // labels the particles' random streams
+  // Per-step working sets, kept so that a step allocates nothing.
+  std::vector<Rng> particle_rngs_;
+  Eigen::MatrixXd parents_;
+  std::vector<Joints> joints_;
+  std::vector<char> alive_;  // 0 pruned, 1 alive, 2 alive since this round
+  std::vector<Eigen::VectorXd> candidates_;  // one per team member
   bool initialised_ = false;
 };
 

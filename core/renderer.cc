@@ -90,30 +90,31 @@ cv::Rect FillConvex(const cv::Point2f* hull, int n, cv::Mat* mask,
 }
 
 // Makes `canvas` an all-zero CV_8U image of `size`. A canvas reused from the
-// previous render of the same size only needs its old bounds cleared, which saves
-// clearing whole frames for every particle.
-void ResetCanvas(cv::Size size, const cv::Rect& previous_bounds, cv::Mat* canvas) {
+// previous render of the same size only needs its old bounds cleared, which
+// saves clearing whole frames for every particle. A new canvas is a view inside
+// a zero border of one pixel, so that neighbours can be read without tests.
+void ResetCanvas(cv::Size size, const cv::Rect& previous_bounds,
+                 cv::Mat* canvas) {
   if (canvas->size() == size && canvas->type() == CV_8U) {
     if (previous_bounds.area() > 0) (*canvas)(previous_bounds).setTo(0);
     return;
   }
-  canvas->create(size, CV_8U);
-  canvas->setTo(0);
+  const cv::Mat padded = cv::Mat::zeros(size.height + 2, size.width + 2, CV_8U);
+  *canvas = padded(cv::Rect(1, 1, size.width, size.height));
 }
 
+// Outline = mask pixels with a 4-neighbour outside the mask (or the image),
+// computed without branches; relies on the mask's zero border.
 void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds,
                  cv::Mat* outline) {
+  const std::size_t step = mask.step;
   for (int y = bounds.y; y < bounds.y + bounds.height; ++y) {
     const uint8_t* row = mask.ptr<uint8_t>(y);
-    const uint8_t* up = y > 0 ? mask.ptr<uint8_t>(y - 1) : nullptr;
-    const uint8_t* down =
-        y + 1 < mask.rows ? mask.ptr<uint8_t>(y + 1) : nullptr;
+    const uint8_t* up = row - step;
+    const uint8_t* down = row + step;
     uint8_t* out = outline->ptr<uint8_t>(y);
     for (int x = bounds.x; x < bounds.x + bounds.width; ++x) {
-      if (!row[x]) continue;
-      const bool edge = x == 0 || !row[x - 1] || x + 1 == mask.cols ||
-                        !row[x + 1] || !up || !up[x] || !down || !down[x];
-      if (edge) out[x] = 255;
+      out[x] = row[x] & ~(row[x - 1] & row[x + 1] & up[x] & down[x]);
     }
   }
 }

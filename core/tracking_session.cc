@@ -86,7 +86,8 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
                                                    int64_t decode_us,
                                                    int64_t start_ns) {
   const int64_t t0 = NowNs();
-  absl::StatusOr<ImageEvidence> evidence = extractor_->Extract(bgr);
+  absl::StatusOr<ImageEvidence> evidence =
+      extractor_->Extract(bgr, last_evidence_.bounds);
   if (!evidence.ok()) {
     ++frames_failed_;
     return evidence.status();

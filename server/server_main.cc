@@ -8,6 +8,7 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
+#include "core/library_threads.h"
 #include "server/log.h"
 #include "server/tracker_server.h"
 
@@ -46,6 +47,7 @@ void OnSignal(int sig) { g_signal = sig; }
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "posestream-server --model_dir DIR [--address HOST:PORT] [flags]");
+  posestream::core::RunLibrariesOnCallerThreads();
   absl::ParseCommandLine(argc, argv);
   namespace ps = posestream::server;
   absl::StatusOr<std::map<std::string, posestream::core::MotionModel>> models =
