@@ -81,6 +81,7 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
   scratch_.resize(options_.threads);
   team_ = std::make_unique<ThreadTeam>(options_.threads);
+  active_threads_ = options_.threads;
   particle_rngs_.assign(options_.num_particles, Rng(0));
   joints_.resize(options_.num_particles);
   alive_.resize(options_.num_particles);
@@ -88,6 +89,10 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
 }
 
 ParticleFilter::~ParticleFilter() = default;
+
+void ParticleFilter::SetActiveThreads(int threads) {
+  active_threads_ = std::clamp(threads, 1, options_.threads);
+}
 
 Joints ParticleFilter::JointsOf(const Eigen::VectorXd& p) const {
   PoseState s;
@@ -322,7 +327,7 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   // Each particle draws from its own stream, derived from the seed, the step
   // and its index, so the team's size cannot change any result.
   const uint64_t step_seed = Rng::Derive(options_.seed, ++steps_taken_);
-  const int members = team_->size();
+  const int members = active_threads_;
   team_->Run([&](int member) {
     for (int i = member; i < n; i += members) {
       particle_rngs_[i] = Rng(Rng::Derive(step_seed, i));
@@ -330,7 +335,7 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
         Predict(particles_.col(i), &particle_rngs_[i]);
       alive_[i] = PassesCriteria(particles_.col(i), e, &joints_[i]);
     }
-  });
+  }, members);
   int survivors = static_cast<int>(std::count(alive_.begin(), alive_.end(), 1));
   est.particles_pruned = n - survivors;
   const int wanted =
@@ -351,7 +356,7 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
           alive_[i] = 2;  // survived in this round
         }
       }
-    });
+    }, members);
     for (int i = 0; i < n; ++i) {
       if (alive_[i] == 2) {
         alive_[i] = 1;
@@ -390,13 +395,13 @@ void ParticleFilter::EvaluateAll(const std::vector<int>& which,
                                  const std::vector<Joints>& joints,
                                  const ImageEvidence& e,
                                  Eigen::VectorXd* cost) {
-  const int members = team_->size();
+  const int members = active_threads_;
   team_->Run([&](int member) {
     for (std::size_t k = member; k < which.size(); k += members) {
       const int i = which[k];
       (*cost)[i] = likelihood_->Evaluate(joints[i], e, &scratch_[member]).cost;
     }
-  });
+  }, members);
 }
 
 Estimate ParticleFilter::CurrentEstimate() const {

@@ -88,6 +88,10 @@ class ParticleFilter {
   // the particles.
   absl::Status InitFromEvidence(const ImageEvidence& evidence);
   bool initialised() const { return initialised_; }
+  // How many of the `threads` the next steps use (clamped to 1..threads); a
+  // server lowers it while other sessions want the cores. Results do not
+  // depend on it.
+  void SetActiveThreads(int threads);
 
   // Advances `steps` frames (a gap of k frames is k steps; 0 weighs the
   // particles where they are, for the frame a filter was initialised on) and
@@ -125,6 +129,7 @@ class ParticleFilter {
   Eigen::VectorXd weights_;            // normalised
   std::vector<RenderedBody> scratch_;  // one per team member
   std::unique_ptr<ThreadTeam> team_;
+  int active_threads_ = 1;
   uint64_t steps_taken_ = 0;  // labels the particles' random streams
   // Per-step working sets, kept so that a step allocates nothing.
   std::vector<Rng> particle_rngs_;

@@ -18,15 +18,17 @@ ThreadTeam::~ThreadTeam() {
   for (std::thread& t : helpers_) t.join();
 }
 
-void ThreadTeam::Run(const std::function<void(int)>& work) {
-  if (helpers_.empty()) {
+void ThreadTeam::Run(const std::function<void(int)>& work, int members) {
+  members = std::clamp(members, 1, size());
+  if (members == 1) {
     work(0);
     return;
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
     work_ = &work;
-    running_ = static_cast<int>(helpers_.size());
+    members_ = members;
+    running_ = members - 1;
     ++generation_;
   }
   start_.notify_all();
@@ -45,6 +47,7 @@ void ThreadTeam::HelperLoop(int member) {
       start_.wait(lock, [&] { return stopping_ || generation_ != seen; });
       if (stopping_) return;
       seen = generation_;
+      if (member >= members_) continue;  // not needed in this run
       work = work_;
     }
     (*work)(member);

@@ -20,9 +20,9 @@ class ThreadTeam {
   ThreadTeam& operator=(const ThreadTeam&) = delete;
 
   int size() const { return static_cast<int>(helpers_.size()) + 1; }
-  // Calls work(member) for member in [0, size()) concurrently; returns when all
-  // have returned. Not reentrant.
-  void Run(const std::function<void(int member)>& work);
+  // Calls work(member) for member in [0, members) concurrently (members is
+  // clamped to 1..size()); returns when all have returned. Not reentrant.
+  void Run(const std::function<void(int member)>& work, int members);
 
  private:
   void HelperLoop(int member);
@@ -32,6 +32,7 @@ class ThreadTeam {
   const std::function<void(int)>* work_ = nullptr;
   long generation_ = 0;
   int running_ = 0;
+  int members_ = 1;  // of the current run
   bool stopping_ = false;
   std::vector<std::thread> helpers_;
 };

@@ -47,6 +47,8 @@ class TrackingSession {
   absl::StatusOr<FrameResult> ProcessJpeg(int64_t frame_index,
                                           std::string_view jpeg);
 
+  // Threads (at most SessionConfig::filter.threads) the next frames use.
+  void SetActiveThreads(int threads) { filter_->SetActiveThreads(threads); }
   int64_t frames_processed() const { return frames_processed_; }
   int64_t frames_failed() const { return frames_failed_; }
   int64_t last_frame_index() const { return last_frame_index_; }

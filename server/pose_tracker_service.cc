@@ -124,8 +124,13 @@ class TrackReactor final
   void Work() {
     {
       std::lock_guard<std::mutex> session_lock(entry_->mu);
+      // A session may use the workers that no other frame is using now.
+      const int busy = ++service_->frames_in_work_;
+      entry_->tracker->SetActiveThreads(
+          std::max(1, service_->workers_->size() / busy));
       absl::StatusOr<core::FrameResult> result =
           entry_->tracker->ProcessJpeg(frame_.frame_index(), frame_.jpeg());
+      --service_->frames_in_work_;
       entry_->last_used = std::chrono::steady_clock::now();
       if (result.ok()) {
         wire::FillEstimate(*result, &answer_);

@@ -57,6 +57,7 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   WorkerPool* workers_;
   ServerMetrics* metrics_;
   std::atomic<bool> draining_{false};
+  std::atomic<int> frames_in_work_{0};  // frames being processed now
   mutable std::mutex mu_;
   std::set<TrackReactor*> streams_;
 };

@@ -32,6 +32,9 @@ ABSL_FLAG(int, max_background_frames, 120,
           "most background JPEGs in CreateSession");
 ABSL_FLAG(int, max_particles, 5000, "most particles a session may ask for");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
+ABSL_FLAG(int, session_threads, 0,
+          "threads one session may use while the others leave workers idle "
+          "(0: as many as --workers)");
 ABSL_FLAG(absl::Duration, shutdown_grace, absl::Seconds(10),
           "on SIGTERM/SIGINT, time left to open streams");
 ABSL_FLAG(int, metrics_port, 0,
@@ -64,6 +67,7 @@ int main(int argc, char** argv) {
       absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_session_ttl));
   o.sessions.max_background_frames = absl::GetFlag(FLAGS_max_background_frames);
   o.sessions.max_particles = absl::GetFlag(FLAGS_max_particles);
+  o.sessions.session_threads = absl::GetFlag(FLAGS_session_threads);
   o.sessions.jpeg.max_bytes =
       static_cast<std::size_t>(absl::GetFlag(FLAGS_max_frame_bytes));
   o.sessions.jpeg.max_width = absl::GetFlag(FLAGS_max_jpeg_width);

@@ -37,6 +37,8 @@ absl::Status SessionManager::Options::Validate() const {
   }
   if (max_particles < 1 || max_particles > 100000)
     return absl::InvalidArgumentError("max_particles must be in 1..100000");
+  if (session_threads < 0 || session_threads > 64)
+    return absl::InvalidArgumentError("session_threads must be in 0..64");
   return jpeg.Validate();
 }
 
@@ -99,6 +101,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   config.camera = *camera;
   config.model = model->second;
   config.filter = *filter;
+  config.filter.threads = std::max(1, options_.session_threads);
   config.jpeg = options_.jpeg;
   config.evidence.background.max_frames = options_.max_background_frames;
   if (request.has_initial_pose()) {

@@ -34,6 +34,10 @@ class SessionManager {
     std::chrono::milliseconds session_ttl{300000};
     int max_background_frames = 120;
     int max_particles = 5000;
+    // Threads one session's filter may use (0: as many as the server has
+    // workers); the service lends them to a session only while fewer
+    // sessions are busy than there are workers.
+    int session_threads = 1;
     core::JpegDecoder::Options jpeg;
     absl::Status Validate() const;
   };

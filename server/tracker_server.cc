@@ -47,11 +47,14 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
       ServerMetrics::Create(options.metrics_address);
   if (!metrics.ok()) return metrics.status();
   t->metrics_ = std::move(*metrics);
+  const int workers =
+      options.workers > 0
+          ? options.workers
+          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  SessionManager::Options sessions = options.sessions;
+  if (sessions.session_threads == 0) sessions.session_threads = workers;
   t->sessions_ =
-      std::make_unique<SessionManager>(options.sessions, std::move(models));
-  const int workers = options.workers > 0
-                          ? options.workers
-                          : std::max(1u, std::thread::hardware_concurrency());
+      std::make_unique<SessionManager>(sessions, std::move(models));
   t->workers_ = std::make_unique<WorkerPool>(workers);
   t->service_ = std::make_unique<PoseTrackerService>(
       t->sessions_.get(), t->workers_.get(), t->metrics_.get());
