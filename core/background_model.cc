@@ -31,6 +31,65 @@ absl::Status BackgroundModel::Options::Validate() const {
   return absl::OkStatus();
 }
 
+BackgroundModel::Builder::Builder(const Options& options)
+    : options_(options) {}
+
+absl::Status BackgroundModel::Builder::Add(const cv::Mat& frame) {
+  if (absl::Status s = options_.Validate(); !s.ok()) return s;
+  if (frames_ >= options_.max_frames) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "background: more than the limit of %d frames", options_.max_frames));
+  }
+  if (frames_ == 0) {
+    if (frame.type() != CV_8UC3 || frame.empty()) {
+      return absl::InvalidArgumentError(
+          "background: frame 0 is not an 8-bit BGR image");
+    }
+    sum_ = cv::Mat::zeros(frame.size(), CV_32SC3);
+    sum_sq_ = cv::Mat::zeros(frame.size(), CV_32SC3);
+  } else if (frame.type() != CV_8UC3 || frame.size() != sum_.size()) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "background: frame %d is not 8-bit BGR of size %dx%d", frames_,
+        sum_.cols, sum_.rows));
+  }
+  // Integer sums are exact (at most 1000 frames of 255^2), so the order of the
+  // frames cannot change the model.
+  for (int y = 0; y < frame.rows; ++y) {
+    const uint8_t* px = frame.ptr<uint8_t>(y);
+    int32_t* sum = sum_.ptr<int32_t>(y);
+    int32_t* sum_sq = sum_sq_.ptr<int32_t>(y);
+    for (int x = 0; x < 3 * frame.cols; ++x) {
+      sum[x] += px[x];
+      sum_sq[x] += px[x] * px[x];
+    }
+  }
+  ++frames_;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<BackgroundModel>>
+BackgroundModel::Builder::Build() {
+  if (frames_ == 0) return absl::InvalidArgumentError("background: no frames");
+  cv::Mat mean(sum_.size(), CV_32FC3), spread(sum_.size(), CV_32FC3);
+  const double n = static_cast<double>(frames_);
+  for (int y = 0; y < sum_.rows; ++y) {
+    const int32_t* sum = sum_.ptr<int32_t>(y);
+    const int32_t* sum_sq = sum_sq_.ptr<int32_t>(y);
+    float* mu = mean.ptr<float>(y);
+    float* sd = spread.ptr<float>(y);
+    for (int x = 0; x < 3 * sum_.cols; ++x) {
+      const double m = sum[x] / n;
+      mu[x] = static_cast<float>(m);
+      sd[x] = static_cast<float>(std::sqrt(std::max(0.0, sum_sq[x] / n - m * m)));
+    }
+  }
+  sum_.release();
+  sum_sq_.release();
+  frames_ = 0;
+  return std::unique_ptr<BackgroundModel>(
+      new BackgroundModel(options_, mean, spread));
+}
+
 absl::StatusOr<std::unique_ptr<BackgroundModel>> BackgroundModel::Create(
     const Options& options, const std::vector<cv::Mat>& frames) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
@@ -41,35 +100,11 @@ absl::StatusOr<std::unique_ptr<BackgroundModel>> BackgroundModel::Create(
         absl::StrFormat("background: %d frames, more than the limit of %d",
                         frames.size(), options.max_frames));
   }
-  const cv::Size size = frames[0].size();
-  cv::Mat sum = cv::Mat::zeros(size, CV_64FC3),
-          sum_sq = cv::Mat::zeros(size, CV_64FC3);
-  try {
-    cv::Mat f64;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      if (frames[i].type() != CV_8UC3 || frames[i].size() != size) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "background: frame %d is not 8-bit BGR of size %dx%d", i,
-            size.width, size.height));
-      }
-      frames[i].convertTo(f64, CV_64FC3);
-      sum += f64;
-      sum_sq += f64.mul(f64);
-    }
-    const double n = static_cast<double>(frames.size());
-    cv::Mat mean = sum / n;
-    cv::Mat var = sum_sq / n - mean.mul(mean);
-    cv::max(var, 0.0, var);
-    cv::Mat spread;
-    cv::sqrt(var, spread);
-    cv::Mat mean32, spread32;
-    mean.convertTo(mean32, CV_32FC3);
-    spread.convertTo(spread32, CV_32FC3);
-    return std::unique_ptr<BackgroundModel>(
-        new BackgroundModel(options, mean32, spread32));
-  } catch (const cv::Exception& e) {
-    return absl::InternalError(absl::StrCat("background model: ", e.what()));
+  Builder builder(options);
+  for (const cv::Mat& frame : frames) {
+    if (absl::Status s = builder.Add(frame); !s.ok()) return s;
   }
+  return builder.Build();
 }
 
 BackgroundModel::BackgroundModel(const Options& options, cv::Mat mean,

@@ -46,6 +46,23 @@ class BackgroundModel {
     absl::Status Validate() const;
   };
 
+  // Learns the model one frame at a time, so that a caller decoding frames
+  // never holds more than one of them.
+  class Builder {
+   public:
+    explicit Builder(const Options& options);
+    // 8-bit BGR frames of one size, at most max_frames of them.
+    absl::Status Add(const cv::Mat& frame);
+    // The model of the frames added so far (at least one); resets the builder.
+    absl::StatusOr<std::unique_ptr<BackgroundModel>> Build();
+    int frames() const { return frames_; }
+
+   private:
+    Options options_;
+    cv::Mat sum_, sum_sq_;  // CV_32SC3
+    int frames_ = 0;
+  };
+
   // Learns the model from 1..max_frames BGR frames of one size.
   static absl::StatusOr<std::unique_ptr<BackgroundModel>> Create(
       const Options& options, const std::vector<cv::Mat>& frames);

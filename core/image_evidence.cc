@@ -48,8 +48,16 @@ absl::StatusOr<std::unique_ptr<EvidenceExtractor>> EvidenceExtractor::Create(
   absl::StatusOr<std::unique_ptr<BackgroundModel>> bg =
       BackgroundModel::Create(options.background, background_frames);
   if (!bg.ok()) return bg.status();
+  return Create(options, std::move(*bg));
+}
+
+absl::StatusOr<std::unique_ptr<EvidenceExtractor>> EvidenceExtractor::Create(
+    const Options& options, std::unique_ptr<BackgroundModel> background) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (!background)
+    return absl::InvalidArgumentError("no background model");
   return std::unique_ptr<EvidenceExtractor>(
-      new EvidenceExtractor(options, std::move(*bg)));
+      new EvidenceExtractor(options, std::move(background)));
 }
 
 EvidenceExtractor::EvidenceExtractor(

@@ -48,6 +48,8 @@ class EvidenceExtractor {
 
   static absl::StatusOr<std::unique_ptr<EvidenceExtractor>> Create(
       const Options& options, const std::vector<cv::Mat>& background_frames);
+  static absl::StatusOr<std::unique_ptr<EvidenceExtractor>> Create(
+      const Options& options, std::unique_ptr<BackgroundModel> background);
 
   // Evidence of one BGR frame of the background's size. `near` (px, optional)
   // is the previous frame's silhouette box, where the person is looked for

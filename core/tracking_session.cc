@@ -19,7 +19,6 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
     const SessionConfig& config, const std::vector<cv::Mat>& background) {
   absl::StatusOr<Camera> camera = Camera::Create(config.camera);
   if (!camera.ok()) return camera.status();
-  if (absl::Status s = config.jpeg.Validate(); !s.ok()) return s;
   for (std::size_t i = 0; i < background.size(); ++i) {
     if (background[i].size() != cv::Size(camera->width(), camera->height())) {
       return absl::InvalidArgumentError(
@@ -28,8 +27,26 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
                        "x", camera->height()));
     }
   }
+  absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
+      BackgroundModel::Create(config.evidence.background, background);
+  if (!model.ok()) return model.status();
+  return Create(config, std::move(*model));
+}
+
+absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
+    const SessionConfig& config, std::unique_ptr<BackgroundModel> background) {
+  absl::StatusOr<Camera> camera = Camera::Create(config.camera);
+  if (!camera.ok()) return camera.status();
+  if (absl::Status s = config.jpeg.Validate(); !s.ok()) return s;
+  if (background &&
+      background->size() != cv::Size(camera->width(), camera->height())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the background is ", background->size().width, "x",
+        background->size().height, ", the camera is ", camera->width(), "x",
+        camera->height()));
+  }
   absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
-      EvidenceExtractor::Create(config.evidence, background);
+      EvidenceExtractor::Create(config.evidence, std::move(background));
   if (!extractor.ok()) return extractor.status();
   absl::StatusOr<std::unique_ptr<ParticleFilter>> filter =
       ParticleFilter::Create(config.filter, config.model, *camera,

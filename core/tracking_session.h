@@ -40,6 +40,11 @@ class TrackingSession {
   // `background` are BGR frames of the empty scene, of the camera's size.
   static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(
       const SessionConfig& config, const std::vector<cv::Mat>& background);
+  // The same with the background already learned (its size must be the
+  // camera's), for a caller that feeds a BackgroundModel::Builder frame by
+  // frame.
+  static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(
+      const SessionConfig& config, std::unique_ptr<BackgroundModel> background);
 
   // One frame. Frame indices must increase; a gap of k frames is k prediction
   // steps. A refused frame (bad index, not a JPEG of the session's size,

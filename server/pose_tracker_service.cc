@@ -188,6 +188,7 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
     return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   }
   DescribeSession(**entry, response);
+  ReleaseFreedMemory();  // what learning the background needed for a moment
   LogLine(absl::StrCat("session ", response->session_id(), " ready (",
                        core::AlgorithmName((*entry)->algorithm), ", model ",
                        request->motion_model(), ")"));

@@ -87,23 +87,27 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
         "give 1..", options_.max_background_frames, " background JPEGs, got ",
         request.background_jpeg_size()));
   }
+  core::SessionConfig config;
+  config.evidence.background.max_frames = options_.max_background_frames;
+  // One decoded background frame at a time: 60 of them would be 55 MB.
   core::JpegDecoder decoder(options_.jpeg);
-  std::vector<cv::Mat> background;
+  core::BackgroundModel::Builder background(config.evidence.background);
   for (int i = 0; i < request.background_jpeg_size(); ++i) {
     absl::StatusOr<cv::Mat> frame = decoder.Decode(
         request.background_jpeg(i), cv::Size(camera->width, camera->height));
     if (!frame.ok())
       return absl::InvalidArgumentError(
           absl::StrCat("background frame ", i, ": ", frame.status().message()));
-    background.push_back(std::move(*frame));
+    if (absl::Status s = background.Add(*frame); !s.ok()) return s;
   }
-  core::SessionConfig config;
+  absl::StatusOr<std::unique_ptr<core::BackgroundModel>> background_model =
+      background.Build();
+  if (!background_model.ok()) return background_model.status();
   config.camera = *camera;
   config.model = model->second;
   config.filter = *filter;
   config.filter.threads = std::max(1, options_.session_threads);
   config.jpeg = options_.jpeg;
-  config.evidence.background.max_frames = options_.max_background_frames;
   if (request.has_initial_pose()) {
     absl::StatusOr<core::Joints> pose =
         wire::JointsFromProto(request.initial_pose());
@@ -113,7 +117,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
     config.initial_pose = *pose;
   }
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> tracker =
-      core::TrackingSession::Create(config, background);
+      core::TrackingSession::Create(config, std::move(*background_model));
   if (!tracker.ok()) return tracker.status();
 
   auto entry = std::make_shared<SessionEntry>();
