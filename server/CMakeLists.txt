@@ -2,6 +2,7 @@
 add_library(posestream_server_lib
   log.cc
   pose_tracker_service.cc
+  process_memory.cc
   server_metrics.cc
   session_manager.cc
   status_mapping.cc

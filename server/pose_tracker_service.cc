@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "proto/proto_conversion.h"
 #include "server/log.h"
+#include "server/process_memory.h"
 #include "server/status_mapping.h"
 
 namespace posestream::server {

@@ -10,6 +10,7 @@
 #include "absl/time/time.h"
 #include "core/library_threads.h"
 #include "server/log.h"
+#include "server/process_memory.h"
 #include "server/tracker_server.h"
 
 ABSL_FLAG(std::string, address, "0.0.0.0:50051",
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "posestream-server --model_dir DIR [--address HOST:PORT] [flags]");
   posestream::core::RunLibrariesOnCallerThreads();
+  posestream::server::LimitAllocatorArenas(2);
   absl::ParseCommandLine(argc, argv);
   namespace ps = posestream::server;
   absl::StatusOr<std::map<std::string, posestream::core::MotionModel>> models =

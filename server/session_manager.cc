@@ -1,6 +1,5 @@
 #include "server/session_manager.h"
 
-#include <malloc.h>
 
 #include <random>
 
@@ -223,8 +222,6 @@ int SessionManager::active_sessions() const {
   std::lock_guard<std::mutex> lock(mu_);
   return static_cast<int>(sessions_.size());
 }
-
-void ReleaseFreedMemory() { malloc_trim(0); }
 
 void DescribeSession(SessionEntry& entry, v1::Session* out) {
   std::lock_guard<std::mutex> lock(entry.mu);

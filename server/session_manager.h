@@ -77,11 +77,6 @@ class SessionManager {
   uint64_t next_id_ = 1;
 };
 
-// Hands memory freed by closed sessions and by session set-up (decoded
-// background frames) back to the system, so that the server's resident size
-// follows its sessions instead of its peak.
-void ReleaseFreedMemory();
-
 // Fills a Session message from an entry (takes the entry's lock).
 void DescribeSession(SessionEntry& entry, v1::Session* out);
 

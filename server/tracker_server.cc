@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/log.h"
+#include "server/process_memory.h"
 
 namespace posestream::server {
 
