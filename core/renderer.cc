@@ -12,13 +12,14 @@
 namespace posestream::core {
 namespace {
 
-// Convex hull of `n` points by Andrew's monotone chain, counter-clockwise
-// in image coordinates, into `hull` (room for n + 1); returns its size. No
-// allocation: this runs ten times per particle.
-int ConvexHull(cv::Point2f* points, int n, cv::Point2f* hull) {
-  std::sort(points, points + n, [](const cv::Point2f& a, const cv::Point2f& b) {
-    return a.x < b.x || (a.x == b.x && a.y < b.y);
-  });
+bool XThenY(const cv::Point2f& a, const cv::Point2f& b) {
+  return a.x < b.x || (a.x == b.x && a.y < b.y);
+}
+
+// Convex hull of `n` points already in XThenY order by Andrew's monotone
+// chain, counter-clockwise in image coordinates, into `hull` (room for n + 1);
+// returns its size. No allocation: this runs ten times per particle.
+int ConvexHull(const cv::Point2f* points, int n, cv::Point2f* hull) {
   const auto cross = [](const cv::Point2f& o, const cv::Point2f& a,
                         const cv::Point2f& b) {
     return static_cast<double>(a.x - o.x) * (b.y - o.y) -
@@ -109,10 +110,10 @@ void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds,
                  cv::Mat* outline) {
   const std::size_t step = mask.step;
   for (int y = bounds.y; y < bounds.y + bounds.height; ++y) {
-    const uint8_t* row = mask.ptr<uint8_t>(y);
-    const uint8_t* up = row - step;
-    const uint8_t* down = row + step;
-    uint8_t* out = outline->ptr<uint8_t>(y);
+    const uint8_t* __restrict row = mask.ptr<uint8_t>(y);
+    const uint8_t* __restrict up = row - step;
+    const uint8_t* __restrict down = row + step;
+    uint8_t* __restrict out = outline->ptr<uint8_t>(y);
     for (int x = bounds.x; x < bounds.x + bounds.width; ++x) {
       out[x] = row[x] & ~(row[x - 1] & row[x + 1] & up[x] & down[x]);
     }
@@ -188,6 +189,7 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
       }
     }
     if (!visible) continue;
+    std::sort(projected.data(), projected.data() + 2 * n, XThenY);
     const int hull_size = ConvexHull(projected.data(), 2 * n, hull.data());
     const cv::Rect r =
         FillConvex(hull.data(), hull_size, &out->mask, &out->span_left,
