@@ -1,5 +1,6 @@
 # The user's side: the `posestream` CLI and what it is built from.
 add_library(posestream_client_lib
+  connection.cc
   frame_streamer.cc
   health_check.cc
   html_report.cc

@@ -8,16 +8,16 @@
 
 namespace posestream::client {
 
-absl::StatusOr<StreamResult> StreamFrames(v1::PoseTracker::Stub* stub,
+absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
                                           const std::string& session_id,
                                           const JpegFrames& frames,
                                           const StreamOptions& options) {
   using Clock = std::chrono::steady_clock;
   const int total = static_cast<int>(frames.jpeg.size());
   grpc::ClientContext ctx;
-  ctx.AddMetadata("x-session-id", session_id);
+  connection.Prepare(&ctx, session_id);
   ctx.set_deadline(std::chrono::system_clock::now() + options.deadline);
-  auto stream = stub->Track(&ctx);
+  auto stream = connection.tracker()->Track(&ctx);
   std::vector<Clock::time_point> sent(total);
   std::mutex mu;
   std::condition_variable cv;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "client/connection.h"
 #include "client/jpeg_frames.h"
 #include "posestream/v1/tracker.grpc.pb.h"
 
@@ -34,7 +35,7 @@ struct StreamResult {
 // Streams frames to a session on one Track call (metadata x-session-id) and
 // collects one answer per frame. A stream-level failure is returned as the
 // error.
-absl::StatusOr<StreamResult> StreamFrames(v1::PoseTracker::Stub* stub,
+absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
                                           const std::string& session_id,
                                           const JpegFrames& frames,
                                           const StreamOptions& options);

@@ -11,9 +11,12 @@
 namespace posestream::client {
 
 absl::StatusOr<bool> CheckServing(const std::string& server,
+                                  const ClientSecurity& security,
                                   std::chrono::milliseconds timeout) {
-  grpc::GenericStub stub(
-      grpc::CreateChannel(server, grpc::InsecureChannelCredentials()));
+  absl::StatusOr<std::unique_ptr<Connection>> connection =
+      Connection::Open(server, security);
+  if (!connection.ok()) return connection.status();
+  grpc::GenericStub stub((*connection)->channel());
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + timeout);
   // HealthCheckRequest{service: ""} encodes to no bytes; the response is field

@@ -5,12 +5,14 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "client/connection.h"
 
 namespace posestream::client {
 
 // grpc.health.v1.Health/Check for the whole server (service ""): true when
 // SERVING. Used by `posestream health` (the container's HEALTHCHECK).
 absl::StatusOr<bool> CheckServing(const std::string& server,
+                                  const ClientSecurity& security,
                                   std::chrono::milliseconds timeout);
 
 }  // namespace posestream::client

@@ -39,10 +39,16 @@ absl::Status RunLoad(const LoadOptions& o) {
   std::vector<std::thread> threads;
   for (int k = 0; k < o.sessions; ++k) {
     threads.emplace_back([&, k] {
-      auto stub = ConnectTo(o.source.server);
+      absl::StatusOr<std::unique_ptr<Connection>> connection =
+          Connection::Open(o.source.server, o.source.security);
+      if (!connection.ok()) {
+        runs[k].status = connection.status();
+        return;
+      }
       v1::CreateSessionRequest request = prepared->request;
       request.set_session_id(absl::StrFormat("load-%d-%d", getpid(), k));
-      absl::StatusOr<std::string> id = CreateRemoteSession(stub.get(), request);
+      absl::StatusOr<std::string> id =
+          CreateRemoteSession(**connection, request);
       if (!id.ok()) {
         runs[k].status = id.status();
         return;
@@ -52,13 +58,13 @@ absl::Status RunLoad(const LoadOptions& o) {
       so.rate_fps = o.source.rate_fps;
       so.window = o.source.window;
       absl::StatusOr<StreamResult> r =
-          StreamFrames(stub.get(), *id, frames, so);
+          StreamFrames(**connection, *id, frames, so);
       if (r.ok()) {
         runs[k].result = std::move(*r);
       } else {
         runs[k].status = r.status();
       }
-      CloseRemoteSession(stub.get(), *id).IgnoreError();
+      CloseRemoteSession(**connection, *id).IgnoreError();
     });
   }
   for (std::thread& t : threads) t.join();

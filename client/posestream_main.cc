@@ -84,6 +84,15 @@ ABSL_FLAG(std::string, server, "localhost:50051",
           "replay, load: the posestream-server address");
 ABSL_FLAG(std::string, rate, "max",
           "replay, load: frames per second per session, or max");
+ABSL_FLAG(std::string, tls_ca, "",
+          "replay, load, health: PEM roots that verify the server (TLS)");
+ABSL_FLAG(std::string, tls_cert, "",
+          "replay, load, health: PEM client certificate (mutual TLS)");
+ABSL_FLAG(std::string, tls_key, "", "replay, load, health: its private key");
+ABSL_FLAG(std::string, tls_server_name, "",
+          "replay, load, health: name expected in the server's certificate");
+ABSL_FLAG(std::string, auth_token_file, "",
+          "replay, load, health: file whose first line is the bearer token");
 ABSL_FLAG(int, window, 4, "replay, load: frames in flight per session");
 ABSL_FLAG(int, sessions, 4, "load: concurrent sessions");
 ABSL_FLAG(std::string, json, "", "load: the summary file");
@@ -235,8 +244,19 @@ int RunTrackCommand() {
   return 0;
 }
 
+posestream::client::ClientSecurity SecurityFromFlags() {
+  posestream::client::ClientSecurity s;
+  s.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
+  s.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
+  s.tls_key_file = absl::GetFlag(FLAGS_tls_key);
+  s.tls_server_name = absl::GetFlag(FLAGS_tls_server_name);
+  s.auth_token_file = absl::GetFlag(FLAGS_auth_token_file);
+  return s;
+}
+
 absl::Status ReadSource(posestream::client::ReplaySource* s) {
   s->server = absl::GetFlag(FLAGS_server);
+  s->security = SecurityFromFlags();
   s->dataset = absl::GetFlag(FLAGS_dataset);
   s->subject = absl::GetFlag(FLAGS_subject);
   s->action = absl::GetFlag(FLAGS_action);
@@ -300,7 +320,8 @@ int RunLoadCommand() {
 
 int RunHealth() {
   absl::StatusOr<bool> serving = posestream::client::CheckServing(
-      absl::GetFlag(FLAGS_server), std::chrono::milliseconds(3000));
+      absl::GetFlag(FLAGS_server), SecurityFromFlags(),
+      std::chrono::milliseconds(3000));
   if (!serving.ok()) return Fail(serving.status());
   std::printf("%s\n", *serving ? "SERVING" : "NOT_SERVING");
   return *serving ? 0 : 1;

@@ -44,9 +44,11 @@ absl::Status RunReplay(const ReplayOptions& o) {
   std::filesystem::create_directories(o.out, ec);
   if (ec)
     return absl::UnavailableError(absl::StrCat(o.out, ": ", ec.message()));
-  auto stub = ConnectTo(o.source.server);
+  absl::StatusOr<std::unique_ptr<Connection>> connection =
+      Connection::Open(o.source.server, o.source.security);
+  if (!connection.ok()) return connection.status();
   absl::StatusOr<std::string> id =
-      CreateRemoteSession(stub.get(), prepared->request);
+      CreateRemoteSession(**connection, prepared->request);
   if (!id.ok()) return id.status();
 
   StreamOptions so;
@@ -64,8 +66,8 @@ absl::Status RunReplay(const ReplayOptions& o) {
     };
   }
   absl::StatusOr<StreamResult> streamed =
-      StreamFrames(stub.get(), *id, prepared->frames, so);
-  const absl::Status closed = CloseRemoteSession(stub.get(), *id);
+      StreamFrames(**connection, *id, prepared->frames, so);
+  const absl::Status closed = CloseRemoteSession(**connection, *id);
   if (!streamed.ok()) return streamed.status();
   if (!closed.ok())
     std::fprintf(stderr, "replay: %s\n", std::string(closed.message()).c_str());

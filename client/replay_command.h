@@ -5,6 +5,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "client/connection.h"
 #include "posestream/v1/tracker.pb.h"
 
 namespace posestream::client {
@@ -12,6 +13,7 @@ namespace posestream::client {
 // What a replay or load run streams and how.
 struct ReplaySource {
   std::string server = "localhost:50051";
+  ClientSecurity security;
   std::string dataset;
   std::string subject = "S1";
   std::string action = "Walking";

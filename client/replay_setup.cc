@@ -59,23 +59,14 @@ absl::StatusOr<PreparedReplay> PrepareReplay(const ReplaySource& s) {
   return p;
 }
 
-std::unique_ptr<v1::PoseTracker::Stub> ConnectTo(const std::string& server,
-                                                 int max_message_bytes) {
-  grpc::ChannelArguments args;
-  args.SetMaxSendMessageSize(max_message_bytes);
-  args.SetMaxReceiveMessageSize(max_message_bytes);
-  return v1::PoseTracker::NewStub(grpc::CreateCustomChannel(
-      server, grpc::InsecureChannelCredentials(), args));
-}
-
 absl::StatusOr<std::string> CreateRemoteSession(
-    v1::PoseTracker::Stub* stub, const v1::CreateSessionRequest& request) {
+    Connection& connection, const v1::CreateSessionRequest& request) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
-  if (!request.session_id().empty())
-    ctx.AddMetadata("x-session-id", request.session_id());
+  connection.Prepare(&ctx, request.session_id());
   v1::Session session;
-  const grpc::Status st = stub->CreateSession(&ctx, request, &session);
+  const grpc::Status st =
+      connection.tracker()->CreateSession(&ctx, request, &session);
   if (!st.ok()) {
     return absl::Status(static_cast<absl::StatusCode>(st.error_code()),
                         absl::StrCat("CreateSession: ", st.error_message()));
@@ -83,15 +74,15 @@ absl::StatusOr<std::string> CreateRemoteSession(
   return session.session_id();
 }
 
-absl::Status CloseRemoteSession(v1::PoseTracker::Stub* stub,
-                                const std::string& id) {
+absl::Status CloseRemoteSession(Connection& connection, const std::string& id) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-  ctx.AddMetadata("x-session-id", id);
+  connection.Prepare(&ctx, id);
   v1::CloseSessionRequest req;
   req.set_session_id(id);
   v1::Session session;
-  const grpc::Status st = stub->CloseSession(&ctx, req, &session);
+  const grpc::Status st =
+      connection.tracker()->CloseSession(&ctx, req, &session);
   if (!st.ok())
     return absl::Status(static_cast<absl::StatusCode>(st.error_code()),
                         absl::StrCat("CloseSession: ", st.error_message()));

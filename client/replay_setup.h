@@ -5,6 +5,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "client/connection.h"
 #include "client/jpeg_frames.h"
 #include "client/replay_command.h"
 #include "core/humaneva.h"
@@ -23,14 +24,10 @@ struct PreparedReplay {
 
 absl::StatusOr<PreparedReplay> PrepareReplay(const ReplaySource& source);
 
-std::unique_ptr<v1::PoseTracker::Stub> ConnectTo(const std::string& server,
-                                                 int max_message_bytes = 64
-                                                                         << 20);
 // CreateSession with a deadline; the session's id.
 absl::StatusOr<std::string> CreateRemoteSession(
-    v1::PoseTracker::Stub* stub, const v1::CreateSessionRequest& request);
-absl::Status CloseRemoteSession(v1::PoseTracker::Stub* stub,
-                                const std::string& id);
+    Connection& connection, const v1::CreateSessionRequest& request);
+absl::Status CloseRemoteSession(Connection& connection, const std::string& id);
 
 }  // namespace posestream::client
 

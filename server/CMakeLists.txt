@@ -6,6 +6,7 @@ add_library(posestream_server_lib
   server_metrics.cc
   session_manager.cc
   status_mapping.cc
+  token_authenticator.cc
   tracker_server.cc
   worker_pool.cc
 )

@@ -169,10 +169,30 @@ class RefusedStream final
   void OnDone() override { delete this; }
 };
 
-PoseTrackerService::PoseTrackerService(SessionManager* sessions,
-                                       WorkerPool* workers,
-                                       ServerMetrics* metrics)
-    : sessions_(sessions), workers_(workers), metrics_(metrics) {}
+PoseTrackerService::PoseTrackerService(
+    SessionManager* sessions, WorkerPool* workers, ServerMetrics* metrics,
+    const TokenAuthenticator* authenticator)
+    : sessions_(sessions),
+      workers_(workers),
+      metrics_(metrics),
+      authenticator_(authenticator) {}
+
+absl::StatusOr<std::string> PoseTrackerService::Identify(
+    const grpc::CallbackServerContext* ctx) const {
+  if (authenticator_ == nullptr) return std::string();
+  const auto& md = ctx->client_metadata();
+  const auto it = md.find("authorization");
+  std::string value;
+  if (it != md.end()) value.assign(it->second.data(), it->second.size());
+  absl::StatusOr<std::string> who =
+      authenticator_->Identify(it == md.end() ? nullptr : &value);
+  if (!who.ok()) {
+    metrics_->RecordUnauthenticated();
+    LogLine(absl::StrCat("refused a call from ", ctx->peer(),
+                         ": no valid bearer token"));
+  }
+  return who;
+}
 
 PoseTrackerService::~PoseTrackerService() = default;
 
@@ -182,8 +202,10 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
   if (draining_)
     return FinishUnary(ctx, grpc::Status(grpc::StatusCode::UNAVAILABLE,
                                          "server is shutting down"));
+  const absl::StatusOr<std::string> who = Identify(ctx);
+  if (!who.ok()) return FinishUnary(ctx, ToGrpcStatus(who.status()));
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
-      sessions_->Create(*request);
+      sessions_->Create(*request, *who);
   if (!entry.ok()) {
     LogLine(absl::StrCat("CreateSession refused: ", entry.status().ToString()));
     return FinishUnary(ctx, ToGrpcStatus(entry.status()));
@@ -202,13 +224,15 @@ grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* PoseTrackerService::Track(
   if (draining_)
     return new RefusedStream(
         grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
+  const absl::StatusOr<std::string> who = Identify(ctx);
+  if (!who.ok()) return new RefusedStream(ToGrpcStatus(who.status()));
   const std::string id = SessionIdOf(ctx);
   if (id.empty()) {
     return new RefusedStream(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                                           "metadata x-session-id is required"));
   }
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
-      sessions_->AcquireStream(id);
+      sessions_->AcquireStream(id, *who);
   if (!entry.ok()) return new RefusedStream(ToGrpcStatus(entry.status()));
   LogLine(absl::StrCat("stream opened on session ", id));
   return new TrackReactor(this, std::move(*entry));
@@ -217,8 +241,10 @@ grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* PoseTrackerService::Track(
 grpc::ServerUnaryReactor* PoseTrackerService::GetSession(
     grpc::CallbackServerContext* ctx, const v1::GetSessionRequest* request,
     v1::Session* response) {
+  const absl::StatusOr<std::string> who = Identify(ctx);
+  if (!who.ok()) return FinishUnary(ctx, ToGrpcStatus(who.status()));
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
-      sessions_->Get(request->session_id());
+      sessions_->Get(request->session_id(), *who);
   if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   DescribeSession(**entry, response);
   return FinishUnary(ctx, grpc::Status::OK);
@@ -227,8 +253,10 @@ grpc::ServerUnaryReactor* PoseTrackerService::GetSession(
 grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(
     grpc::CallbackServerContext* ctx, const v1::CloseSessionRequest* request,
     v1::Session* response) {
+  const absl::StatusOr<std::string> who = Identify(ctx);
+  if (!who.ok()) return FinishUnary(ctx, ToGrpcStatus(who.status()));
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
-      sessions_->Close(request->session_id());
+      sessions_->Close(request->session_id(), *who);
   if (!entry.ok()) return FinishUnary(ctx, ToGrpcStatus(entry.status()));
   DescribeSession(**entry, response);
   entry->reset();  // the last reference unless a stream still ends
@@ -243,6 +271,8 @@ grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(
 grpc::ServerUnaryReactor* PoseTrackerService::ListMotionModels(
     grpc::CallbackServerContext* ctx, const v1::ListMotionModelsRequest*,
     v1::ListMotionModelsResponse* response) {
+  const absl::StatusOr<std::string> who = Identify(ctx);
+  if (!who.ok()) return FinishUnary(ctx, ToGrpcStatus(who.status()));
   for (const std::string& name : sessions_->ModelNames())
     response->add_names(name);
   return FinishUnary(ctx, grpc::Status::OK);

@@ -11,6 +11,7 @@
 #include "posestream/v1/tracker.grpc.pb.h"
 #include "server/server_metrics.h"
 #include "server/session_manager.h"
+#include "server/token_authenticator.h"
 #include "server/worker_pool.h"
 
 namespace posestream::server {
@@ -22,8 +23,11 @@ class TrackReactor;
 // answer is written), so no client can make the server queue frames.
 class PoseTrackerService final : public v1::PoseTracker::CallbackService {
  public:
+  // `authenticator` (may be null: every caller is the anonymous identity "")
+  // checks the bearer token of every call.
   PoseTrackerService(SessionManager* sessions, WorkerPool* workers,
-                     ServerMetrics* metrics);
+                     ServerMetrics* metrics,
+                     const TokenAuthenticator* authenticator = nullptr);
   ~PoseTrackerService() override;
 
   grpc::ServerUnaryReactor* CreateSession(
@@ -53,9 +57,14 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   void Register(TrackReactor* r);
   void Unregister(TrackReactor* r);
 
+  // The caller's identity, or UNAUTHENTICATED.
+  absl::StatusOr<std::string> Identify(
+      const grpc::CallbackServerContext* ctx) const;
+
   SessionManager* sessions_;
   WorkerPool* workers_;
   ServerMetrics* metrics_;
+  const TokenAuthenticator* authenticator_;
   std::atomic<bool> draining_{false};
   std::atomic<int> frames_in_work_{0};  // frames being processed now
   mutable std::mutex mu_;

@@ -33,6 +33,14 @@ ABSL_FLAG(int, max_background_frames, 120,
           "most background JPEGs in CreateSession");
 ABSL_FLAG(int, max_particles, 5000, "most particles a session may ask for");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
+ABSL_FLAG(std::string, tls_cert, "",
+          "PEM certificate chain; with --tls_key the server speaks TLS only");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls_cert");
+ABSL_FLAG(std::string, tls_client_ca, "",
+          "PEM CA bundle; clients must present a certificate it signed");
+ABSL_FLAG(std::string, auth_token_file, "",
+          "file of 'IDENTITY TOKEN' lines; every call then needs metadata "
+          "'authorization: Bearer TOKEN' and sessions belong to identities");
 ABSL_FLAG(int, session_threads, 0,
           "threads one session may use while the others leave workers idle "
           "(0: as many as --workers)");
@@ -76,6 +84,10 @@ int main(int argc, char** argv) {
   o.sessions.jpeg.max_height = absl::GetFlag(FLAGS_max_jpeg_height);
   o.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   o.workers = absl::GetFlag(FLAGS_workers);
+  o.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
+  o.tls_key_file = absl::GetFlag(FLAGS_tls_key);
+  o.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
+  o.auth_token_file = absl::GetFlag(FLAGS_auth_token_file);
   if (absl::GetFlag(FLAGS_metrics_port) > 0)
     o.metrics_address =
         absl::StrCat("0.0.0.0:", absl::GetFlag(FLAGS_metrics_port));

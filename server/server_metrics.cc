@@ -28,6 +28,11 @@ ServerMetrics::ServerMetrics()
                  .Name("posestream_frame_errors_total")
                  .Help("Frames refused, by reason (gRPC status code)")
                  .Register(*registry_);
+  unauthenticated_ = &prometheus::BuildCounter()
+                          .Name("posestream_unauthenticated_calls_total")
+                          .Help("Calls refused for a missing or unknown token")
+                          .Register(*registry_)
+                          .Add({});
   sessions_ = &prometheus::BuildGauge()
                    .Name("posestream_active_sessions")
                    .Help("Sessions held")
@@ -86,6 +91,7 @@ void ServerMetrics::RecordFrame(const core::FrameResult& r) {
 void ServerMetrics::RecordFrameError(const std::string& reason) {
   errors_->Add({{"reason", reason}}).Increment();
 }
+void ServerMetrics::RecordUnauthenticated() { unauthenticated_->Increment(); }
 void ServerMetrics::SetActiveSessions(int n) { sessions_->Set(n); }
 void ServerMetrics::SetOpenStreams(int n) { streams_->Set(n); }
 

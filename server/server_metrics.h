@@ -27,6 +27,7 @@ class ServerMetrics {
   void RecordFrame(const core::FrameResult& result);
   // `reason` is the gRPC status code's name, e.g. INVALID_ARGUMENT.
   void RecordFrameError(const std::string& reason);
+  void RecordUnauthenticated();
   void SetActiveSessions(int n);
   void SetOpenStreams(int n);
   // The port /metrics is served on, or 0.
@@ -40,6 +41,7 @@ class ServerMetrics {
   std::unique_ptr<prometheus::Exposer> exposer_;
   prometheus::Counter* frames_;
   prometheus::Family<prometheus::Counter>* errors_;
+  prometheus::Counter* unauthenticated_;
   prometheus::Gauge* sessions_;
   prometheus::Gauge* streams_;
   prometheus::Counter* evaluated_;

@@ -46,7 +46,7 @@ SessionManager::SessionManager(const Options& options,
     : options_(options), models_(std::move(models)) {}
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
-    const v1::CreateSessionRequest& request) {
+    const v1::CreateSessionRequest& request, const std::string& owner) {
   std::string fingerprint;
   request.SerializeToString(&fingerprint);
   if (!request.session_id().empty()) {
@@ -57,7 +57,9 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
     std::lock_guard<std::mutex> lock(mu_);
     const auto it = sessions_.find(request.session_id());
     if (it != sessions_.end()) {
-      if (it->second->request_fingerprint == fingerprint) return it->second;
+      if (it->second->request_fingerprint == fingerprint &&
+          it->second->owner == owner)
+        return it->second;
       return absl::AlreadyExistsError(absl::StrCat(
           "session ", request.session_id(), " exists with another request"));
     }
@@ -121,6 +123,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
 
   auto entry = std::make_shared<SessionEntry>();
   entry->request_fingerprint = std::move(fingerprint);
+  entry->owner = owner;
   entry->algorithm = filter->algorithm;
   entry->tracker = std::move(*tracker);
   entry->last_used = std::chrono::steady_clock::now();
@@ -150,20 +153,21 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Get(
-    const std::string& id) {
-  return Take(id, /*remove=*/false);
+    const std::string& id, const std::string& owner) {
+  return Take(id, owner, /*remove=*/false);
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Close(
-    const std::string& id) {
-  return Take(id, /*remove=*/true);
+    const std::string& id, const std::string& owner) {
+  return Take(id, owner, /*remove=*/true);
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Take(
-    const std::string& id, bool remove) {
+    const std::string& id, const std::string& owner, bool remove) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = sessions_.find(id);
-  if (it == sessions_.end()) {
+  // Another identity's session does not exist for this caller.
+  if (it == sessions_.end() || it->second->owner != owner) {
     return absl::NotFoundError(
         absl::StrCat("no session '", id.substr(0, 128), "'"));
   }
@@ -173,8 +177,8 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Take(
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::AcquireStream(
-    const std::string& id) {
-  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = Get(id);
+    const std::string& id, const std::string& owner) {
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry = Get(id, owner);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   if ((*entry)->streaming) {

@@ -20,6 +20,7 @@ namespace posestream::server {
 struct SessionEntry {
   std::string id;
   std::string request_fingerprint;  // the CreateSessionRequest, for idempotency
+  std::string owner;  // identity of the creator ("" without authentication)
   core::Algorithm algorithm = core::Algorithm::kIcpf;
   std::mutex mu;
   std::unique_ptr<core::TrackingSession> tracker;
@@ -48,14 +49,18 @@ class SessionManager {
 
   // Idempotent for an identical request with the same id; ALREADY_EXISTS
   // otherwise.
+  // `owner` is the caller's identity: a session is visible to its owner only
+  // (NOT_FOUND for anyone else).
   absl::StatusOr<std::shared_ptr<SessionEntry>> Create(
-      const v1::CreateSessionRequest& request);
-  absl::StatusOr<std::shared_ptr<SessionEntry>> Get(const std::string& id);
-  absl::StatusOr<std::shared_ptr<SessionEntry>> Close(const std::string& id);
+      const v1::CreateSessionRequest& request, const std::string& owner = "");
+  absl::StatusOr<std::shared_ptr<SessionEntry>> Get(
+      const std::string& id, const std::string& owner = "");
+  absl::StatusOr<std::shared_ptr<SessionEntry>> Close(
+      const std::string& id, const std::string& owner = "");
   // Claims the session for a stream; FAILED_PRECONDITION when another stream
   // has it.
   absl::StatusOr<std::shared_ptr<SessionEntry>> AcquireStream(
-      const std::string& id);
+      const std::string& id, const std::string& owner = "");
   void ReleaseStream(const std::shared_ptr<SessionEntry>& entry);
   // Drops sessions idle (and not streaming) for longer than the TTL; returns
   // how many.
@@ -68,6 +73,7 @@ class SessionManager {
  private:
   // The session named `id`, removed from the map when `remove`.
   absl::StatusOr<std::shared_ptr<SessionEntry>> Take(const std::string& id,
+                                                     const std::string& owner,
                                                      bool remove);
 
   Options options_;

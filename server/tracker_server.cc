@@ -7,10 +7,38 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/text_file.h"
 #include "server/log.h"
 #include "server/process_memory.h"
 
 namespace posestream::server {
+namespace {
+
+// The listening port's credentials: TLS from PEM files, or plaintext.
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
+    const TrackerServer::Options& o) {
+  if (o.tls_cert_file.empty()) return grpc::InsecureServerCredentials();
+  constexpr std::size_t kMaxPemBytes = 1 << 20;
+  absl::StatusOr<std::string> cert =
+      core::ReadTextFile(o.tls_cert_file, kMaxPemBytes);
+  if (!cert.ok()) return cert.status();
+  absl::StatusOr<std::string> key =
+      core::ReadTextFile(o.tls_key_file, kMaxPemBytes);
+  if (!key.ok()) return key.status();
+  grpc::SslServerCredentialsOptions ssl;
+  ssl.pem_key_cert_pairs.push_back({*key, *cert});
+  if (!o.tls_client_ca_file.empty()) {
+    absl::StatusOr<std::string> ca =
+        core::ReadTextFile(o.tls_client_ca_file, kMaxPemBytes);
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *ca;
+    ssl.client_certificate_request =
+        GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(ssl);
+}
+
+}  // namespace
 
 absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(
     const std::string& dir) {
@@ -37,6 +65,11 @@ absl::Status TrackerServer::Options::Validate() const {
         "max_message_bytes must be at least 1024");
   if (reap_interval.count() < 1)
     return absl::InvalidArgumentError("reap_interval must be positive");
+  if (tls_cert_file.empty() != tls_key_file.empty())
+    return absl::InvalidArgumentError(
+        "give both tls_cert and tls_key, or neither");
+  if (!tls_client_ca_file.empty() && tls_cert_file.empty())
+    return absl::InvalidArgumentError("tls_client_ca needs tls_cert and tls_key");
   return sessions.Validate();
 }
 
@@ -57,13 +90,22 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
   t->sessions_ =
       std::make_unique<SessionManager>(sessions, std::move(models));
   t->workers_ = std::make_unique<WorkerPool>(workers);
+  if (!options.auth_token_file.empty()) {
+    absl::StatusOr<TokenAuthenticator> auth =
+        TokenAuthenticator::FromFile(options.auth_token_file);
+    if (!auth.ok()) return auth.status();
+    t->authenticator_ = std::make_unique<TokenAuthenticator>(std::move(*auth));
+  }
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      ServerCredentialsFor(options);
+  if (!credentials.ok()) return credentials.status();
   t->service_ = std::make_unique<PoseTrackerService>(
-      t->sessions_.get(), t->workers_.get(), t->metrics_.get());
+      t->sessions_.get(), t->workers_.get(), t->metrics_.get(),
+      t->authenticator_.get());
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.address, grpc::InsecureServerCredentials(),
-                           &t->port_);
+  builder.AddListeningPort(options.address, *credentials, &t->port_);
   builder.RegisterService(t->service_.get());
   builder.SetMaxReceiveMessageSize(options.max_message_bytes);
   builder.AddChannelArgument(
@@ -129,7 +171,8 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
 }
 
 TrackerServer::~TrackerServer() {
-  Shutdown(std::chrono::milliseconds(0));
+  // A server whose Start failed part-way has nothing to shut down.
+  if (server_) Shutdown(std::chrono::milliseconds(0));
   workers_.reset();  // finish queued frames before the service goes
 }
 

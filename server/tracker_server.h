@@ -14,6 +14,7 @@
 #include "absl/status/statusor.h"
 #include "server/pose_tracker_service.h"
 #include "server/session_manager.h"
+#include "server/token_authenticator.h"
 #include "server/worker_pool.h"
 
 namespace posestream::server {
@@ -38,6 +39,13 @@ class TrackerServer {
     std::chrono::milliseconds min_ping_interval{10000};
     // Prometheus text on http://metrics_address/metrics; empty serves none.
     std::string metrics_address;
+    // TLS: PEM certificate chain and private key; both empty serves plaintext.
+    std::string tls_cert_file, tls_key_file;
+    // PEM CA bundle: when set, clients must present a certificate it signed.
+    std::string tls_client_ca_file;
+    // Bearer tokens (TokenAuthenticator's format); empty lets every caller in
+    // as the anonymous identity.
+    std::string auth_token_file;
     absl::Status Validate() const;
   };
 
@@ -63,6 +71,7 @@ class TrackerServer {
   void ReapLoop(std::chrono::milliseconds interval);
 
   std::unique_ptr<ServerMetrics> metrics_;
+  std::unique_ptr<TokenAuthenticator> authenticator_;
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<WorkerPool> workers_;
   std::unique_ptr<PoseTrackerService> service_;

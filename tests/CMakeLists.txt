@@ -42,6 +42,8 @@ set_tests_properties(npz_to_csv_test PROPERTIES TIMEOUT 60)
 
 posestream_test(server_test posestream_server_lib posestream_client_lib)
 set_tests_properties(server_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
+posestream_test(security_test posestream_server_lib posestream_client_lib)
+set_tests_properties(security_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 posestream_test(metrics_test posestream_core)
 posestream_test(client_test posestream_client_lib posestream_server_lib)
 set_tests_properties(client_test PROPERTIES FIXTURES_REQUIRED synth_dataset)

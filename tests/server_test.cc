@@ -18,63 +18,12 @@
 #include "posestream/v1/tracker.grpc.pb.h"
 #include "proto/proto_conversion.h"
 #include "server/tracker_server.h"
+#include "tests/service_test_data.h"
 
 namespace posestream::server {
 namespace {
 
 using std::chrono::milliseconds;
-const std::string kDataset = POSESTREAM_TEST_DATASET;
-
-std::string Jpeg(const cv::Mat& image) {
-  std::vector<uint8_t> buf;
-  cv::imencode(".jpg", image, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
-  return std::string(buf.begin(), buf.end());
-}
-
-struct Data {
-  core::MotionModel model;
-  core::TrialData trial;
-  std::vector<std::string> frames;      // JPEG
-  std::vector<std::string> background;  // JPEG
-};
-
-const Data& TestData() {
-  static const Data* d = [] {
-    auto* d = new Data;
-    d->model = *core::TrainMotionModel(
-        {*core::ReadPoseCsv(core::MotionPath(kDataset, "S1", "Walking", 3))});
-    d->trial =
-        *core::ReadTrial(kDataset, core::TrialId{"S1", "Walking", 1, "C1"});
-    const std::vector<cv::Mat> video =
-        *core::ReadVideoFrames(d->trial.video_path, 100);
-    const std::vector<cv::Mat> background =
-        *core::ReadVideoFrames(d->trial.background_path, 20);
-    for (const cv::Mat& f : video) d->frames.push_back(Jpeg(f));
-    for (const cv::Mat& f : background) d->background.push_back(Jpeg(f));
-    return d;
-  }();
-  return *d;
-}
-
-v1::CreateSessionRequest Request(const std::string& id, int particles = 60) {
-  const Data& d = TestData();
-  v1::CreateSessionRequest r;
-  r.set_session_id(id);
-  *r.mutable_camera() = wire::ToProto(d.trial.calibration);
-  r.set_motion_model("walking");
-  r.mutable_tracker()->set_algorithm(v1::ICPF);
-  r.mutable_tracker()->set_num_particles(particles);
-  r.mutable_tracker()->set_seed(3);
-  for (const std::string& b : d.background) r.add_background_jpeg(b);
-  const core::Joints& pose = d.trial.ground_truth->poses.front();
-  for (int j = 0; j < core::kNumJoints; ++j) {
-    v1::Point3* p = r.mutable_initial_pose()->add_joints();
-    p->set_x(pose(0, j));
-    p->set_y(pose(1, j));
-    p->set_z(pose(2, j));
-  }
-  return r;
-}
 
 // The same session run offline, in-process.
 std::unique_ptr<core::TrackingSession> Offline(int particles = 60) {
@@ -181,7 +130,7 @@ class ServerTest : public testing::Test {
   bool Health() {
     absl::StatusOr<bool> serving =
         client::CheckServing("127.0.0.1:" + std::to_string(server_->port()),
-                             std::chrono::milliseconds(5000));
+                             client::ClientSecurity{}, std::chrono::milliseconds(5000));
     EXPECT_TRUE(serving.ok()) << serving.status();
     return serving.value_or(false);
   }

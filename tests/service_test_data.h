@@ -1,0 +1,74 @@
+// The small generated dataset as a service test sends it: the model, 100
+// JPEG frames of Walking_1 (C1) and a session request that starts from the
+// ground truth.
+#ifndef POSESTREAM_TESTS_SERVICE_TEST_DATA_H_
+#define POSESTREAM_TESTS_SERVICE_TEST_DATA_H_
+
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "core/humaneva.h"
+#include "core/motion_model.h"
+#include "core/pose_csv.h"
+#include "posestream/v1/tracker.grpc.pb.h"
+#include "proto/proto_conversion.h"
+
+namespace posestream::server {
+
+inline const std::string kDataset = POSESTREAM_TEST_DATASET;
+
+inline std::string Jpeg(const cv::Mat& image) {
+  std::vector<uint8_t> buf;
+  cv::imencode(".jpg", image, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
+  return std::string(buf.begin(), buf.end());
+}
+
+struct Data {
+  core::MotionModel model;
+  core::TrialData trial;
+  std::vector<std::string> frames;      // JPEG
+  std::vector<std::string> background;  // JPEG
+};
+
+inline const Data& TestData() {
+  static const Data* d = [] {
+    auto* d = new Data;
+    d->model = *core::TrainMotionModel(
+        {*core::ReadPoseCsv(core::MotionPath(kDataset, "S1", "Walking", 3))});
+    d->trial =
+        *core::ReadTrial(kDataset, core::TrialId{"S1", "Walking", 1, "C1"});
+    const std::vector<cv::Mat> video =
+        *core::ReadVideoFrames(d->trial.video_path, 100);
+    const std::vector<cv::Mat> background =
+        *core::ReadVideoFrames(d->trial.background_path, 20);
+    for (const cv::Mat& f : video) d->frames.push_back(Jpeg(f));
+    for (const cv::Mat& f : background) d->background.push_back(Jpeg(f));
+    return d;
+  }();
+  return *d;
+}
+
+inline v1::CreateSessionRequest Request(const std::string& id, int particles = 60) {
+  const Data& d = TestData();
+  v1::CreateSessionRequest r;
+  r.set_session_id(id);
+  *r.mutable_camera() = wire::ToProto(d.trial.calibration);
+  r.set_motion_model("walking");
+  r.mutable_tracker()->set_algorithm(v1::ICPF);
+  r.mutable_tracker()->set_num_particles(particles);
+  r.mutable_tracker()->set_seed(3);
+  for (const std::string& b : d.background) r.add_background_jpeg(b);
+  const core::Joints& pose = d.trial.ground_truth->poses.front();
+  for (int j = 0; j < core::kNumJoints; ++j) {
+    v1::Point3* p = r.mutable_initial_pose()->add_joints();
+    p->set_x(pose(0, j));
+    p->set_y(pose(1, j));
+    p->set_z(pose(2, j));
+  }
+  return r;
+}
+
+}  // namespace posestream::server
+
+#endif  // POSESTREAM_TESTS_SERVICE_TEST_DATA_H_
