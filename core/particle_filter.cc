@@ -90,6 +90,36 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
 
 ParticleFilter::~ParticleFilter() = default;
 
+FilterState ParticleFilter::ExportState() const {
+  FilterState s;
+  s.initialised = initialised_;
+  s.steps_taken = steps_taken_;
+  s.rng = rng_.SaveState();
+  s.particles = particles_;
+  s.weights = weights_;
+  return s;
+}
+
+absl::Status ParticleFilter::RestoreState(const FilterState& s) {
+  if (s.particles.rows() != particles_.rows() ||
+      s.particles.cols() != particles_.cols() ||
+      s.weights.size() != weights_.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "filter state is ", s.particles.rows(), "x", s.particles.cols(),
+        " with ", s.weights.size(), " weights; this filter is ",
+        particles_.rows(), "x", particles_.cols()));
+  }
+  if (!s.particles.allFinite() || !s.weights.allFinite() ||
+      (s.weights.array() < 0).any() || !std::isfinite(s.rng.spare))
+    return absl::InvalidArgumentError("filter state has invalid numbers");
+  initialised_ = s.initialised;
+  steps_taken_ = s.steps_taken;
+  rng_.RestoreState(s.rng);
+  particles_ = s.particles;
+  weights_ = s.weights;
+  return absl::OkStatus();
+}
+
 void ParticleFilter::SetActiveThreads(int threads) {
   active_threads_ = std::clamp(threads, 1, options_.threads);
 }

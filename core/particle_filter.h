@@ -40,6 +40,17 @@ struct Estimate {
       false;  // no candidate survived: the criteria were skipped this frame
 };
 
+// The part of a filter that changes while it tracks: with the same options,
+// model and camera, a filter restored from it continues exactly as the
+// original would have.
+struct FilterState {
+  bool initialised = false;
+  uint64_t steps_taken = 0;
+  Rng::State rng;
+  Eigen::MatrixXd particles;  // one column per particle
+  Eigen::VectorXd weights;    // normalised
+};
+
 // ICPF, CONDENSATION and APSOPF behind one interface. The particles are one
 // matrix, a column per particle: [r_x r_y r_z, r_x' r_y' (previous frame), o_x
 // o_y o_z, g (d), g' (d)].
@@ -97,6 +108,11 @@ class ParticleFilter {
   // particles where they are, for the frame a filter was initialised on) and
   // weighs against the last frame's evidence.
   Estimate Step(const ImageEvidence& evidence, int steps = 1);
+
+  FilterState ExportState() const;
+  // Refuses a state of another particle count or state size, or with
+  // non-finite numbers.
+  absl::Status RestoreState(const FilterState& state);
 
   // The estimate of the current particle set without stepping.
   Estimate CurrentEstimate() const;

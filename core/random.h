@@ -1,6 +1,7 @@
 #ifndef POSESTREAM_CORE_RANDOM_H_
 #define POSESTREAM_CORE_RANDOM_H_
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -46,6 +47,21 @@ class Rng {
     return r * std::cos(2 * std::numbers::pi * u2);
   }
   double Normal(double mean, double sigma) { return mean + sigma * Normal(); }
+
+  // Everything the generator's future output depends on (for snapshots).
+  struct State {
+    std::array<uint64_t, 4> words{};
+    double spare = 0;
+    bool has_spare = false;
+  };
+  State SaveState() const {
+    return {{state_[0], state_[1], state_[2], state_[3]}, spare_, has_spare_};
+  }
+  void RestoreState(const State& s) {
+    for (int i = 0; i < 4; ++i) state_[i] = s.words[i];
+    spare_ = s.spare;
+    has_spare_ = s.has_spare;
+  }
 
   // A seed for an independent stream derived from this one's seed and a label.
   static uint64_t Derive(uint64_t seed, uint64_t label) {

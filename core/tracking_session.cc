@@ -70,6 +70,33 @@ TrackingSession::TrackingSession(const SessionConfig& config,
       extractor_(std::move(extractor)),
       filter_(std::move(filter)) {}
 
+SessionState TrackingSession::ExportState() const {
+  SessionState s;
+  s.filter = filter_->ExportState();
+  s.frames_processed = frames_processed_;
+  s.frames_failed = frames_failed_;
+  s.last_frame_index = last_frame_index_;
+  s.last_silhouette = last_evidence_.bounds;
+  return s;
+}
+
+absl::Status TrackingSession::RestoreState(const SessionState& s) {
+  if (s.frames_processed < 0 || s.frames_failed < 0 || s.last_frame_index < -1)
+    return absl::InvalidArgumentError("session state has negative counts");
+  const cv::Rect frame(0, 0, camera_.width(), camera_.height());
+  if ((s.last_silhouette & frame) != s.last_silhouette)
+    return absl::InvalidArgumentError(
+        "session state's silhouette box is outside the frame");
+  if (absl::Status st = filter_->RestoreState(s.filter); !st.ok()) return st;
+  frames_processed_ = s.frames_processed;
+  frames_failed_ = s.frames_failed;
+  last_frame_index_ = s.last_frame_index;
+  last_evidence_ = ImageEvidence();
+  last_evidence_.bounds = s.last_silhouette;
+  last_evidence_.has_person = s.last_silhouette.area() > 0;
+  return absl::OkStatus();
+}
+
 absl::Status TrackingSession::CheckIndex(int64_t frame_index) const {
   if (frame_index < 0)
     return absl::InvalidArgumentError(

@@ -35,6 +35,14 @@ struct FrameResult {
   int64_t decode_us = 0, evidence_us = 0, filter_us = 0, total_us = 0;
 };
 
+// What a session has learned from its frames (the rest follows from its
+// SessionConfig and background): enough to continue where it stopped.
+struct SessionState {
+  FilterState filter;
+  int64_t frames_processed = 0, frames_failed = 0, last_frame_index = -1;
+  cv::Rect last_silhouette;  // px; where the next frame's person is looked for
+};
+
 class TrackingSession {
  public:
   // `background` are BGR frames of the empty scene, of the camera's size.
@@ -54,6 +62,10 @@ class TrackingSession {
 
   // Threads (at most SessionConfig::filter.threads) the next frames use.
   void SetActiveThreads(int threads) { filter_->SetActiveThreads(threads); }
+  SessionState ExportState() const;
+  // Continues from an exported state of a session made with the same config
+  // and background.
+  absl::Status RestoreState(const SessionState& state);
   int64_t frames_processed() const { return frames_processed_; }
   int64_t frames_failed() const { return frames_failed_; }
   int64_t last_frame_index() const { return last_frame_index_; }

@@ -16,3 +16,11 @@ add_library(posestream_proto_conversion proto_conversion.cc)
 target_include_directories(posestream_proto_conversion PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(posestream_proto_conversion PRIVATE ${POSESTREAM_WARNINGS})
 target_link_libraries(posestream_proto_conversion PUBLIC posestream_proto posestream_core)
+
+# Session snapshots written by a draining server (not part of the wire API).
+add_library(posestream_snapshot_proto posestream/snapshot/v1/session_snapshot.proto)
+target_link_libraries(posestream_snapshot_proto PUBLIC protobuf::libprotobuf)
+target_include_directories(posestream_snapshot_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET posestream_snapshot_proto LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})

@@ -5,6 +5,7 @@ add_library(posestream_server_lib
   process_memory.cc
   server_metrics.cc
   session_manager.cc
+  session_snapshot.cc
   status_mapping.cc
   token_authenticator.cc
   tracker_server.cc
@@ -12,7 +13,8 @@ add_library(posestream_server_lib
 )
 target_include_directories(posestream_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(posestream_server_lib PRIVATE ${POSESTREAM_WARNINGS})
-target_link_libraries(posestream_server_lib PUBLIC posestream_core posestream_proto posestream_proto_conversion gRPC::grpc++
+target_link_libraries(posestream_server_lib PUBLIC posestream_core posestream_proto posestream_proto_conversion
+  posestream_snapshot_proto ZLIB::ZLIB gRPC::grpc++
   gRPC::grpc++_reflection prometheus-cpp::pull absl::time)
 
 add_executable(posestream-server server_main.cc)

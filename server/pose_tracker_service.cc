@@ -7,6 +7,7 @@
 #include "proto/proto_conversion.h"
 #include "server/log.h"
 #include "server/process_memory.h"
+#include "server/session_snapshot.h"
 #include "server/status_mapping.h"
 
 namespace posestream::server {
@@ -125,6 +126,31 @@ class TrackReactor final
   void Work() {
     {
       std::lock_guard<std::mutex> session_lock(entry_->mu);
+      if (IsRetry()) {
+        answer_.ParseFromString(entry_->last_answer);
+      } else {
+        Track();
+      }
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      state_ = State::kWriting;
+    }
+    StartWrite(&answer_);
+  }
+
+  // The client sent the last tracked frame again, the same bytes (its answer
+  // was lost in a restart or a hand-over): it gets the same answer, and the
+  // filter does not step twice.
+  bool IsRetry() const {
+    return !entry_->last_answer.empty() &&
+           frame_.frame_index() == entry_->tracker->last_frame_index() &&
+           Crc32(frame_.jpeg()) == entry_->last_frame_crc;
+  }
+
+  // Tracks frame_ into answer_; the caller holds the session's lock.
+  void Track() {
+    {
       // A session may use the workers that no other frame is using now.
       const int busy = ++service_->frames_in_work_;
       entry_->tracker->SetActiveThreads(
@@ -135,7 +161,10 @@ class TrackReactor final
       entry_->last_used = std::chrono::steady_clock::now();
       if (result.ok()) {
         wire::FillEstimate(*result, &answer_);
+        answer_.SerializeToString(&entry_->last_answer);
+        entry_->last_frame_crc = Crc32(frame_.jpeg());
         service_->metrics_->RecordFrame(*result);
+        service_->sessions_->AfterFrame(*entry_);
       } else {
         answer_.Clear();
         answer_.set_frame_index(frame_.frame_index());
@@ -145,11 +174,6 @@ class TrackReactor final
         service_->metrics_->RecordFrameError(CodeName(s.error_code()));
       }
     }
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      state_ = State::kWriting;
-    }
-    StartWrite(&answer_);
   }
 
   PoseTrackerService* service_;

@@ -33,6 +33,11 @@ ABSL_FLAG(int, max_background_frames, 120,
           "most background JPEGs in CreateSession");
 ABSL_FLAG(int, max_particles, 5000, "most particles a session may ask for");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
+ABSL_FLAG(std::string, snapshot_dir, "",
+          "directory for session snapshots: written on SIGTERM (drain), "
+          "restored at start");
+ABSL_FLAG(int, snapshot_every_frames, 0,
+          "also snapshot a session every N tracked frames (0: only on drain)");
 ABSL_FLAG(std::string, tls_cert, "",
           "PEM certificate chain; with --tls_key the server speaks TLS only");
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls_cert");
@@ -78,6 +83,8 @@ int main(int argc, char** argv) {
   o.sessions.max_background_frames = absl::GetFlag(FLAGS_max_background_frames);
   o.sessions.max_particles = absl::GetFlag(FLAGS_max_particles);
   o.sessions.session_threads = absl::GetFlag(FLAGS_session_threads);
+  o.sessions.snapshot_dir = absl::GetFlag(FLAGS_snapshot_dir);
+  o.sessions.snapshot_every_frames = absl::GetFlag(FLAGS_snapshot_every_frames);
   o.sessions.jpeg.max_bytes =
       static_cast<std::size_t>(absl::GetFlag(FLAGS_max_frame_bytes));
   o.sessions.jpeg.max_width = absl::GetFlag(FLAGS_max_jpeg_width);

@@ -1,11 +1,15 @@
 #include "server/session_manager.h"
 
 
+#include <filesystem>
 #include <random>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/jpeg_decoder.h"
+#include "core/text_file.h"
+#include "server/log.h"
+#include "server/session_snapshot.h"
 #include "proto/proto_conversion.h"
 
 namespace posestream::server {
@@ -36,6 +40,8 @@ absl::Status SessionManager::Options::Validate() const {
   }
   if (max_particles < 1 || max_particles > 100000)
     return absl::InvalidArgumentError("max_particles must be in 1..100000");
+  if (snapshot_every_frames < 0)
+    return absl::InvalidArgumentError("snapshot_every_frames must not be negative");
   if (session_threads < 0 || session_threads > 64)
     return absl::InvalidArgumentError("session_threads must be in 0..64");
   return jpeg.Validate();
@@ -45,33 +51,9 @@ SessionManager::SessionManager(const Options& options,
                                std::map<std::string, core::MotionModel> models)
     : options_(options), models_(std::move(models)) {}
 
-absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
-    const v1::CreateSessionRequest& request, const std::string& owner) {
-  std::string fingerprint;
-  request.SerializeToString(&fingerprint);
-  if (!request.session_id().empty()) {
-    if (!ValidSessionId(request.session_id())) {
-      return absl::InvalidArgumentError(
-          "session_id must be 1-128 characters of [A-Za-z0-9._-]");
-    }
-    std::lock_guard<std::mutex> lock(mu_);
-    const auto it = sessions_.find(request.session_id());
-    if (it != sessions_.end()) {
-      if (it->second->request_fingerprint == fingerprint &&
-          it->second->owner == owner)
-        return it->second;
-      return absl::AlreadyExistsError(absl::StrCat(
-          "session ", request.session_id(), " exists with another request"));
-    }
-  }
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-      return absl::ResourceExhaustedError(
-          absl::StrCat("the server holds its limit of ", options_.max_sessions,
-                       " sessions"));
-    }
-  }
+absl::StatusOr<std::unique_ptr<core::TrackingSession>>
+SessionManager::BuildTracker(const v1::CreateSessionRequest& request,
+                             core::Algorithm* algorithm) const {
   const auto model = models_.find(request.motion_model());
   if (model == models_.end()) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -120,11 +102,45 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> tracker =
       core::TrackingSession::Create(config, std::move(*background_model));
   if (!tracker.ok()) return tracker.status();
+  if (algorithm != nullptr) *algorithm = filter->algorithm;
+  return tracker;
+}
 
+absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
+    const v1::CreateSessionRequest& request, const std::string& owner) {
+  std::string fingerprint;
+  request.SerializeToString(&fingerprint);
+  if (!request.session_id().empty()) {
+    if (!ValidSessionId(request.session_id())) {
+      return absl::InvalidArgumentError(
+          "session_id must be 1-128 characters of [A-Za-z0-9._-]");
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    const auto it = sessions_.find(request.session_id());
+    if (it != sessions_.end()) {
+      if (it->second->request_fingerprint == fingerprint &&
+          it->second->owner == owner)
+        return it->second;
+      return absl::AlreadyExistsError(absl::StrCat(
+          "session ", request.session_id(), " exists with another request"));
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat("the server holds its limit of ", options_.max_sessions,
+                       " sessions"));
+    }
+  }
+  core::Algorithm algorithm;
+  absl::StatusOr<std::unique_ptr<core::TrackingSession>> tracker =
+      BuildTracker(request, &algorithm);
+  if (!tracker.ok()) return tracker.status();
   auto entry = std::make_shared<SessionEntry>();
   entry->request_fingerprint = std::move(fingerprint);
   entry->owner = owner;
-  entry->algorithm = filter->algorithm;
+  entry->algorithm = algorithm;
   entry->tracker = std::move(*tracker);
   entry->last_used = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
@@ -172,7 +188,10 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Take(
         absl::StrCat("no session '", id.substr(0, 128), "'"));
   }
   std::shared_ptr<SessionEntry> entry = it->second;
-  if (remove) sessions_.erase(it);
+  if (remove) {
+    sessions_.erase(it);
+    ForgetSnapshot(id);
+  }
   return entry;
 }
 
@@ -207,6 +226,7 @@ int SessionManager::ReapIdle(std::chrono::steady_clock::time_point now) {
              now - it->second->last_used > options_.session_ttl;
     }
     if (idle) {
+      ForgetSnapshot(it->first);
       it = sessions_.erase(it);
       ++reaped;
     } else {
@@ -225,6 +245,139 @@ std::vector<std::string> SessionManager::ModelNames() const {
 int SessionManager::active_sessions() const {
   std::lock_guard<std::mutex> lock(mu_);
   return static_cast<int>(sessions_.size());
+}
+
+absl::Status SessionManager::WriteSnapshot(const SessionEntry& entry) const {
+  snapshot::v1::SessionSnapshot s;
+  v1::CreateSessionRequest request;
+  if (!request.ParseFromString(entry.request_fingerprint))
+    return absl::InternalError("session request does not parse");
+  const auto model = models_.find(request.motion_model());
+  if (model == models_.end())
+    return absl::InternalError("session's model is gone");
+  s.set_session_id(entry.id);
+  s.set_owner(entry.owner);
+  s.set_create_request(entry.request_fingerprint);
+  s.set_model_crc32(ModelFingerprint(model->second));
+  s.set_last_answer(entry.last_answer);
+  s.set_last_frame_crc32(entry.last_frame_crc);
+  FillSnapshotState(entry.tracker->ExportState(), &s);
+  return core::WriteTextFile(
+      (std::filesystem::path(options_.snapshot_dir) / (entry.id + ".snapshot"))
+          .string(),
+      EncodeSnapshotFile(s));
+}
+
+void SessionManager::ForgetSnapshot(const std::string& id) const {
+  if (options_.snapshot_dir.empty()) return;
+  std::error_code ec;  // usually there is none to remove
+  std::filesystem::remove(
+      std::filesystem::path(options_.snapshot_dir) / (id + ".snapshot"), ec);
+}
+
+void SessionManager::AfterFrame(SessionEntry& entry) const {
+  const int k = options_.snapshot_every_frames;
+  if (options_.snapshot_dir.empty() || k <= 0 ||
+      entry.tracker->frames_processed() % k != 0)
+    return;
+  if (absl::Status s = WriteSnapshot(entry); !s.ok()) {
+    LogLine(absl::StrCat("periodic snapshot of session ", entry.id,
+                         " not written: ", s.ToString()));
+  }
+}
+
+int SessionManager::SaveSnapshots() {
+  if (options_.snapshot_dir.empty()) return 0;
+  std::vector<std::shared_ptr<SessionEntry>> entries;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [id, entry] : sessions_) entries.push_back(entry);
+  }
+  int saved = 0;
+  for (const auto& entry : entries) {
+    std::lock_guard<std::mutex> entry_lock(entry->mu);
+    const absl::Status s = WriteSnapshot(*entry);
+    if (s.ok()) {
+      ++saved;
+    } else {
+      LogLine(absl::StrCat("snapshot of session ", entry->id,
+                           " not written: ", s.ToString()));
+    }
+  }
+  return saved;
+}
+
+int SessionManager::RestoreSnapshots() {
+  if (options_.snapshot_dir.empty()) return 0;
+  const std::string& dir = options_.snapshot_dir;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".snapshot") files.push_back(e.path());
+  }
+  if (ec) {
+    LogLine(absl::StrCat("snapshot directory ", dir, ": ", ec.message()));
+    return 0;
+  }
+  std::sort(files.begin(), files.end());
+  int restored = 0;
+  for (const fs::path& file : files) {
+    const absl::Status s = RestoreSnapshot(file.string());
+    if (s.ok()) {
+      ++restored;
+      fs::remove(file, ec);
+    } else {
+      LogLine(absl::StrCat("snapshot ", file.string(),
+                           " refused: ", s.ToString()));
+      fs::rename(file, fs::path(file.string() + ".refused"), ec);
+    }
+  }
+  return restored;
+}
+
+absl::Status SessionManager::RestoreSnapshot(const std::string& path) {
+  absl::StatusOr<std::string> bytes =
+      core::ReadTextFile(path, options_.max_snapshot_bytes);
+  if (!bytes.ok()) return bytes.status();
+  absl::StatusOr<snapshot::v1::SessionSnapshot> s = DecodeSnapshotFile(*bytes);
+  if (!s.ok()) return s.status();
+  if (!ValidSessionId(s->session_id()))
+    return absl::DataLossError("snapshot: invalid session id");
+  v1::CreateSessionRequest request;
+  if (!request.ParseFromString(s->create_request()))
+    return absl::DataLossError("snapshot: the session request does not parse");
+  const auto model = models_.find(request.motion_model());
+  if (model == models_.end() ||
+      ModelFingerprint(model->second) != s->model_crc32()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("motion model '", request.motion_model().substr(0, 64),
+                     "' is missing or not the one the session used"));
+  }
+  absl::StatusOr<core::SessionState> state = SessionStateOf(*s);
+  if (!state.ok()) return state.status();
+  core::Algorithm algorithm;
+  absl::StatusOr<std::unique_ptr<core::TrackingSession>> tracker =
+      BuildTracker(request, &algorithm);
+  if (!tracker.ok()) return tracker.status();
+  if (absl::Status st = (*tracker)->RestoreState(*state); !st.ok()) return st;
+  auto entry = std::make_shared<SessionEntry>();
+  entry->id = s->session_id();
+  entry->owner = s->owner();
+  entry->request_fingerprint = s->create_request();
+  entry->last_answer = s->last_answer();
+  entry->last_frame_crc = s->last_frame_crc32();
+  entry->algorithm = algorithm;
+  entry->tracker = std::move(*tracker);
+  entry->last_used = std::chrono::steady_clock::now();
+  std::lock_guard<std::mutex> lock(mu_);
+  if (static_cast<int>(sessions_.size()) >= options_.max_sessions)
+    return absl::ResourceExhaustedError("the session limit is reached");
+  if (!sessions_.emplace(entry->id, entry).second)
+    return absl::AlreadyExistsError("a session of that id is live");
+  LogLine(absl::StrCat("session ", entry->id, " restored at frame ",
+                       state->last_frame_index));
+  return absl::OkStatus();
 }
 
 void DescribeSession(SessionEntry& entry, v1::Session* out) {

@@ -21,6 +21,10 @@ struct SessionEntry {
   std::string id;
   std::string request_fingerprint;  // the CreateSessionRequest, for idempotency
   std::string owner;  // identity of the creator ("" without authentication)
+  // The answer to the last tracked frame (a serialized v1::PoseEstimate),
+  // sent again when a client retries that frame after a lost answer.
+  std::string last_answer;
+  uint32_t last_frame_crc = 0;  // CRC-32 of that frame's JPEG
   core::Algorithm algorithm = core::Algorithm::kIcpf;
   std::mutex mu;
   std::unique_ptr<core::TrackingSession> tracker;
@@ -39,6 +43,14 @@ class SessionManager {
     // workers); the service lends them to a session only while fewer
     // sessions are busy than there are workers.
     int session_threads = 1;
+    // Largest snapshot file read back (a session's request with 120
+    // background JPEGs is a few MB).
+    std::size_t max_snapshot_bytes = 256u << 20;
+    // Where sessions are snapshotted (on drain, and every
+    // snapshot_every_frames tracked frames when that is not 0) and restored
+    // from at start; empty keeps sessions in memory only.
+    std::string snapshot_dir;
+    int snapshot_every_frames = 0;
     core::JpegDecoder::Options jpeg;
     absl::Status Validate() const;
   };
@@ -67,10 +79,33 @@ class SessionManager {
   int ReapIdle(std::chrono::steady_clock::time_point now);
 
   std::vector<std::string> ModelNames() const;
+
+  // Snapshots (see session_snapshot.h), one file `ID.snapshot` per session
+  // in options.snapshot_dir; all do nothing without one.
+  // Every session (taking each one's lock); returns how many were written
+  // (errors are logged).
+  int SaveSnapshots();
+  // After a tracked frame, with the entry's lock held: the periodic snapshot.
+  void AfterFrame(SessionEntry& entry) const;
+  // Restores every snapshot in the directory and deletes its file. One that
+  // is damaged or no longer fits (another model, an invalid request) is
+  // logged and renamed to `NAME.refused`; the others are still restored.
+  // Returns how many sessions were restored.
+  int RestoreSnapshots();
   int active_sessions() const;
   const Options& options() const { return options_; }
 
  private:
+  absl::Status RestoreSnapshot(const std::string& path);
+  // A closed or reaped session must not come back at the next start.
+  void ForgetSnapshot(const std::string& id) const;
+  // Writes the entry's snapshot; the caller holds entry.mu.
+  absl::Status WriteSnapshot(const SessionEntry& entry) const;
+  // Validates a request and makes its tracker (decoding the background);
+  // the algorithm it asked for goes to `algorithm` when not null.
+  absl::StatusOr<std::unique_ptr<core::TrackingSession>> BuildTracker(
+      const v1::CreateSessionRequest& request,
+      core::Algorithm* algorithm) const;
   // The session named `id`, removed from the map when `remove`.
   absl::StatusOr<std::shared_ptr<SessionEntry>> Take(const std::string& id,
                                                      const std::string& owner,

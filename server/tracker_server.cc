@@ -87,8 +87,21 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   SessionManager::Options sessions = options.sessions;
   if (sessions.session_threads == 0) sessions.session_threads = workers;
+  if (!sessions.snapshot_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(sessions.snapshot_dir, ec);
+    if (ec)
+      return absl::UnavailableError(absl::StrCat(
+          "snapshot directory ", sessions.snapshot_dir, ": ", ec.message()));
+  }
   t->sessions_ =
       std::make_unique<SessionManager>(sessions, std::move(models));
+  t->snapshots_ = !sessions.snapshot_dir.empty();
+  if (t->snapshots_) {
+    const int restored = t->sessions_->RestoreSnapshots();
+    LogLine(absl::StrCat("restored ", restored, " sessions from ",
+                         sessions.snapshot_dir));
+  }
   t->workers_ = std::make_unique<WorkerPool>(workers);
   if (!options.auth_token_file.empty()) {
     absl::StatusOr<TokenAuthenticator> auth =
@@ -165,6 +178,12 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
   while (service_->open_streams() > 0 &&
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // Streams have ended or stopped taking frames: every session's state is
+  // final, and the next server on the same directory continues from it.
+  if (snapshots_) {
+    LogLine(absl::StrCat("wrote ", sessions_->SaveSnapshots(),
+                         " session snapshots"));
   }
   server_->Shutdown(std::chrono::system_clock::now());
   if (reaper_.joinable()) reaper_.join();

@@ -70,6 +70,7 @@ class TrackerServer {
   TrackerServer() = default;
   void ReapLoop(std::chrono::milliseconds interval);
 
+  bool snapshots_ = false;  // sessions.snapshot_dir is set
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<TokenAuthenticator> authenticator_;
   std::unique_ptr<SessionManager> sessions_;

@@ -196,6 +196,13 @@ TEST_F(ServerTest, BadFramesGetErrorsAndLeaveTheFilterAsItWas) {
   EXPECT_TRUE(repeated.has_error());
   EXPECT_NE(repeated.error().message().find("does not follow"),
             std::string::npos);
+  // The last frame again, the same bytes: a retry after a lost answer gets
+  // that answer again, and the filter does not step.
+  const v1::PoseEstimate first = Send(s, 0, frames[0]);
+  EXPECT_TRUE(first.has_error());  // not the last frame: no retry
+  const v1::PoseEstimate retried = Send(s, 1, frames[1]);
+  ASSERT_FALSE(retried.has_error()) << retried.error().message();
+  EXPECT_EQ(retried.frame_index(), 1);
   for (int f = 2; f < 5; ++f)
     ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
   EXPECT_TRUE(Close(s).ok());

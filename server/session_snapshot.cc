@@ -1,0 +1,126 @@
+#include "server/session_snapshot.h"
+
+#include <zlib.h>
+
+#include <cstdio>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+
+namespace posestream::server {
+
+uint32_t Crc32(std::string_view bytes) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  // zlib takes at most uInt bytes per call.
+  for (std::size_t at = 0; at < bytes.size(); at += 1u << 30) {
+    const std::size_t n = std::min<std::size_t>(bytes.size() - at, 1u << 30);
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(bytes.data() + at),
+                static_cast<uInt>(n));
+  }
+  return static_cast<uint32_t>(crc);
+}
+
+uint32_t ModelFingerprint(const core::MotionModel& model) {
+  return Crc32(core::SerializeMotionModel(model));
+}
+
+std::string EncodeSnapshotFile(const snapshot::v1::SessionSnapshot& snapshot) {
+  std::string payload;
+  snapshot.SerializeToString(&payload);
+  return absl::StrFormat("posestream-snapshot %d %08x %d\n", kSnapshotVersion,
+                         Crc32(payload), payload.size()) +
+         payload;
+}
+
+absl::StatusOr<snapshot::v1::SessionSnapshot> DecodeSnapshotFile(
+    std::string_view bytes) {
+  const std::size_t eol = bytes.find('\n');
+  if (eol == std::string_view::npos || eol > 100)
+    return absl::DataLossError("not a posestream snapshot (no header line)");
+  const std::vector<std::string> header =
+      absl::StrSplit(std::string(bytes.substr(0, eol)), ' ');
+  int version = 0;
+  uint64_t length = 0;
+  uint32_t crc = 0;
+  if (header.size() != 4 || header[0] != "posestream-snapshot" ||
+      !absl::SimpleAtoi(header[1], &version) || header[2].size() != 8 ||
+      !absl::SimpleHexAtoi(header[2], &crc) ||
+      !absl::SimpleAtoi(header[3], &length)) {
+    return absl::DataLossError("not a posestream snapshot (bad header line)");
+  }
+  if (version != kSnapshotVersion) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("snapshot version ", version, "; this server reads ",
+                     kSnapshotVersion));
+  }
+  const std::string_view payload = bytes.substr(eol + 1);
+  if (payload.size() != length) {
+    return absl::DataLossError(absl::StrCat("snapshot is ", payload.size(),
+                                            " bytes, its header says ",
+                                            length, " (truncated?)"));
+  }
+  if (Crc32(payload) != crc)
+    return absl::DataLossError("snapshot checksum does not match (damaged)");
+  snapshot::v1::SessionSnapshot s;
+  if (!s.ParseFromArray(payload.data(), static_cast<int>(payload.size())))
+    return absl::DataLossError("snapshot payload does not parse");
+  return s;
+}
+
+void FillSnapshotState(const core::SessionState& state,
+                       snapshot::v1::SessionSnapshot* out) {
+  out->set_frames_processed(state.frames_processed);
+  out->set_frames_failed(state.frames_failed);
+  out->set_last_frame_index(state.last_frame_index);
+  snapshot::v1::Box* box = out->mutable_last_silhouette();
+  box->set_x(state.last_silhouette.x);
+  box->set_y(state.last_silhouette.y);
+  box->set_width(state.last_silhouette.width);
+  box->set_height(state.last_silhouette.height);
+  snapshot::v1::FilterState* f = out->mutable_filter();
+  const core::FilterState& fs = state.filter;
+  f->set_initialised(fs.initialised);
+  f->set_steps_taken(fs.steps_taken);
+  for (const uint64_t w : fs.rng.words) f->add_rng_words(w);
+  f->set_rng_spare(fs.rng.spare);
+  f->set_rng_has_spare(fs.rng.has_spare);
+  f->set_rows(static_cast<int>(fs.particles.rows()));
+  f->set_cols(static_cast<int>(fs.particles.cols()));
+  f->mutable_particles()->Add(fs.particles.data(),
+                              fs.particles.data() + fs.particles.size());
+  f->mutable_weights()->Add(fs.weights.data(),
+                            fs.weights.data() + fs.weights.size());
+}
+
+absl::StatusOr<core::SessionState> SessionStateOf(
+    const snapshot::v1::SessionSnapshot& s) {
+  const snapshot::v1::FilterState& f = s.filter();
+  if (f.rng_words_size() != 4)
+    return absl::DataLossError("snapshot: random state is not 4 words");
+  if (f.rows() < 1 || f.cols() < 1 || f.rows() > 1000 || f.cols() > 100000 ||
+      static_cast<int64_t>(f.rows()) * f.cols() != f.particles_size() ||
+      f.weights_size() != f.cols()) {
+    return absl::DataLossError("snapshot: particle sizes do not agree");
+  }
+  core::SessionState state;
+  state.frames_processed = s.frames_processed();
+  state.frames_failed = s.frames_failed();
+  state.last_frame_index = s.last_frame_index();
+  state.last_silhouette =
+      cv::Rect(s.last_silhouette().x(), s.last_silhouette().y(),
+               s.last_silhouette().width(), s.last_silhouette().height());
+  core::FilterState& fs = state.filter;
+  fs.initialised = f.initialised();
+  fs.steps_taken = f.steps_taken();
+  for (int i = 0; i < 4; ++i) fs.rng.words[i] = f.rng_words(i);
+  fs.rng.spare = f.rng_spare();
+  fs.rng.has_spare = f.rng_has_spare();
+  fs.particles = Eigen::Map<const Eigen::MatrixXd>(f.particles().data(),
+                                                   f.rows(), f.cols());
+  fs.weights = Eigen::Map<const Eigen::VectorXd>(f.weights().data(), f.cols());
+  return state;
+}
+
+}  // namespace posestream::server
