@@ -144,7 +144,7 @@ TEST_F(SnapshotTest, PeriodicSnapshotsBoundWhatACrashLoses) {
   const std::string crashed = *core::ReadTextFile(file.string(), 1 << 28);
   server_.reset();
   ASSERT_TRUE(core::WriteTextFile(file.string(), crashed).ok());
-  Start();
+  Start(/*every_frames=*/10);
   v1::Session s;
   ASSERT_EQ(Get("periodic", &s), grpc::StatusCode::OK);
   EXPECT_EQ(s.last_frame_index(), 19);
