@@ -11,6 +11,8 @@ endif()
 
 option(POSESTREAM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(POSESTREAM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+# libFuzzer targets only (clang; scripts/fuzz): tests and benchmarks are off.
+option(POSESTREAM_FUZZ "Build the fuzz targets as libFuzzer fuzzers" OFF)
 
 # Warnings as errors on our own targets only (generated protobuf code is exempt).
 set(POSESTREAM_WARNINGS -Wall -Wextra -Werror)
@@ -30,6 +32,11 @@ add_subdirectory(proto)
 add_subdirectory(core)
 add_subdirectory(server)
 add_subdirectory(client)
+
+if(POSESTREAM_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 if(POSESTREAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -49,3 +49,5 @@ set_tests_properties(security_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 posestream_test(metrics_test posestream_core)
 posestream_test(client_test posestream_client_lib posestream_server_lib)
 set_tests_properties(client_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
+
+add_subdirectory(fuzz)

@@ -1,0 +1,97 @@
+// Writes the seed corpora of the fuzz targets into DIR/<target>/ from
+// generated data (no files needed): `make_fuzz_seeds DIR`. The seeds in the
+// repository were made with it; crash reproducers are added beside them.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/camera.h"
+#include "core/motion_model.h"
+#include "core/pose_csv.h"
+#include "core/synth.h"
+#include "core/synth_motion.h"
+#include "core/synth_scene.h"
+#include "server/session_snapshot.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace posestream;
+
+void Write(const fs::path& dir, const std::string& target,
+           const std::string& name, const std::string& bytes) {
+  fs::create_directories(dir / target);
+  std::ofstream(dir / target / name, std::ios::binary) << bytes;
+}
+
+std::string Jpeg(const cv::Mat& image, int quality) {
+  std::vector<uint8_t> buf;
+  cv::imencode(".jpg", image, buf, {cv::IMWRITE_JPEG_QUALITY, quality});
+  return std::string(buf.begin(), buf.end());
+}
+
+std::string Record(int index_offset, const std::string& jpeg) {
+  std::string r;
+  r.push_back(static_cast<char>(index_offset & 0xff));
+  r.push_back(static_cast<char>(index_offset >> 8));
+  r.push_back(static_cast<char>(jpeg.size() & 0xff));
+  r.push_back(static_cast<char>(jpeg.size() >> 8));
+  return r + jpeg;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: make_fuzz_seeds DIR\n");
+    return 2;
+  }
+  const fs::path dir = argv[1];
+  const core::Calibration cal = *core::SynthCalibration("C1", 1);
+  Write(dir, "fuzz_cal", "synth_c1.cal", core::FormatCal(cal));
+  const core::SynthBody body = core::SynthBody::ForHeight(1750);
+  core::WalkOptions w;
+  w.frames = 120;
+  const std::vector<core::WalkFrame> walk = *core::GenerateWalk(w, body);
+  core::PoseSequence seq;
+  for (std::size_t f = 0; f < walk.size(); ++f) seq.Append(f, walk[f].joints);
+  core::PoseSequence few;
+  for (std::size_t f = 0; f < 4; ++f) few.Append(f * 2, walk[f].joints);
+  Write(dir, "fuzz_pose_csv", "four_poses_with_gaps.csv",
+        core::FormatPoseCsv(few));
+  const core::MotionModel model = *core::TrainMotionModel({seq});
+  Write(dir, "fuzz_motion_model", "walk.model",
+        core::SerializeMotionModel(model));
+
+  const core::Camera camera = *core::Camera::Create(cal);
+  const core::SceneRenderer renderer(camera, 7);
+  core::Rng rng(3);
+  const cv::Mat person = renderer.RenderPerson(
+      walk[1], body, core::SynthAppearance::FromSeed(1), rng);
+  cv::Mat small;
+  cv::resize(person, small, {64, 48});
+  Write(dir, "fuzz_jpeg", "small.jpg", Jpeg(small, 80));
+  Write(dir, "fuzz_jpeg", "grey.jpg", [&] {
+    cv::Mat g;
+    cv::cvtColor(small, g, cv::COLOR_BGR2GRAY);
+    return Jpeg(g, 50);
+  }());
+  const std::string frame = Jpeg(person, 40);
+  Write(dir, "fuzz_session_frames", "two_frames.bin",
+        Record(2, frame) + Record(3, frame));
+  Write(dir, "fuzz_session_frames", "frame_then_bad.bin",
+        Record(2, frame) + Record(3, frame.substr(0, frame.size() / 3)) +
+            Record(1, frame));
+
+  snapshot::v1::SessionSnapshot s;
+  s.set_session_id("seed");
+  core::SessionState state;
+  state.filter.particles = Eigen::MatrixXd::Ones(8 + 2 * model.dims(), 3);
+  state.filter.weights = Eigen::VectorXd::Constant(3, 1.0 / 3);
+  server::FillSnapshotState(state, &s);
+  Write(dir, "fuzz_snapshot", "small.snapshot", server::EncodeSnapshotFile(s));
+  std::printf("seed corpora written to %s\n", dir.c_str());
+  return 0;
+}
