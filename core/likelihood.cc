@@ -54,7 +54,6 @@ Likelihood::Likelihood(const Options& options, const Camera& camera,
       small_camera_(camera.Scaled(render_scale)),
       shape_(shape),
       bounds_(bounds),
-      scale_(render_scale),
       renderer_(std::move(renderer)) {}
 
 bool Likelihood::ProjectJoints(const Joints& world, Joints2d* pixels) const {

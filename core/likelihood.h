@@ -72,7 +72,6 @@ class Likelihood {
   Camera small_camera_;
   BodyShape shape_;
   JointBounds bounds_;
-  double scale_;
   std::unique_ptr<BodyRenderer> renderer_;
   mutable RenderedBody scratch_;  // for the single-threaded Evaluate
 };

@@ -5,8 +5,11 @@ namespace posestream::server {
 
 // Hands memory freed by closed sessions and by session set-up (decoded
 // background frames) back to the system, so that the server's resident size
-// follows its sessions instead of its peak.
+// follows its sessions instead of its peak. At most once a second (a trim
+// walks the heap: tens of ms); a release asked for sooner is left pending.
 void ReleaseFreedMemory();
+// Does a pending release (the session reaper calls it every few seconds).
+void ReleasePendingMemory();
 
 // Caps glibc's malloc arenas at `arenas`. Each thread that allocates may
 // otherwise get an arena of its own, and memory freed in one cannot serve

@@ -147,6 +147,7 @@ void TrackerServer::ReapLoop(std::chrono::milliseconds interval) {
       ReleaseFreedMemory();
       LogLine(absl::StrCat("dropped ", reaped, " idle session(s)"));
     }
+    ReleasePendingMemory();
     metrics_->SetActiveSessions(sessions_->active_sessions());
     lock.lock();
   }
