@@ -42,6 +42,10 @@ absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
   grpc::ChannelArguments args;
   args.SetMaxSendMessageSize(max_message_bytes);
   args.SetMaxReceiveMessageSize(max_message_bytes);
+  // Reconnect within a second of a server coming back (gRPC's default backoff
+  // grows to two minutes), so that a restart or hand-over costs little.
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
   std::shared_ptr<grpc::ChannelCredentials> credentials =
       grpc::InsecureChannelCredentials();
   if (security.UsesTls()) {

@@ -8,12 +8,22 @@
 
 namespace posestream::client {
 
-absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
-                                          const std::string& session_id,
-                                          const JpegFrames& frames,
-                                          const StreamOptions& options) {
-  using Clock = std::chrono::steady_clock;
-  const int total = static_cast<int>(frames.jpeg.size());
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// One Track call sending frames [result->frames.size(), total) and appending
+// their answers to result; the stream's status.
+absl::Status StreamOnce(Connection& connection, const std::string& session_id,
+                        const JpegFrames& frames, const StreamOptions& options,
+                        int total, Clock::time_point start,
+                        StreamResult* result) {
+  const int video = static_cast<int>(frames.jpeg.size());
+  const int64_t span = frames.indices.back() - frames.indices.front() + 1;
+  const auto index_of = [&](int i) {
+    return frames.indices[i % video] + (i / video) * span;
+  };
+  const int first = static_cast<int>(result->frames.size());
   grpc::ClientContext ctx;
   connection.Prepare(&ctx, session_id);
   ctx.set_deadline(std::chrono::system_clock::now() + options.deadline);
@@ -21,11 +31,10 @@ absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
   std::vector<Clock::time_point> sent(total);
   std::mutex mu;
   std::condition_variable cv;
-  int answered = 0;
+  int answered = first;
   bool reader_done = false;
-  const Clock::time_point start = Clock::now();
   std::thread writer([&] {
-    for (int i = 0; i < total; ++i) {
+    for (int i = first; i < total; ++i) {
       {
         std::unique_lock<std::mutex> lock(mu);
         cv.wait(lock, [&] {
@@ -39,10 +48,10 @@ absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
                         std::chrono::duration<double>(i / options.rate_fps)));
       }
       v1::Frame f;
-      f.set_frame_index(frames.indices[i]);
+      f.set_frame_index(index_of(i));
       f.set_timestamp_us(
-          static_cast<int64_t>(1e6 * frames.indices[i] / frames.fps));
-      f.set_jpeg(frames.jpeg[i]);
+          static_cast<int64_t>(1e6 * index_of(i) / frames.fps));
+      f.set_jpeg(frames.jpeg[i % video]);
       {
         std::lock_guard<std::mutex> lock(mu);
         sent[i] = Clock::now();
@@ -51,9 +60,8 @@ absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
     }
     stream->WritesDone();
   });
-  StreamResult result;
   v1::PoseEstimate estimate;
-  while (static_cast<int>(result.frames.size()) < total &&
+  while (static_cast<int>(result->frames.size()) < total &&
          stream->Read(&estimate)) {
     const Clock::time_point now = Clock::now();
     FrameOutcome o;
@@ -61,15 +69,15 @@ absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
     {
       std::lock_guard<std::mutex> lock(mu);
       o.latency_ms = std::chrono::duration<double, std::milli>(
-                         now - sent[result.frames.size()])
+                         now - sent[result->frames.size()])
                          .count();
       ++answered;
     }
     cv.notify_all();
     o.estimate = std::move(estimate);
-    result.frames.push_back(std::move(o));
+    result->frames.push_back(std::move(o));
     if (options.progress)
-      options.progress(static_cast<int>(result.frames.size()), total);
+      options.progress(static_cast<int>(result->frames.size()), total);
   }
   {
     std::lock_guard<std::mutex> lock(mu);
@@ -78,17 +86,52 @@ absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
   cv.notify_all();
   writer.join();
   const grpc::Status status = stream->Finish();
-  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (!status.ok()) {
     return absl::Status(
         static_cast<absl::StatusCode>(status.error_code()),
         absl::StrCat("Track: ", status.error_message(), " (after ",
-                     result.frames.size(), " of ", total, " frames)"));
+                     result->frames.size(), " of ", total, " frames)"));
   }
-  if (static_cast<int>(result.frames.size()) != total) {
-    return absl::DataLossError(absl::StrCat("Track: ", result.frames.size(),
+  if (static_cast<int>(result->frames.size()) != total) {
+    return absl::DataLossError(absl::StrCat("Track: ", result->frames.size(),
                                             " answers for ", total, " frames"));
   }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+StreamResult StreamFrames(Connection& connection, const std::string& session_id,
+                          const JpegFrames& frames,
+                          const StreamOptions& options) {
+  StreamResult result;
+  if (frames.jpeg.empty()) {
+    result.status = absl::InvalidArgumentError("Track: no frames to send");
+    return result;
+  }
+  const int total = options.total_frames > 0
+                        ? options.total_frames
+                        : static_cast<int>(frames.jpeg.size());
+  const Clock::time_point start = Clock::now();
+  auto backoff = std::chrono::milliseconds(100);
+  for (;;) {
+    result.status = StreamOnce(connection, session_id, frames, options, total,
+                               start, &result);
+    // UNAVAILABLE: the server drains or its replica went away; the session
+    // lives on in a snapshot, so reconnect (the channel picks the next
+    // server) and resend from the first unanswered frame.
+    if (result.status.code() != absl::StatusCode::kUnavailable ||
+        result.reconnects >= options.max_reconnects)
+      break;
+    ++result.reconnects;
+    std::this_thread::sleep_for(backoff);
+    backoff = std::min(2 * backoff, std::chrono::milliseconds(2000));
+    // Wait for a server to take connections again (the next replica, or this
+    // one restarted), instead of failing fast while the channel is down.
+    connection.channel()->WaitForConnected(std::chrono::system_clock::now() +
+                                           options.reconnect_wait);
+  }
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
 }
 

@@ -17,6 +17,13 @@ struct StreamOptions {
   double rate_fps = 0;  // 0: as fast as the server answers
   int window = 4;       // frames sent and not yet answered, at most
   std::chrono::seconds deadline{3600};
+  // Frames to send; more than the video repeats it with indices that keep
+  // increasing (long load tests). 0: the video once.
+  int total_frames = 0;
+  // Times an UNAVAILABLE stream is reopened (with backoff from 0.1 to 2 s),
+  // going on from the first unanswered frame.
+  int max_reconnects = 10;
+  std::chrono::seconds reconnect_wait{5};  // per reconnect, for a server
   std::function<void(int done, int total)>
       progress;  // optional, called per answer
 };
@@ -28,17 +35,16 @@ struct FrameOutcome {
 };
 
 struct StreamResult {
-  std::vector<FrameOutcome> frames;
+  std::vector<FrameOutcome> frames;  // answers in order, also when it failed
   double seconds = 0;  // wall time of the whole stream
+  int reconnects = 0;  // streams reopened after UNAVAILABLE
+  absl::Status status;  // the last stream's: OK when every frame was answered
 };
 
-// Streams frames to a session on one Track call (metadata x-session-id) and
-// collects one answer per frame. A stream-level failure is returned as the
-// error.
-absl::StatusOr<StreamResult> StreamFrames(Connection& connection,
-                                          const std::string& session_id,
-                                          const JpegFrames& frames,
-                                          const StreamOptions& options);
+// Streams frames to a session (metadata x-session-id) and collects one
+// answer per frame, reconnecting after UNAVAILABLE (see max_reconnects).
+StreamResult StreamFrames(Connection& connection, const std::string& session_id,
+                          const JpegFrames& frames, const StreamOptions& options);
 
 }  // namespace posestream::client
 

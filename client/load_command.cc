@@ -25,7 +25,7 @@ absl::Status RunLoad(const LoadOptions& o) {
   absl::StatusOr<PreparedReplay> prepared = PrepareReplay(o.source);
   if (!prepared.ok()) return prepared.status();
   JpegFrames& frames = prepared->frames;
-  if (static_cast<int>(frames.jpeg.size()) > o.frames) {
+  if (static_cast<int>(frames.jpeg.size()) > o.frames) {  // shorter than the video
     frames.jpeg.resize(o.frames);
     frames.indices.resize(o.frames);
   }
@@ -57,14 +57,12 @@ absl::Status RunLoad(const LoadOptions& o) {
       StreamOptions so;
       so.rate_fps = o.source.rate_fps;
       so.window = o.source.window;
-      absl::StatusOr<StreamResult> r =
-          StreamFrames(**connection, *id, frames, so);
-      if (r.ok()) {
-        runs[k].result = std::move(*r);
-      } else {
-        runs[k].status = r.status();
-      }
-      CloseRemoteSession(**connection, *id).IgnoreError();
+      so.total_frames = o.frames;
+      runs[k].result = StreamFrames(**connection, *id, frames, so);
+      runs[k].status = runs[k].result.status;
+      // A session whose server went away is kept: it lives on in a snapshot.
+      if (runs[k].status.code() != absl::StatusCode::kUnavailable)
+        CloseRemoteSession(**connection, *id).IgnoreError();
     });
   }
   for (std::thread& t : threads) t.join();
@@ -75,6 +73,7 @@ absl::Status RunLoad(const LoadOptions& o) {
   std::vector<double> all;
   std::map<int, int> errors;
   int64_t total = 0, failed = 0;
+  int reconnects = 0;
   std::string per_session;
   std::printf("%-22s %8s %8s %10s %9s %9s\n", "session", "frames", "failed",
               "frames/s", "p50 ms", "p99 ms");
@@ -91,10 +90,11 @@ absl::Status RunLoad(const LoadOptions& o) {
     }
     if (!r.status.ok()) {
       ++errors[static_cast<int>(r.status.code())];
-      bad += static_cast<int>(frames.jpeg.size() -
+      bad += o.frames - static_cast<int>(
                               r.result.frames.size());  // frames never answered
     }
     total += static_cast<int64_t>(r.result.frames.size());
+    reconnects += r.result.reconnects;
     failed += bad;
     const LatencySummary s = LatencySummary::Of(lat);
     const double fps =
@@ -112,7 +112,7 @@ absl::Status RunLoad(const LoadOptions& o) {
         fps, s.Json(),
         r.status.ok() ? "OK" : absl::StatusCodeToString(r.status.code()));
   }
-  std::string errors_json;
+  std::string errors_json;  // by gRPC status code
   for (const auto& [code, n] : errors)
     absl::StrAppendFormat(&errors_json, "%s\"%d\": %d",
                           errors_json.empty() ? "" : ", ", code, n);
@@ -121,11 +121,12 @@ absl::Status RunLoad(const LoadOptions& o) {
       "{\n  \"sessions\": %d,\n  \"frames_total\": %d,\n  \"frames_failed\": "
       "%d,\n  \"frames_per_second\": %.2f,\n"
       "  \"rate_per_session\": %s,\n  \"latency_ms\": %s,\n  "
-      "\"errors_by_code\": {%s},\n  \"per_session\": [\n    %s\n  ]\n}\n",
+      "\"errors_by_code\": {%s},\n  \"reconnects\": %d,\n  "
+      "\"per_session\": [\n    %s\n  ]\n}\n",
       o.sessions, total, failed, total / seconds,
       o.source.rate_fps > 0 ? absl::StrFormat("%.1f", o.source.rate_fps)
                             : "\"max\"",
-      s.Json(), errors_json, per_session);
+      s.Json(), errors_json, reconnects, per_session);
   if (absl::Status st = core::WriteTextFile(o.json, json); !st.ok()) return st;
   std::printf(
       "%d sessions, %lld frames (%lld failed) in %.1f s: %.1f frames/s, "

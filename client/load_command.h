@@ -13,7 +13,7 @@ namespace posestream::client {
 struct LoadOptions {
   ReplaySource source;
   int sessions = 4;
-  int frames = 300;  // per session
+  int frames = 300;  // per session; more than the video repeats it
   std::string json;  // the summary file
 };
 

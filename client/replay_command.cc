@@ -65,12 +65,16 @@ absl::Status RunReplay(const ReplayOptions& o) {
       if (done == total) std::fputc('\n', stderr);
     };
   }
-  absl::StatusOr<StreamResult> streamed =
+  const StreamResult result =
       StreamFrames(**connection, *id, prepared->frames, so);
+  // A session whose server went away is kept: it lives on in a snapshot.
+  if (result.status.code() == absl::StatusCode::kUnavailable)
+    return result.status;
   const absl::Status closed = CloseRemoteSession(**connection, *id);
-  if (!streamed.ok()) return streamed.status();
+  if (!result.status.ok()) return result.status;
   if (!closed.ok())
     std::fprintf(stderr, "replay: %s\n", std::string(closed.message()).c_str());
+  const StreamResult* streamed = &result;
 
   const core::PoseSequence* truth =
       prepared->trial.ground_truth ? &*prepared->trial.ground_truth : nullptr;
