@@ -36,6 +36,9 @@ ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
 ABSL_FLAG(std::string, snapshot_dir, "",
           "directory for session snapshots: written on SIGTERM (drain), "
           "restored at start");
+ABSL_FLAG(bool, snapshot_shared, false,
+          "the snapshot directory is shared by a fleet: restore a session when a "
+          "call first names it, never all at start");
 ABSL_FLAG(int, snapshot_every_frames, 0,
           "also snapshot a session every N tracked frames (0: only on drain)");
 ABSL_FLAG(std::string, tls_cert, "",
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
   o.sessions.session_threads = absl::GetFlag(FLAGS_session_threads);
   o.sessions.snapshot_dir = absl::GetFlag(FLAGS_snapshot_dir);
   o.sessions.snapshot_every_frames = absl::GetFlag(FLAGS_snapshot_every_frames);
+  o.sessions.restore_on_start = !absl::GetFlag(FLAGS_snapshot_shared);
   o.sessions.jpeg.max_bytes =
       static_cast<std::size_t>(absl::GetFlag(FLAGS_max_frame_bytes));
   o.sessions.jpeg.max_width = absl::GetFlag(FLAGS_max_jpeg_width);

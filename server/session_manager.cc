@@ -115,6 +115,8 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
       return absl::InvalidArgumentError(
           "session_id must be 1-128 characters of [A-Za-z0-9._-]");
     }
+    // A client repeating its create after a hand-over gets the session back.
+    RestoreOnUse(request.session_id());
     std::lock_guard<std::mutex> lock(mu_);
     const auto it = sessions_.find(request.session_id());
     if (it != sessions_.end()) {
@@ -170,11 +172,36 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Get(
     const std::string& id, const std::string& owner) {
+  absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
+      Take(id, owner, /*remove=*/false);
+  if (entry.ok() || !RestoreOnUse(id)) return entry;
   return Take(id, owner, /*remove=*/false);
+}
+
+bool SessionManager::RestoreOnUse(const std::string& id) {
+  if (options_.snapshot_dir.empty() || !ValidSessionId(id)) return false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (sessions_.count(id)) return false;
+  }
+  const std::filesystem::path file =
+      std::filesystem::path(options_.snapshot_dir) / (id + ".snapshot");
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return false;
+  const absl::Status s = RestoreSnapshot(file.string());
+  if (!s.ok()) {
+    LogLine(absl::StrCat("snapshot ", file.string(), " refused: ",
+                         s.ToString()));
+    std::filesystem::rename(file, file.string() + ".refused", ec);
+    return false;
+  }
+  std::filesystem::remove(file, ec);
+  return true;
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Close(
     const std::string& id, const std::string& owner) {
+  RestoreOnUse(id);  // so that its snapshot goes too
   return Take(id, owner, /*remove=*/true);
 }
 

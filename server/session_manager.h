@@ -51,6 +51,11 @@ class SessionManager {
     // from at start; empty keeps sessions in memory only.
     std::string snapshot_dir;
     int snapshot_every_frames = 0;
+    // Restore every snapshot at start (a directory of this server's own).
+    // Off for a store shared by a fleet, where the files of sessions live on
+    // other replicas must stay there: a session is then restored when a call
+    // first names it (as after a hand-over), which is always done.
+    bool restore_on_start = true;
     core::JpegDecoder::Options jpeg;
     absl::Status Validate() const;
   };
@@ -97,6 +102,9 @@ class SessionManager {
 
  private:
   absl::Status RestoreSnapshot(const std::string& path);
+  // Restores session `id` from its snapshot file when it is not live and
+  // the file exists (a hand-over from another replica); true if it did.
+  bool RestoreOnUse(const std::string& id);
   // A closed or reaped session must not come back at the next start.
   void ForgetSnapshot(const std::string& id) const;
   // Writes the entry's snapshot; the caller holds entry.mu.

@@ -97,7 +97,7 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
   t->sessions_ =
       std::make_unique<SessionManager>(sessions, std::move(models));
   t->snapshots_ = !sessions.snapshot_dir.empty();
-  if (t->snapshots_) {
+  if (t->snapshots_ && sessions.restore_on_start) {
     const int restored = t->sessions_->RestoreSnapshots();
     LogLine(absl::StrCat("restored ", restored, " sessions from ",
                          sessions.snapshot_dir));

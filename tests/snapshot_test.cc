@@ -32,11 +32,12 @@ class SnapshotTest : public ::testing::Test {
     fs::remove_all(dir_);
   }
 
-  void Start(int every_frames = 0) {
+  void Start(int every_frames = 0, bool restore_on_start = true) {
     TrackerServer::Options o;
     o.address = "127.0.0.1:0";
     o.sessions.snapshot_dir = dir_.string();
     o.sessions.snapshot_every_frames = every_frames;
+    o.sessions.restore_on_start = restore_on_start;
     absl::StatusOr<std::unique_ptr<TrackerServer>> s =
         TrackerServer::Start(o, {{"walking", TestData().model}});
     ASSERT_TRUE(s.ok()) << s.status();
@@ -132,6 +133,21 @@ TEST_F(SnapshotTest, ARestartedServerContinuesTheSessionExactly) {
   const std::vector<v1::PoseEstimate> after = Stream("persist", 29, 60);
   ASSERT_EQ(after.size(), 31u);
   for (int f = 29; f < 60; ++f) ExpectSame(after[f - 29], expected[f]);
+}
+
+TEST_F(SnapshotTest, ASharedStoreHandsASessionOverOnFirstUse) {
+  const std::vector<core::FrameResult> expected = Uninterrupted(40);
+  Start(0, /*restore_on_start=*/false);
+  Create("handed");
+  ASSERT_EQ(Stream("handed", 0, 20).size(), 20u);
+  server_->Shutdown(std::chrono::milliseconds(1000));  // the replica drains
+  server_.reset();
+  Start(0, /*restore_on_start=*/false);  // the replica the ring picks next
+  EXPECT_TRUE(fs::exists(dir_ / "handed.snapshot"));  // not taken at start
+  const std::vector<v1::PoseEstimate> after = Stream("handed", 20, 40);
+  ASSERT_EQ(after.size(), 20u);
+  for (int f = 20; f < 40; ++f) ExpectSame(after[f - 20], expected[f]);
+  EXPECT_FALSE(fs::exists(dir_ / "handed.snapshot"));  // taken on first use
 }
 
 TEST_F(SnapshotTest, PeriodicSnapshotsBoundWhatACrashLoses) {
