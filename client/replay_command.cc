@@ -1,5 +1,7 @@
 #include "client/replay_command.h"
 
+#include <ctime>
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -47,6 +49,12 @@ absl::Status RunReplay(const ReplayOptions& o) {
   absl::StatusOr<std::unique_ptr<Connection>> connection =
       Connection::Open(o.source.server, o.source.security);
   if (!connection.ok()) return connection.status();
+  // The client names the session, so that every call of it, the create
+  // included, carries the same x-session-id for a session-affine proxy.
+  if (prepared->request.session_id().empty()) {
+    prepared->request.set_session_id(
+        absl::StrFormat("replay-%d-%d", getpid(), std::time(nullptr)));
+  }
   absl::StatusOr<std::string> id =
       CreateRemoteSession(**connection, prepared->request);
   if (!id.ok()) return id.status();
