@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""Checks deploy/k8s offline, where no API server is at hand for
+`kubectl apply --dry-run=server`: renders it with `kubectl kustomize`, parses every
+object and checks what must agree between the manifests, the nginx configuration
+and docker/compose.yaml. Exit 1 with the reasons when something does not.
+    deploy/check_manifests.py"""
+import pathlib
+import re
+import subprocess
+import sys
+
+import yaml
+
+here = pathlib.Path(__file__).resolve().parent
+rendered = subprocess.run(
+    ["kubectl", "kustomize", str(here / "k8s"), "--load-restrictor", "LoadRestrictionsNone"],
+    check=True, capture_output=True, text=True).stdout
+objects = {(o["kind"], o["metadata"]["name"]): o for o in yaml.safe_load_all(rendered) if o}
+problems = []
+
+
+def need(condition, message):
+    if not condition:
+        problems.append(message)
+
+
+for kind, name in objects:
+    need(objects[(kind, name)].get("apiVersion"), f"{kind}/{name} has no apiVersion")
+sts = objects[("StatefulSet", "posestream")]
+pod = sts["spec"]["template"]["spec"]
+server = pod["containers"][0]
+args = server["args"]
+grace = next(int(re.match(r"--shutdown_grace=(\d+)s", a).group(1)) for a in args if a.startswith("--shutdown_grace="))
+need(pod["terminationGracePeriodSeconds"] > grace + 5,
+     "terminationGracePeriodSeconds must exceed --shutdown_grace with room for snapshots")
+need("--snapshot_shared" in args and any(a.startswith("--snapshot_dir=") for a in args),
+     "replicas need a shared snapshot store")
+ports = {p["name"]: p["containerPort"] for p in server["ports"]}
+for probe in ("readinessProbe", "livenessProbe"):
+    need(server[probe]["grpc"]["port"] == ports["grpc"], f"{probe} must check grpc.health.v1 on the gRPC port")
+need(server["resources"]["limits"]["cpu"] == "2", "each replica gets 2 CPUs")
+svc = objects[("Service", "posestream")]
+need(svc["spec"]["clusterIP"] == "None", "the replicas' Service must be headless")
+need(sts["spec"]["serviceName"] == "posestream", "the StatefulSet must name the headless Service")
+pdb = objects[("PodDisruptionBudget", "posestream")]
+need(pdb["spec"]["selector"]["matchLabels"] == sts["spec"]["selector"]["matchLabels"], "the PDB must select the replicas")
+volumes = {v["name"]: v for v in pod["volumes"]}
+need(volumes["models"]["configMap"]["name"] in {n for k, n in objects if k == "ConfigMap"}, "the models ConfigMap is missing")
+pvc = objects[("PersistentVolumeClaim", volumes["snapshots"]["persistentVolumeClaim"]["claimName"])]
+need("ReadWriteMany" in pvc["spec"]["accessModes"], "the snapshot store must be ReadWriteMany")
+
+nginx = (here / "nginx" / "posestream.conf").read_text()
+need("hash $http_x_session_id consistent;" in nginx, "nginx must hash on x-session-id")
+upstreams = re.findall(r"server posestream-(\d+)\.posestream\.default\.svc\.cluster\.local:(\d+)", nginx)
+need(len(upstreams) == sts["spec"]["replicas"], "nginx must list every replica")
+need(all(int(p) == ports["grpc"] for _, p in upstreams), "nginx must use the gRPC port")
+
+compose = yaml.safe_load((here.parent / "docker" / "compose.yaml").read_text())["services"]["server"]
+compose_grace = int(re.match(r"(\d+)s", compose["command"][compose["command"].index("--shutdown_grace") + 1]).group(1))
+need(compose_grace == grace, "compose and the StatefulSet must use the same --shutdown_grace")
+need(compose["deploy"]["resources"]["limits"]["cpus"] == "2", "compose gives the server 2 CPUs too")
+
+if problems:
+    print("\n".join(f"FAIL: {p}" for p in problems))
+    sys.exit(1)
+print(f"deploy/k8s: {len(objects)} objects rendered and consistent with nginx and compose")
