@@ -1,5 +1,5 @@
-// Per-stage costs of tracking one 640x480 frame, on a scene the generator renders
-// in-process (no files needed).
+// Per-stage costs of tracking one 640x480 frame, on a scene the generator
+// renders in-process (no files needed).
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -35,12 +35,15 @@ const Scene& TheScene() {
     w.frames = 600;
     s->walk = *GenerateWalk(w, body);
     PoseSequence seq;
-    for (std::size_t f = 0; f < s->walk.size(); ++f) seq.Append(f, s->walk[f].joints);
+    for (std::size_t f = 0; f < s->walk.size(); ++f)
+      seq.Append(f, s->walk[f].joints);
     s->model = *TrainMotionModel({seq});
     const SceneRenderer renderer(*s->camera, 7);
     Rng rng(3);
-    for (int i = 0; i < 30; ++i) s->background.push_back(renderer.RenderEmpty(rng));
-    s->frame = renderer.RenderPerson(s->walk[100], body, SynthAppearance::FromSeed(1), rng);
+    for (int i = 0; i < 30; ++i)
+      s->background.push_back(renderer.RenderEmpty(rng));
+    s->frame = renderer.RenderPerson(s->walk[100], body,
+                                     SynthAppearance::FromSeed(1), rng);
     std::vector<uint8_t> buf;
     cv::imencode(".jpg", s->frame, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
     s->jpeg.assign(buf.begin(), buf.end());
@@ -67,17 +70,20 @@ BENCHMARK(BM_EvidencePerFrame)->Unit(benchmark::kMicrosecond);
 // While tracking: the person is searched near the previous frame's silhouette.
 void BM_EvidencePerFrameTracking(benchmark::State& state) {
   const Scene& s = TheScene();
-  for (auto _ : state) benchmark::DoNotOptimize(s.extractor->Extract(s.frame, s.evidence.bounds));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(s.extractor->Extract(s.frame, s.evidence.bounds));
 }
 BENCHMARK(BM_EvidencePerFrameTracking)->Unit(benchmark::kMicrosecond);
 
 void BM_CriteriaPerParticle(benchmark::State& state) {
   const Scene& s = TheScene();
-  auto lik = *Likelihood::Create({}, *s.camera, s.model.shape, s.model.joint_bounds, 0.25);
+  auto lik = *Likelihood::Create({}, *s.camera, s.model.shape,
+                                 s.model.joint_bounds, 0.25);
   const Joints& pose = s.walk[100].joints;
   Joints2d px;
   for (auto _ : state) {
-    const bool ok = lik->ProjectJoints(pose, &px) && lik->LimbsInside(px, s.evidence) &&
+    const bool ok = lik->ProjectJoints(pose, &px) &&
+                    lik->LimbsInside(px, s.evidence) &&
                     lik->HeadAndFootInBounds(px, s.evidence);
     benchmark::DoNotOptimize(ok);
   }
@@ -86,13 +92,16 @@ BENCHMARK(BM_CriteriaPerParticle)->Unit(benchmark::kMicrosecond);
 
 void BM_BottomLayerPerParticle(benchmark::State& state) {
   const Scene& s = TheScene();
-  auto lik = *Likelihood::Create({}, *s.camera, s.model.shape, s.model.joint_bounds, 0.25);
+  auto lik = *Likelihood::Create({}, *s.camera, s.model.shape,
+                                 s.model.joint_bounds, 0.25);
   const Joints& pose = s.walk[100].joints;
-  for (auto _ : state) benchmark::DoNotOptimize(lik->Evaluate(pose, s.evidence));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(lik->Evaluate(pose, s.evidence));
 }
 BENCHMARK(BM_BottomLayerPerParticle)->Unit(benchmark::kMicrosecond);
 
-// One filter step (prediction, criteria with re-draws, bottom layer, estimate) for N particles.
+// One filter step (prediction, criteria with re-draws, bottom layer, estimate)
+// for N particles.
 void BM_FilterStep(benchmark::State& state, Algorithm algorithm) {
   const Scene& s = TheScene();
   ParticleFilter::Options o;
@@ -109,10 +118,16 @@ void BM_FilterStep(benchmark::State& state, Algorithm algorithm) {
     evaluated += e.particles_evaluated;
     pruned += e.particles_pruned;
   }
-  state.counters["evaluated"] = benchmark::Counter(static_cast<double>(evaluated), benchmark::Counter::kAvgIterations);
-  state.counters["pruned"] = benchmark::Counter(static_cast<double>(pruned), benchmark::Counter::kAvgIterations);
+  state.counters["evaluated"] = benchmark::Counter(
+      static_cast<double>(evaluated), benchmark::Counter::kAvgIterations);
+  state.counters["pruned"] = benchmark::Counter(
+      static_cast<double>(pruned), benchmark::Counter::kAvgIterations);
 }
-BENCHMARK_CAPTURE(BM_FilterStep, icpf, Algorithm::kIcpf)->Arg(100)->Arg(500)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FilterStep, icpf, Algorithm::kIcpf)
+    ->Arg(100)
+    ->Arg(500)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_FilterStep, condensation, Algorithm::kCondensation)
     ->Arg(100)
     ->Arg(500)

@@ -70,7 +70,8 @@ absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
 
 void Connection::Prepare(grpc::ClientContext* ctx,
                          const std::string& session_id) const {
-  if (!authorization_.empty()) ctx->AddMetadata("authorization", authorization_);
+  if (!authorization_.empty())
+    ctx->AddMetadata("authorization", authorization_);
   if (!session_id.empty()) ctx->AddMetadata("x-session-id", session_id);
 }
 

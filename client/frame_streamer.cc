@@ -49,8 +49,7 @@ absl::Status StreamOnce(Connection& connection, const std::string& session_id,
       }
       v1::Frame f;
       f.set_frame_index(index_of(i));
-      f.set_timestamp_us(
-          static_cast<int64_t>(1e6 * index_of(i) / frames.fps));
+      f.set_timestamp_us(static_cast<int64_t>(1e6 * index_of(i) / frames.fps));
       f.set_jpeg(frames.jpeg[i % video]);
       {
         std::lock_guard<std::mutex> lock(mu);

@@ -36,15 +36,16 @@ struct FrameOutcome {
 
 struct StreamResult {
   std::vector<FrameOutcome> frames;  // answers in order, also when it failed
-  double seconds = 0;  // wall time of the whole stream
-  int reconnects = 0;  // streams reopened after UNAVAILABLE
+  double seconds = 0;                // wall time of the whole stream
+  int reconnects = 0;                // streams reopened after UNAVAILABLE
   absl::Status status;  // the last stream's: OK when every frame was answered
 };
 
 // Streams frames to a session (metadata x-session-id) and collects one
 // answer per frame, reconnecting after UNAVAILABLE (see max_reconnects).
 StreamResult StreamFrames(Connection& connection, const std::string& session_id,
-                          const JpegFrames& frames, const StreamOptions& options);
+                          const JpegFrames& frames,
+                          const StreamOptions& options);
 
 }  // namespace posestream::client
 

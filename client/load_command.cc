@@ -25,7 +25,8 @@ absl::Status RunLoad(const LoadOptions& o) {
   absl::StatusOr<PreparedReplay> prepared = PrepareReplay(o.source);
   if (!prepared.ok()) return prepared.status();
   JpegFrames& frames = prepared->frames;
-  if (static_cast<int>(frames.jpeg.size()) > o.frames) {  // shorter than the video
+  if (static_cast<int>(frames.jpeg.size()) >
+      o.frames) {  // shorter than the video
     frames.jpeg.resize(o.frames);
     frames.indices.resize(o.frames);
   }
@@ -90,8 +91,8 @@ absl::Status RunLoad(const LoadOptions& o) {
     }
     if (!r.status.ok()) {
       ++errors[static_cast<int>(r.status.code())];
-      bad += o.frames - static_cast<int>(
-                              r.result.frames.size());  // frames never answered
+      bad += o.frames -
+             static_cast<int>(r.result.frames.size());  // frames never answered
     }
     total += static_cast<int64_t>(r.result.frames.size());
     reconnects += r.result.reconnects;

@@ -1,10 +1,9 @@
 #include "client/replay_command.h"
 
-#include <ctime>
-
 #include <unistd.h>
 
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <opencv2/imgcodecs.hpp>

@@ -31,8 +31,7 @@ absl::Status BackgroundModel::Options::Validate() const {
   return absl::OkStatus();
 }
 
-BackgroundModel::Builder::Builder(const Options& options)
-    : options_(options) {}
+BackgroundModel::Builder::Builder(const Options& options) : options_(options) {}
 
 absl::Status BackgroundModel::Builder::Add(const cv::Mat& frame) {
   if (absl::Status s = options_.Validate(); !s.ok()) return s;
@@ -48,9 +47,9 @@ absl::Status BackgroundModel::Builder::Add(const cv::Mat& frame) {
     sum_ = cv::Mat::zeros(frame.size(), CV_32SC3);
     sum_sq_ = cv::Mat::zeros(frame.size(), CV_32SC3);
   } else if (frame.type() != CV_8UC3 || frame.size() != sum_.size()) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "background: frame %d is not 8-bit BGR of size %dx%d", frames_,
-        sum_.cols, sum_.rows));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("background: frame %d is not 8-bit BGR of size %dx%d",
+                        frames_, sum_.cols, sum_.rows));
   }
   // Integer sums are exact (at most 1000 frames of 255^2), so the order of the
   // frames cannot change the model.
@@ -80,7 +79,8 @@ BackgroundModel::Builder::Build() {
     for (int x = 0; x < 3 * sum_.cols; ++x) {
       const double m = sum[x] / n;
       mu[x] = static_cast<float>(m);
-      sd[x] = static_cast<float>(std::sqrt(std::max(0.0, sum_sq[x] / n - m * m)));
+      sd[x] =
+          static_cast<float>(std::sqrt(std::max(0.0, sum_sq[x] / n - m * m)));
     }
   }
   sum_.release();
@@ -182,7 +182,8 @@ absl::StatusOr<Silhouette> BackgroundModel::Extract(
   const int guard = std::max(options_.open_size, options_.close_size) + 1;
   const int x0 = region.x > 0 ? region.x + guard : 0;
   const int y0 = region.y > 0 ? region.y + guard : 0;
-  const int x1 = region.br().x < full.width ? region.br().x - guard : full.width;
+  const int x1 =
+      region.br().x < full.width ? region.br().x - guard : full.width;
   const int y1 =
       region.br().y < full.height ? region.br().y - guard : full.height;
   const cv::Rect inner(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));

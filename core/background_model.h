@@ -75,7 +75,7 @@ class BackgroundModel {
   absl::StatusOr<cv::Mat> RawForeground(const cv::Mat& frame) const;
 
   cv::Size size() const { return mean_.size(); }
-  const cv::Mat& mean() const { return mean_; }      // CV_32FC3, BGR levels
+  const cv::Mat& mean() const { return mean_; }  // CV_32FC3, BGR levels
 
  private:
   BackgroundModel(const Options& options, cv::Mat mean, const cv::Mat& spread);
@@ -87,8 +87,8 @@ class BackgroundModel {
                                        const cv::Rect& region) const;
   Options options_;
   cv::Mat mean_;
-  // CV_32FC3: threshold_sigmas * max(spread, min_spread); the spread itself is not
-  // kept (a session holds 3.7 MB less).
+  // CV_32FC3: threshold_sigmas * max(spread, min_spread); the spread itself is
+  // not kept (a session holds 3.7 MB less).
   cv::Mat threshold_;
 };
 

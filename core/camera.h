@@ -91,7 +91,7 @@ class Camera {
 
 // Inline: the renderer projects a few hundred points per particle.
 inline bool Camera::ProjectCameraPoint(const Eigen::Vector3d& cam,
-                                Eigen::Vector2d* pixel) const {
+                                       Eigen::Vector2d* pixel) const {
   if (cam.z() <= 1.0) return false;
   const double x = cam.x() / cam.z();
   const double y = cam.y() / cam.z();

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 
@@ -54,8 +54,7 @@ absl::StatusOr<std::unique_ptr<EvidenceExtractor>> EvidenceExtractor::Create(
 absl::StatusOr<std::unique_ptr<EvidenceExtractor>> EvidenceExtractor::Create(
     const Options& options, std::unique_ptr<BackgroundModel> background) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
-  if (!background)
-    return absl::InvalidArgumentError("no background model");
+  if (!background) return absl::InvalidArgumentError("no background model");
   return std::unique_ptr<EvidenceExtractor>(
       new EvidenceExtractor(options, std::move(background)));
 }

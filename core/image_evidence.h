@@ -24,12 +24,13 @@ struct ImageEvidence {
   // CV_32F, full-resolution px: `distance` sampled at the full-resolution pixel
   // each render-scale pixel maps to, u = round((u' + 0.5) / scale - 0.5).
   cv::Mat small_distance;
-  double scale = 0.25;       // render scale of small_silhouette
-  double tau = 0;            // px, truncation of `distance`
+  double scale = 0.25;  // render scale of small_silhouette
+  double tau = 0;       // px, truncation of `distance`
 };
 
-// `distance` (CV_32F) sampled onto the grid `scale` times its size: each reduced
-// pixel takes the full pixel its centre falls in, u = round((u' + 0.5) / scale
+// `distance` (CV_32F) sampled onto the grid `scale` times its size: each
+// reduced pixel takes the full pixel its centre falls in, u = round((u' + 0.5)
+// / scale
 // - 0.5), as the edge term reads it.
 cv::Mat DistanceAtRenderScale(const cv::Mat& distance, double scale);
 

@@ -358,14 +358,16 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   // and its index, so the team's size cannot change any result.
   const uint64_t step_seed = Rng::Derive(options_.seed, ++steps_taken_);
   const int members = active_threads_;
-  team_->Run([&](int member) {
-    for (int i = member; i < n; i += members) {
-      particle_rngs_[i] = Rng(Rng::Derive(step_seed, i));
-      for (int k = 0; k < steps; ++k)
-        Predict(particles_.col(i), &particle_rngs_[i]);
-      alive_[i] = PassesCriteria(particles_.col(i), e, &joints_[i]);
-    }
-  }, members);
+  team_->Run(
+      [&](int member) {
+        for (int i = member; i < n; i += members) {
+          particle_rngs_[i] = Rng(Rng::Derive(step_seed, i));
+          for (int k = 0; k < steps; ++k)
+            Predict(particles_.col(i), &particle_rngs_[i]);
+          alive_[i] = PassesCriteria(particles_.col(i), e, &joints_[i]);
+        }
+      },
+      members);
   int survivors = static_cast<int>(std::count(alive_.begin(), alive_.end(), 1));
   est.particles_pruned = n - survivors;
   const int wanted =
@@ -374,19 +376,21 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   // from a random parent.
   while (survivors < wanted && est.extra_rounds < options_.max_extra_rounds) {
     ++est.extra_rounds;
-    team_->Run([&](int member) {
-      Eigen::VectorXd& candidate = candidates_[member];
-      for (int i = member; i < n; i += members) {
-        if (alive_[i]) continue;
-        Rng& rng = particle_rngs_[i];
-        candidate = parents_.col(static_cast<int>(rng.Next() % n));
-        for (int k = 0; k < steps; ++k) Predict(candidate, &rng);
-        if (PassesCriteria(candidate, e, &joints_[i])) {
-          particles_.col(i) = candidate;
-          alive_[i] = 2;  // survived in this round
-        }
-      }
-    }, members);
+    team_->Run(
+        [&](int member) {
+          Eigen::VectorXd& candidate = candidates_[member];
+          for (int i = member; i < n; i += members) {
+            if (alive_[i]) continue;
+            Rng& rng = particle_rngs_[i];
+            candidate = parents_.col(static_cast<int>(rng.Next() % n));
+            for (int k = 0; k < steps; ++k) Predict(candidate, &rng);
+            if (PassesCriteria(candidate, e, &joints_[i])) {
+              particles_.col(i) = candidate;
+              alive_[i] = 2;  // survived in this round
+            }
+          }
+        },
+        members);
     for (int i = 0; i < n; ++i) {
       if (alive_[i] == 2) {
         alive_[i] = 1;
@@ -426,12 +430,15 @@ void ParticleFilter::EvaluateAll(const std::vector<int>& which,
                                  const ImageEvidence& e,
                                  Eigen::VectorXd* cost) {
   const int members = active_threads_;
-  team_->Run([&](int member) {
-    for (std::size_t k = member; k < which.size(); k += members) {
-      const int i = which[k];
-      (*cost)[i] = likelihood_->Evaluate(joints[i], e, &scratch_[member]).cost;
-    }
-  }, members);
+  team_->Run(
+      [&](int member) {
+        for (std::size_t k = member; k < which.size(); k += members) {
+          const int i = which[k];
+          (*cost)[i] =
+              likelihood_->Evaluate(joints[i], e, &scratch_[member]).cost;
+        }
+      },
+      members);
 }
 
 Estimate ParticleFilter::CurrentEstimate() const {

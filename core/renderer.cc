@@ -57,7 +57,8 @@ cv::Rect FillConvex(const cv::Point2f* hull, int n, cv::Mat* mask,
   for (int i = 0; i < n; ++i) {
     const cv::Point2f& p = hull[i];
     const cv::Point2f& q = hull[(i + 1) % n];
-    const int ya = std::max(y0, static_cast<int>(std::ceil(std::min(p.y, q.y))));
+    const int ya =
+        std::max(y0, static_cast<int>(std::ceil(std::min(p.y, q.y))));
     const int yb =
         std::min(y1, static_cast<int>(std::floor(std::max(p.y, q.y))));
     for (int y = ya; y <= yb; ++y) {
@@ -124,8 +125,8 @@ void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds,
 
 absl::Status BodyRenderer::Options::Validate() const {
   if (ring_points < 4 || ring_points > kMaxRingPoints) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("ring_points must be in 4..", kMaxRingPoints, ", got ", ring_points));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "ring_points must be in 4..", kMaxRingPoints, ", got ", ring_points));
   }
   return absl::OkStatus();
 }
@@ -184,16 +185,15 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
           visible = false;
           break;
         }
-        projected[end * n + i] = cv::Point2f(static_cast<float>(px.x()),
-                                             static_cast<float>(px.y()));
+        projected[end * n + i] =
+            cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y()));
       }
     }
     if (!visible) continue;
     std::sort(projected.data(), projected.data() + 2 * n, XThenY);
     const int hull_size = ConvexHull(projected.data(), 2 * n, hull.data());
-    const cv::Rect r =
-        FillConvex(hull.data(), hull_size, &out->mask, &out->span_left,
-                   &out->span_right);
+    const cv::Rect r = FillConvex(hull.data(), hull_size, &out->mask,
+                                  &out->span_left, &out->span_right);
     if (r.area() > 0) bounds = bounds.area() == 0 ? r : (bounds | r);
   }
   out->bounds = bounds;

@@ -40,10 +40,10 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
   if (absl::Status s = config.jpeg.Validate(); !s.ok()) return s;
   if (background &&
       background->size() != cv::Size(camera->width(), camera->height())) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "the background is ", background->size().width, "x",
-        background->size().height, ", the camera is ", camera->width(), "x",
-        camera->height()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("the background is ", background->size().width, "x",
+                     background->size().height, ", the camera is ",
+                     camera->width(), "x", camera->height()));
   }
   absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
       EvidenceExtractor::Create(config.evidence, std::move(background));

@@ -193,9 +193,10 @@ class RefusedStream final
   void OnDone() override { delete this; }
 };
 
-PoseTrackerService::PoseTrackerService(
-    SessionManager* sessions, WorkerPool* workers, ServerMetrics* metrics,
-    const TokenAuthenticator* authenticator)
+PoseTrackerService::PoseTrackerService(SessionManager* sessions,
+                                       WorkerPool* workers,
+                                       ServerMetrics* metrics,
+                                       const TokenAuthenticator* authenticator)
     : sessions_(sessions),
       workers_(workers),
       metrics_(metrics),

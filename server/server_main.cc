@@ -36,9 +36,10 @@ ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
 ABSL_FLAG(std::string, snapshot_dir, "",
           "directory for session snapshots: written on SIGTERM (drain), "
           "restored at start");
-ABSL_FLAG(bool, snapshot_shared, false,
-          "the snapshot directory is shared by a fleet: restore a session when a "
-          "call first names it, never all at start");
+ABSL_FLAG(
+    bool, snapshot_shared, false,
+    "the snapshot directory is shared by a fleet: restore a session when a "
+    "call first names it, never all at start");
 ABSL_FLAG(int, snapshot_every_frames, 0,
           "also snapshot a session every N tracked frames (0: only on drain)");
 ABSL_FLAG(std::string, tls_cert, "",

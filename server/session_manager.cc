@@ -1,6 +1,5 @@
 #include "server/session_manager.h"
 
-
 #include <filesystem>
 #include <random>
 
@@ -8,9 +7,9 @@
 #include "absl/strings/str_format.h"
 #include "core/jpeg_decoder.h"
 #include "core/text_file.h"
+#include "proto/proto_conversion.h"
 #include "server/log.h"
 #include "server/session_snapshot.h"
-#include "proto/proto_conversion.h"
 
 namespace posestream::server {
 namespace {
@@ -41,7 +40,8 @@ absl::Status SessionManager::Options::Validate() const {
   if (max_particles < 1 || max_particles > 100000)
     return absl::InvalidArgumentError("max_particles must be in 1..100000");
   if (snapshot_every_frames < 0)
-    return absl::InvalidArgumentError("snapshot_every_frames must not be negative");
+    return absl::InvalidArgumentError(
+        "snapshot_every_frames must not be negative");
   if (session_threads < 0 || session_threads > 64)
     return absl::InvalidArgumentError("session_threads must be in 0..64");
   return jpeg.Validate();
@@ -190,8 +190,8 @@ bool SessionManager::RestoreOnUse(const std::string& id) {
   if (!std::filesystem::exists(file, ec)) return false;
   const absl::Status s = RestoreSnapshot(file.string());
   if (!s.ok()) {
-    LogLine(absl::StrCat("snapshot ", file.string(), " refused: ",
-                         s.ToString()));
+    LogLine(
+        absl::StrCat("snapshot ", file.string(), " refused: ", s.ToString()));
     std::filesystem::rename(file, file.string() + ".refused", ec);
     return false;
   }
@@ -355,8 +355,8 @@ int SessionManager::RestoreSnapshots() {
       ++restored;
       fs::remove(file, ec);
     } else {
-      LogLine(absl::StrCat("snapshot ", file.string(),
-                           " refused: ", s.ToString()));
+      LogLine(
+          absl::StrCat("snapshot ", file.string(), " refused: ", s.ToString()));
       fs::rename(file, fs::path(file.string() + ".refused"), ec);
     }
   }

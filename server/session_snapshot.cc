@@ -58,8 +58,8 @@ absl::StatusOr<snapshot::v1::SessionSnapshot> DecodeSnapshotFile(
   const std::string_view payload = bytes.substr(eol + 1);
   if (payload.size() != length) {
     return absl::DataLossError(absl::StrCat("snapshot is ", payload.size(),
-                                            " bytes, its header says ",
-                                            length, " (truncated?)"));
+                                            " bytes, its header says ", length,
+                                            " (truncated?)"));
   }
   if (Crc32(payload) != crc)
     return absl::DataLossError("snapshot checksum does not match (damaged)");

@@ -85,8 +85,7 @@ absl::StatusOr<std::string> TokenAuthenticator::Identify(
       "a valid bearer token is required (metadata authorization: Bearer "
       "TOKEN)");
   constexpr char kScheme[] = "Bearer ";
-  if (authorization == nullptr ||
-      !absl::StartsWith(*authorization, kScheme) ||
+  if (authorization == nullptr || !absl::StartsWith(*authorization, kScheme) ||
       authorization->size() > sizeof(kScheme) + kMaxTokenLength)
     return refused;
   const std::string token = authorization->substr(sizeof(kScheme) - 1);

@@ -69,7 +69,8 @@ absl::Status TrackerServer::Options::Validate() const {
     return absl::InvalidArgumentError(
         "give both tls_cert and tls_key, or neither");
   if (!tls_client_ca_file.empty() && tls_cert_file.empty())
-    return absl::InvalidArgumentError("tls_client_ca needs tls_cert and tls_key");
+    return absl::InvalidArgumentError(
+        "tls_client_ca needs tls_cert and tls_key");
   return sessions.Validate();
 }
 
@@ -94,8 +95,7 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
       return absl::UnavailableError(absl::StrCat(
           "snapshot directory ", sessions.snapshot_dir, ": ", ec.message()));
   }
-  t->sessions_ =
-      std::make_unique<SessionManager>(sessions, std::move(models));
+  t->sessions_ = std::make_unique<SessionManager>(sessions, std::move(models));
   t->snapshots_ = !sessions.snapshot_dir.empty();
   if (t->snapshots_ && sessions.restore_on_start) {
     const int restored = t->sessions_->RestoreSnapshots();

@@ -57,7 +57,8 @@ class FaultTest : public ::testing::Test {
   // A light session: one background frame, few particles.
   static v1::CreateSessionRequest Light(const std::string& id) {
     v1::CreateSessionRequest r = Request(id, 10);
-    while (r.background_jpeg_size() > 1) r.mutable_background_jpeg()->RemoveLast();
+    while (r.background_jpeg_size() > 1)
+      r.mutable_background_jpeg()->RemoveLast();
     return r;
   }
 
@@ -120,8 +121,9 @@ TEST_F(FaultTest, AClientThatNeverReadsHoldsOneFrameAndStallsNoOne) {
   EXPECT_EQ(written.load(), accepted) << "writes still flowing after 60 s";
   EXPECT_LT(accepted, 20000);  // about 4 MB of unread answers in practice
   EXPECT_LT(worst_ms, 1000);
-  std::printf("stalled client got %d frames onto the wire; healthy worst %.1f ms\n",
-              accepted, worst_ms);
+  std::printf(
+      "stalled client got %d frames onto the wire; healthy worst %.1f ms\n",
+      accepted, worst_ms);
   stop = true;
   stalled_ctx.TryCancel();
   writer.join();

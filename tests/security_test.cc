@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 
 TEST(TokenAuthenticatorTest, ParsesIdentitiesAndTokens) {
   absl::StatusOr<TokenAuthenticator> a = TokenAuthenticator::Parse(
-      "# operators\nalice  0123456789abcdef0123\n\n bob\tfedcba9876543210ffff \n",
+      "# operators\nalice  0123456789abcdef0123\n\n bob\tfedcba9876543210ffff "
+      "\n",
       "tokens");
   ASSERT_TRUE(a.ok()) << a.status();
   EXPECT_EQ(a->size(), 2);
@@ -75,15 +76,18 @@ class SecurityTest : public ::testing::Test {
     std::ofstream(*dir_ / "san.ext")
         << "subjectAltName=DNS:localhost,IP:127.0.0.1\n";
     const std::string d = dir_->string();
-    const std::string key = "-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes";
+    const std::string key =
+        "-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes";
     const std::string script =
         "cd " + d + " && openssl req -x509 " + key +
         " -keyout ca.key -out ca.pem -days 2 -subj /CN=posestream-test-ca && "
-        "openssl req " + key +
+        "openssl req " +
+        key +
         " -keyout server.key -out server.csr -subj /CN=localhost && "
         "openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key "
         "-CAcreateserial -out server.pem -days 2 -extfile san.ext && "
-        "openssl req " + key +
+        "openssl req " +
+        key +
         " -keyout client.key -out client.csr -subj /CN=client && "
         "openssl x509 -req -in client.csr -CA ca.pem -CAkey ca.key "
         "-CAcreateserial -out client.pem -days 2 && "
@@ -91,7 +95,9 @@ class SecurityTest : public ::testing::Test {
         "tokens && echo 0123456789abcdef0123 > alice.token && "
         "echo fedcba9876543210ffff > bob.token && "
         "echo not-a-valid-token-at-all > wrong.token";
-    ASSERT_EQ(std::system(("(" + script + ") >" + d + "/openssl.log 2>&1").c_str()), 0)
+    ASSERT_EQ(
+        std::system(("(" + script + ") >" + d + "/openssl.log 2>&1").c_str()),
+        0)
         << "openssl failed; see " << d << "/openssl.log";
   }
   static void TearDownTestSuite() {
@@ -154,8 +160,9 @@ TEST_F(SecurityTest, TokensAreRequiredAndSessionsBelongToTheirCreator) {
     grpc::ClientContext ctx;
     anonymous->Prepare(&ctx, "alices");
     v1::Session s;
-    EXPECT_EQ(anonymous->tracker()->CreateSession(&ctx, request, &s).error_code(),
-              grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(
+        anonymous->tracker()->CreateSession(&ctx, request, &s).error_code(),
+        grpc::StatusCode::UNAUTHENTICATED);
   }
   {
     grpc::ClientContext ctx;
@@ -230,7 +237,8 @@ TEST_F(SecurityTest, TlsServesOnlyClientsThatVerifyIt) {
   client::ClientSecurity verified;
   verified.tls_ca_file = File("ca.pem");
   EXPECT_TRUE(ListModels(*Connect(verified)).ok());
-  EXPECT_TRUE(*client::CheckServing(Address(), verified, std::chrono::seconds(5)));
+  EXPECT_TRUE(
+      *client::CheckServing(Address(), verified, std::chrono::seconds(5)));
   EXPECT_FALSE(ListModels(*Connect({})).ok());  // plaintext to a TLS port
   client::ClientSecurity untrusted;  // the system's roots do not know our CA
   untrusted.tls_ca_file = File("client.pem");
@@ -264,7 +272,8 @@ TEST_F(SecurityTest, BadSecurityOptionsAreRefusedAtStart) {
   a.address = "127.0.0.1:0";
   a.auth_token_file = File("alice.token");  // one field per line
   const absl::Status s = TrackerServer::Start(a, {}).status();
-  EXPECT_NE(s.message().find("expected IDENTITY TOKEN"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("expected IDENTITY TOKEN"), std::string::npos)
+      << s;
   client::ClientSecurity half;
   half.tls_cert_file = File("client.pem");
   EXPECT_FALSE(client::Connection::Open("127.0.0.1:1", half).ok());

@@ -128,9 +128,9 @@ class ServerTest : public testing::Test {
 
   // grpc.health.v1 for the whole server: true SERVING, false NOT_SERVING.
   bool Health() {
-    absl::StatusOr<bool> serving =
-        client::CheckServing("127.0.0.1:" + std::to_string(server_->port()),
-                             client::ClientSecurity{}, std::chrono::milliseconds(5000));
+    absl::StatusOr<bool> serving = client::CheckServing(
+        "127.0.0.1:" + std::to_string(server_->port()),
+        client::ClientSecurity{}, std::chrono::milliseconds(5000));
     EXPECT_TRUE(serving.ok()) << serving.status();
     return serving.value_or(false);
   }

@@ -49,7 +49,8 @@ inline const Data& TestData() {
   return *d;
 }
 
-inline v1::CreateSessionRequest Request(const std::string& id, int particles = 60) {
+inline v1::CreateSessionRequest Request(const std::string& id,
+                                        int particles = 60) {
   const Data& d = TestData();
   v1::CreateSessionRequest r;
   r.set_session_id(id);

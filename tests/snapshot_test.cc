@@ -231,10 +231,9 @@ TEST(SnapshotFileTest, DecodeNamesWhatIsWrong) {
   bad.back() ^= 1;
   EXPECT_NE(DecodeSnapshotFile(bad).status().message().find("checksum"),
             std::string::npos);
-  EXPECT_EQ(DecodeSnapshotFile("posestream-snapshot 2 00000000 0\n")
-                .status()
-                .code(),
-            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(
+      DecodeSnapshotFile("posestream-snapshot 2 00000000 0\n").status().code(),
+      absl::StatusCode::kFailedPrecondition);
   EXPECT_FALSE(DecodeSnapshotFile("").ok());
 }
 
