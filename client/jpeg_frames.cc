@@ -46,7 +46,7 @@ absl::StatusOr<JpegFrames> ReadJpegFrames(const std::string& video,
       if (all_jpeg && !out.jpeg.empty()) return out;
     }
     out = JpegFrames{};
-    cv::VideoCapture decoded(video);
+    cv::VideoCapture decoded(video, cv::CAP_FFMPEG);
     if (!decoded.isOpened())
       return absl::InvalidArgumentError(
           absl::StrCat(video, ": not a video OpenCV can read"));

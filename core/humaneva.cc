@@ -185,7 +185,10 @@ absl::StatusOr<VideoReader> VideoReader::Open(const std::string& path) {
   VideoReader r;
   r.path_ = path;
   try {
-    r.capture_ = std::make_unique<cv::VideoCapture>(path);
+    // FFmpeg by name: without a preference OpenCV first probes the other
+    // backends, gPhoto2's USB camera autodetection among them (slow, and it
+    // leaks, as LeakSanitizer found).
+    r.capture_ = std::make_unique<cv::VideoCapture>(path, cv::CAP_FFMPEG);
     if (!r.capture_->isOpened()) {
       return absl::InvalidArgumentError(
           absl::StrCat(path, ": not a video OpenCV can read"));
