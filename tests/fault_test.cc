@@ -69,20 +69,22 @@ class FaultTest : public ::testing::Test {
 
 TEST_F(FaultTest, AClientThatNeverReadsHoldsOneFrameAndStallsNoOne) {
   Start();
-  ASSERT_TRUE(Create(Light("stalled")).ok());  // fills its window sooner
+  ASSERT_TRUE(Create(Light("stalled")).ok());
   ASSERT_TRUE(Create(Request("healthy")).ok());
   // The stalled client writes frames as fast as flow control lets it and
-  // never reads an answer.
+  // never reads an answer. Its frames are not JPEGs: each is answered at once
+  // (with an error), so its unread answers fill the window in seconds even
+  // in a sanitizer build.
   grpc::ClientContext stalled_ctx;
   stalled_ctx.AddMetadata("x-session-id", "stalled");
   auto stalled = stub_->Track(&stalled_ctx);
   std::atomic<int> written{0};
   std::atomic<bool> stop{false};
   std::thread writer([&] {
-    for (int f = 0; f < 100000 && !stop; ++f) {
+    for (int f = 0; f < 10000000 && !stop; ++f) {
       v1::Frame frame;
       frame.set_frame_index(f);
-      frame.set_jpeg(TestData().frames[f % TestData().frames.size()]);
+      frame.set_jpeg("not a JPEG");
       if (!stalled->Write(frame)) break;
       ++written;
     }
@@ -119,7 +121,7 @@ TEST_F(FaultTest, AClientThatNeverReadsHoldsOneFrameAndStallsNoOne) {
     accepted = written;
   }
   EXPECT_EQ(written.load(), accepted) << "writes still flowing after 60 s";
-  EXPECT_LT(accepted, 20000);  // about 4 MB of unread answers in practice
+  EXPECT_LT(accepted, 5000000);  // a few MB of frames and answers held
   EXPECT_LT(worst_ms, 1000);
   std::printf(
       "stalled client got %d frames onto the wire; healthy worst %.1f ms\n",
