@@ -2,10 +2,14 @@
 set(POSESTREAM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout")
 set(POSESTREAM_TEST_DATASET "${CMAKE_BINARY_DIR}/test_data/synth")
 
+add_library(posestream_test_main STATIC test_main.cc)
+target_compile_options(posestream_test_main PRIVATE ${POSESTREAM_WARNINGS})
+target_link_libraries(posestream_test_main PUBLIC posestream_core GTest::gtest)
+
 function(posestream_test name)
   add_executable(${name} ${name}.cc)
   target_compile_options(${name} PRIVATE ${POSESTREAM_WARNINGS})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_link_libraries(${name} PRIVATE ${ARGN} posestream_test_main GTest::gtest GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     POSESTREAM_SHARED_DIR="${POSESTREAM_SHARED_DIR}"
     POSESTREAM_TEST_DATASET="${POSESTREAM_TEST_DATASET}"

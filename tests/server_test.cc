@@ -79,7 +79,7 @@ class ServerTest : public testing::Test {
   std::string Create(const std::string& id, int particles = 60) {
     grpc::ClientContext ctx;
     ctx.set_deadline(std::chrono::system_clock::now() +
-                     std::chrono::seconds(30));
+                     TestDeadline(30));
     v1::Session s;
     const grpc::Status st =
         stub_->CreateSession(&ctx, Request(id, particles), &s);
@@ -96,7 +96,7 @@ class ServerTest : public testing::Test {
     s.ctx = std::make_unique<grpc::ClientContext>();
     s.ctx->AddMetadata("x-session-id", id);
     s.ctx->set_deadline(std::chrono::system_clock::now() +
-                        std::chrono::seconds(60));
+                        TestDeadline(60));
     s.rw = stub_->Track(s.ctx.get());
     return s;
   }

@@ -4,6 +4,9 @@
 #ifndef POSESTREAM_TESTS_SERVICE_TEST_DATA_H_
 #define POSESTREAM_TESTS_SERVICE_TEST_DATA_H_
 
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
@@ -17,6 +20,13 @@
 namespace posestream::server {
 
 inline const std::string kDataset = POSESTREAM_TEST_DATASET;
+
+// Call deadlines of the service tests, times POSESTREAM_TEST_DEADLINE_SCALE
+// (scripts/sanitize sets it: ThreadSanitizer runs them 5-15 times slower).
+inline std::chrono::seconds TestDeadline(int seconds) {
+  const char* scale = std::getenv("POSESTREAM_TEST_DEADLINE_SCALE");
+  return std::chrono::seconds(seconds * (scale ? std::max(1, std::atoi(scale)) : 1));
+}
 
 inline std::string Jpeg(const cv::Mat& image) {
   std::vector<uint8_t> buf;
