@@ -118,8 +118,13 @@ StreamResult StreamFrames(Connection& connection, const std::string& session_id,
                                start, &result);
     // UNAVAILABLE: the server drains or its replica went away; the session
     // lives on in a snapshot, so reconnect (the channel picks the next
-    // server) and resend from the first unanswered frame.
-    if (result.status.code() != absl::StatusCode::kUnavailable ||
+    // server) and resend from the first unanswered frame. A stream-level
+    // INTERNAL never comes from posestream-server (it reports errors per
+    // frame): it is a proxy whose upstream died mid-stream (nginx: "upstream
+    // prematurely closed"), the same case.
+    const absl::StatusCode code = result.status.code();
+    if ((code != absl::StatusCode::kUnavailable &&
+         code != absl::StatusCode::kInternal) ||
         result.reconnects >= options.max_reconnects)
       break;
     ++result.reconnects;

@@ -62,7 +62,8 @@ absl::Status RunLoad(const LoadOptions& o) {
       runs[k].result = StreamFrames(**connection, *id, frames, so);
       runs[k].status = runs[k].result.status;
       // A session whose server went away is kept: it lives on in a snapshot.
-      if (runs[k].status.code() != absl::StatusCode::kUnavailable)
+      if (runs[k].status.code() != absl::StatusCode::kUnavailable &&
+          runs[k].status.code() != absl::StatusCode::kInternal)
         CloseRemoteSession(**connection, *id).IgnoreError();
     });
   }

@@ -75,7 +75,8 @@ absl::Status RunReplay(const ReplayOptions& o) {
   const StreamResult result =
       StreamFrames(**connection, *id, prepared->frames, so);
   // A session whose server went away is kept: it lives on in a snapshot.
-  if (result.status.code() == absl::StatusCode::kUnavailable)
+  if (result.status.code() == absl::StatusCode::kUnavailable ||
+      result.status.code() == absl::StatusCode::kInternal)
     return result.status;
   const absl::Status closed = CloseRemoteSession(**connection, *id);
   if (!result.status.ok()) return result.status;

@@ -5,8 +5,9 @@
 #   deploy/loopback_fleet.sh DATASET MODEL_FILE
 # Runs `posestream load` with 12 sessions and one `posestream replay` through nginx,
 # checks that every session stayed on one replica, drains (SIGTERM) the replica that
-# holds the replay mid-run, and checks that its sessions continue on the others with
-# no frame lost and that the replay's poses equal an undisturbed run's.
+# holds the replay mid-run, then kills (SIGKILL) another one, and checks that their
+# sessions continue on the survivor with no frame lost (the killed replica's from
+# their periodic snapshots) and that the replay's poses equal an undisturbed run's.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
@@ -75,12 +76,24 @@ held=$(grep -c "stream opened on session" "$work/before$victim.log")
 echo "draining replica $victim (SIGTERM), which streams the replay and $((held - 1)) load sessions"
 kill -TERM "${pids[$victim]}"
 wait "${pids[$victim]}" || true
+sleep 8
+# A crash: SIGKILL a survivor that does not stream the replay now. Its sessions
+# come back from their last periodic snapshot (at most 30 frames old).
+crashed=""
+for k in 1 2 3; do
+  [ "$k" = "$victim" ] && continue
+  if ! grep -q "stream opened on session replay-" "$work/replica$k.log"; then crashed=$k; fi
+done
+if [ -n "$crashed" ]; then
+  held=$(grep -c "stream opened on session load-" "$work/replica$crashed.log" || true)
+  echo "killing replica $crashed (SIGKILL), which has streamed $held load sessions"
+  kill -9 "${pids[$crashed]}"
+fi
 wait "$load" || true
 wait "$replay" || true
 
-handovers=0
+handovers=0  # every restore of a session by another replica, in all logs
 for k in 1 2 3; do
-  [ "$k" = "$victim" ] && continue
   n=$(grep -c "restored at frame" "$work/replica$k.log" || true)
   handovers=$((handovers + n))
 done
