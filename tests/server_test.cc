@@ -78,8 +78,7 @@ class ServerTest : public testing::Test {
 
   std::string Create(const std::string& id, int particles = 60) {
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() +
-                     TestDeadline(30));
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
     v1::Session s;
     const grpc::Status st =
         stub_->CreateSession(&ctx, Request(id, particles), &s);
@@ -95,8 +94,7 @@ class ServerTest : public testing::Test {
     Stream s;
     s.ctx = std::make_unique<grpc::ClientContext>();
     s.ctx->AddMetadata("x-session-id", id);
-    s.ctx->set_deadline(std::chrono::system_clock::now() +
-                        TestDeadline(60));
+    s.ctx->set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
     s.rw = stub_->Track(s.ctx.get());
     return s;
   }

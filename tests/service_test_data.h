@@ -25,7 +25,8 @@ inline const std::string kDataset = POSESTREAM_TEST_DATASET;
 // (scripts/sanitize sets it: ThreadSanitizer runs them 5-15 times slower).
 inline std::chrono::seconds TestDeadline(int seconds) {
   const char* scale = std::getenv("POSESTREAM_TEST_DEADLINE_SCALE");
-  return std::chrono::seconds(seconds * (scale ? std::max(1, std::atoi(scale)) : 1));
+  return std::chrono::seconds(seconds *
+                              (scale ? std::max(1, std::atoi(scale)) : 1));
 }
 
 inline std::string Jpeg(const cv::Mat& image) {
