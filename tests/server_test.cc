@@ -25,22 +25,6 @@ namespace {
 
 using std::chrono::milliseconds;
 
-// The same session run offline, in-process.
-std::unique_ptr<core::TrackingSession> Offline(int particles = 60) {
-  const Data& d = TestData();
-  core::SessionConfig c;
-  c.camera = d.trial.calibration;
-  c.model = d.model;
-  c.filter.num_particles = particles;
-  c.filter.seed = 3;
-  c.initial_pose = d.trial.ground_truth->poses.front();
-  core::JpegDecoder decoder(c.jpeg);
-  std::vector<cv::Mat> background;
-  for (const std::string& b : d.background)
-    background.push_back(*decoder.Decode(b));
-  return *core::TrackingSession::Create(c, background);
-}
-
 // GET http://127.0.0.1:port/path over a plain socket, with a receive timeout.
 std::string HttpGet(int port, const std::string& path) {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
@@ -112,18 +96,6 @@ class ServerTest : public testing::Test {
     s.rw->WritesDone();
     return s.rw->Finish();
   }
-  static void ExpectSame(const v1::PoseEstimate& e,
-                         const core::FrameResult& r) {
-    ASSERT_FALSE(e.has_error()) << e.error().message();
-    ASSERT_EQ(e.frame_index(), r.frame_index);
-    ASSERT_EQ(e.pose().joints_size(), core::kNumJoints);
-    for (int j = 0; j < core::kNumJoints; ++j) {
-      EXPECT_EQ(e.pose().joints(j).x(), r.estimate.joints(0, j));
-      EXPECT_EQ(e.pose().joints(j).y(), r.estimate.joints(1, j));
-      EXPECT_EQ(e.pose().joints(j).z(), r.estimate.joints(2, j));
-    }
-  }
-
   // grpc.health.v1 for the whole server: true SERVING, false NOT_SERVING.
   bool Health() {
     absl::StatusOr<bool> serving = client::CheckServing(

@@ -4,16 +4,21 @@
 #ifndef POSESTREAM_TESTS_SERVICE_TEST_DATA_H_
 #define POSESTREAM_TESTS_SERVICE_TEST_DATA_H_
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "core/humaneva.h"
+#include "core/jpeg_decoder.h"
 #include "core/motion_model.h"
 #include "core/pose_csv.h"
+#include "core/tracking_session.h"
 #include "posestream/v1/tracker.grpc.pb.h"
 #include "proto/proto_conversion.h"
 
@@ -79,6 +84,35 @@ inline v1::CreateSessionRequest Request(const std::string& id,
     p->set_z(pose(2, j));
   }
   return r;
+}
+
+// The session of Request() run offline, in-process: what the server must
+// answer, frame for frame.
+inline std::unique_ptr<core::TrackingSession> Offline(int particles = 60) {
+  const Data& d = TestData();
+  core::SessionConfig c;
+  c.camera = d.trial.calibration;
+  c.model = d.model;
+  c.filter.num_particles = particles;
+  c.filter.seed = 3;
+  c.initial_pose = d.trial.ground_truth->poses.front();
+  core::JpegDecoder decoder(c.jpeg);
+  std::vector<cv::Mat> background;
+  for (const std::string& b : d.background)
+    background.push_back(*decoder.Decode(b));
+  return *core::TrackingSession::Create(c, background);
+}
+
+// A server's answer equals the offline tracker's result, bit for bit.
+inline void ExpectSame(const v1::PoseEstimate& e, const core::FrameResult& r) {
+  ASSERT_FALSE(e.has_error()) << e.error().message();
+  ASSERT_EQ(e.frame_index(), r.frame_index);
+  ASSERT_EQ(e.pose().joints_size(), core::kNumJoints);
+  for (int j = 0; j < core::kNumJoints; ++j) {
+    EXPECT_EQ(e.pose().joints(j).x(), r.estimate.joints(0, j));
+    EXPECT_EQ(e.pose().joints(j).y(), r.estimate.joints(1, j));
+    EXPECT_EQ(e.pose().joints(j).z(), r.estimate.joints(2, j));
+  }
 }
 
 }  // namespace posestream::server

@@ -78,34 +78,12 @@ class SnapshotTest : public ::testing::Test {
     return answers;
   }
   static std::vector<core::FrameResult> Uninterrupted(int to) {
-    core::SessionConfig c;
-    const Data& d = TestData();
-    c.camera = d.trial.calibration;
-    c.model = d.model;
-    c.filter.num_particles = 60;
-    c.filter.seed = 3;
-    c.initial_pose = d.trial.ground_truth->poses.front();
-    core::JpegDecoder decoder(c.jpeg);
-    std::vector<cv::Mat> background;
-    for (const std::string& b : d.background)
-      background.push_back(*decoder.Decode(b));
-    auto session = *core::TrackingSession::Create(c, background);
+    auto session = Offline();
     std::vector<core::FrameResult> out;
     for (int f = 0; f < to; ++f)
-      out.push_back(*session->ProcessJpeg(f, d.frames[f]));
+      out.push_back(*session->ProcessJpeg(f, TestData().frames[f]));
     return out;
   }
-  static void ExpectSame(const v1::PoseEstimate& e,
-                         const core::FrameResult& r) {
-    ASSERT_FALSE(e.has_error()) << e.error().message();
-    ASSERT_EQ(e.frame_index(), r.frame_index);
-    for (int j = 0; j < core::kNumJoints; ++j) {
-      EXPECT_EQ(e.pose().joints(j).x(), r.estimate.joints(0, j));
-      EXPECT_EQ(e.pose().joints(j).y(), r.estimate.joints(1, j));
-      EXPECT_EQ(e.pose().joints(j).z(), r.estimate.joints(2, j));
-    }
-  }
-
   fs::path dir_;
   std::unique_ptr<TrackerServer> server_;
   std::unique_ptr<v1::PoseTracker::Stub> stub_;
