@@ -9,19 +9,7 @@ build="${POSESTREAM_BUILD_DIR:-$here/build}"
 dataset="$1"
 model="$2"
 frames="${3:-300}"
-work="$(mktemp -d)"
-mkdir -p "$work/models"
-cp "$model" "$work/models/walking.model"
-"$build/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 >"$work/server.log" 2>&1 &
-pid=$!
-trap 'kill -TERM $pid 2>/dev/null || true; rm -rf "$work"' EXIT
-port=""
-for _ in $(seq 1 100); do
-  port=$(sed -n 's/.*listening on port \([0-9]*\).*/\1/p' "$work/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "server did not start" >&2; exit 1; }
+. "$here/bench/local_server.sh" "$model"
 printf '%-8s %-5s %8s %8s %8s %8s %8s %8s %10s\n' sessions rate frames failed fps p50_ms p99_ms max_ms rss_MB
 for rate in max 60; do
   for n in 1 2 4 8; do

@@ -7,19 +7,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
 dataset="$1"; model="$2"; sessions="${3:-8}"; rate="${4:-15}"; minutes="${5:-10}"
-work="$(mktemp -d)"
-mkdir -p "$work/models"
-cp "$model" "$work/models/walking.model"
-"$build/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 >"$work/server.log" 2>&1 &
-pid=$!
-trap 'kill -TERM $pid 2>/dev/null || true; rm -rf "$work"' EXIT
-port=""
-for _ in $(seq 1 100); do
-  port=$(sed -n 's/.*listening on port \([0-9]*\).*/\1/p' "$work/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "server did not start" >&2; exit 1; }
+. "$here/bench/local_server.sh" "$model"
 frames=$(python3 -c "print(int($rate * 60 * $minutes))")
 "$build/client/posestream" load --server "127.0.0.1:$port" --dataset "$dataset" --camera C1 --model walking \
   --sessions "$sessions" --frames "$frames" --rate "$rate" --json "$work/load.json" >"$work/load.log" 2>&1 &

@@ -1,0 +1,16 @@
+# Sourced by the benchmark scripts: starts posestream-server on a free port with
+# one model and sets $work (a scratch directory removed at exit), $pid and $port.
+#   . bench/local_server.sh MODEL_FILE
+work="$(mktemp -d)"
+mkdir -p "$work/models"
+cp "$1" "$work/models/walking.model"
+"$build/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 >"$work/server.log" 2>&1 &
+pid=$!
+trap 'kill -TERM $pid 2>/dev/null || true; rm -rf "$work"' EXIT
+port=""
+for _ in $(seq 1 100); do
+  port=$(sed -n 's/.*listening on port \([0-9]*\).*/\1/p' "$work/server.log")
+  [ -n "$port" ] && break
+  sleep 0.1
+done
+[ -n "$port" ] || { echo "server did not start" >&2; exit 1; }
