@@ -1,6 +1,7 @@
 # The algorithm and the data formats. Knows nothing of gRPC or protobuf.
 add_library(posestream_core
   background_model.cc
+  bit_mask.cc
   body_model.cc
   camera.cc
   humaneva.cc

@@ -93,8 +93,9 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
     }
     cv::Mat resized;
     cv::resize(e.silhouette, resized, small, 0, 0, cv::INTER_AREA);
-    cv::threshold(resized, e.small_silhouette, 127, 255, cv::THRESH_BINARY);
-    e.small_area = cv::countNonZero(e.small_silhouette);
+    cv::threshold(resized, resized, 127, 255, cv::THRESH_BINARY);
+    e.small_silhouette = BitMask::FromMat(resized);
+    e.small_area = static_cast<int>(e.small_silhouette.Count());
     if (e.has_person) {
       const int m = options_.roi_margin_px;
       e.roi = cv::Rect(e.bounds.x - m, e.bounds.y - m, e.bounds.width + 2 * m,

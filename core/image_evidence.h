@@ -6,6 +6,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/background_model.h"
+#include "core/bit_mask.h"
 
 namespace posestream::core {
 
@@ -19,7 +20,7 @@ struct ImageEvidence {
   cv::Mat dilated;  // CV_8U, silhouette dilated by dilation_px (criterion I)
   cv::Mat
       distance;  // CV_32F, px: distance to the nearest silhouette edge, <= tau
-  cv::Mat small_silhouette;  // CV_8U 0/255 at the render scale (E_sil)
+  BitMask small_silhouette;  // the silhouette at the render scale (E_sil)
   int small_area = 0;        // px at the render scale
   // CV_32F, full-resolution px: `distance` sampled at the full-resolution pixel
   // each render-scale pixel maps to, u = round((u' + 0.5) / scale - 0.5).

@@ -1,6 +1,7 @@
 #include "core/likelihood.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -115,29 +116,29 @@ LikelihoodTerms Likelihood::Evaluate(const Joints& world,
     t.e_edge = e.tau;
   } else {
     const cv::Rect& r = scratch->bounds;
+    const int w0 = BitMask::FirstWord(r), w1 = BitMask::LastWord(r);
     int64_t overlap = 0, model = 0, outline_points = 0;
-    // Masks are 0/255. The distances are 0 or at least 1 px, floats below 2^8,
-    // so every partial sum of a few thousand of them is exact in a double and
-    // the order of the sum (here four interleaved ones) cannot change it.
-    double edge_sums[4] = {0, 0, 0, 0};
+    // The distances are 0 or at least 1 px, floats below 2^8, so every
+    // partial sum of a few thousand of them is exact in a double and the
+    // order of the sum cannot change it.
+    double edge_sum = 0;
     for (int y = r.y; y < r.y + r.height; ++y) {
-      const uint8_t* m = scratch->mask.ptr<uint8_t>(y);
-      const uint8_t* s = e.small_silhouette.ptr<uint8_t>(y);
-      const uint8_t* o = scratch->outline.ptr<uint8_t>(y);
+      const uint64_t* m = scratch->mask.row(y);
+      const uint64_t* s = e.small_silhouette.row(y);
+      const uint64_t* o = scratch->outline.row(y);
       const float* dist = e.small_distance.ptr<float>(y);
-      int row_model = 0, row_overlap = 0, row_outline = 0;
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        row_model += m[x] & 1;
-        row_overlap += m[x] & s[x] & 1;
-        row_outline += o[x] & 1;
-        edge_sums[x & 3] += o[x] ? dist[x] : 0.0f;
+      for (int w = w0; w <= w1; ++w) {
+        model += std::popcount(m[w]);
+        overlap += std::popcount(m[w] & s[w]);
+        outline_points += std::popcount(o[w]);
+        const float* d = dist + 64 * w;
+        double word_sum = 0;
+        for (uint64_t bits = o[w]; bits != 0; bits &= bits - 1) {
+          word_sum += d[std::countr_zero(bits)];
+        }
+        edge_sum += word_sum;
       }
-      model += row_model;
-      overlap += row_overlap;
-      outline_points += row_outline;
     }
-    const double edge_sum =
-        (edge_sums[0] + edge_sums[1]) + (edge_sums[2] + edge_sums[3]);
     const double Y = static_cast<double>(overlap),
                  B = static_cast<double>(model - overlap);
     const double R = std::max(0.0, e.small_area - Y);

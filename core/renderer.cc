@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <numbers>
-#include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
 
@@ -42,15 +40,16 @@ int ConvexHull(const cv::Point2f* points, int n, cv::Point2f* hull) {
 // cv::fillConvexPoly, which also takes every pixel the boundary touches, this
 // keeps areas unbiased, which matters at a quarter scale. Each edge is walked
 // once over its rows, widening that row's span.
-cv::Rect FillConvex(const cv::Point2f* hull, int n, cv::Mat* mask,
+cv::Rect FillConvex(const cv::Point2f* hull, int n, BitMask* mask,
                     std::vector<double>* left, std::vector<double>* right) {
+  const int rows = mask->size().height, cols = mask->size().width;
   float ymin = hull[0].y, ymax = hull[0].y;
   for (int i = 1; i < n; ++i) {
     ymin = std::min(ymin, hull[i].y);
     ymax = std::max(ymax, hull[i].y);
   }
   const int y0 = std::max(0, static_cast<int>(std::ceil(ymin)));
-  const int y1 = std::min(mask->rows - 1, static_cast<int>(std::floor(ymax)));
+  const int y1 = std::min(rows - 1, static_cast<int>(std::floor(ymax)));
   if (y0 > y1) return cv::Rect();
   left->assign(y1 - y0 + 1, 1e30);
   right->assign(y1 - y0 + 1, -1e30);
@@ -75,13 +74,13 @@ cv::Rect FillConvex(const cv::Point2f* hull, int n, cv::Mat* mask,
       r = std::max(r, x);
     }
   }
-  int xmin = mask->cols, xmax = -1, rows_min = mask->rows, rows_max = -1;
+  int xmin = cols, xmax = -1, rows_min = rows, rows_max = -1;
   for (int y = y0; y <= y1; ++y) {
     const int xl = std::max(0, static_cast<int>(std::ceil((*left)[y - y0])));
-    const int xr = std::min(mask->cols - 1,
-                            static_cast<int>(std::floor((*right)[y - y0])));
+    const int xr =
+        std::min(cols - 1, static_cast<int>(std::floor((*right)[y - y0])));
     if (xl > xr) continue;
-    std::memset(mask->ptr<uint8_t>(y) + xl, 255, xr - xl + 1);
+    mask->SetSpan(y, xl, xr);
     xmin = std::min(xmin, xl);
     xmax = std::max(xmax, xr);
     rows_min = std::min(rows_min, y);
@@ -91,34 +90,16 @@ cv::Rect FillConvex(const cv::Point2f* hull, int n, cv::Mat* mask,
   return cv::Rect(xmin, rows_min, xmax - xmin + 1, rows_max - rows_min + 1);
 }
 
-// Makes `canvas` an all-zero CV_8U image of `size`. A canvas reused from the
+// Makes `canvas` an all-zero mask of `size`. A canvas reused from the
 // previous render of the same size only needs its old bounds cleared, which
-// saves clearing whole frames for every particle. A new canvas is a view inside
-// a zero border of one pixel, so that neighbours can be read without tests.
+// saves clearing whole frames for every particle.
 void ResetCanvas(cv::Size size, const cv::Rect& previous_bounds,
-                 cv::Mat* canvas) {
-  if (canvas->size() == size && canvas->type() == CV_8U) {
-    if (previous_bounds.area() > 0) (*canvas)(previous_bounds).setTo(0);
+                 BitMask* canvas) {
+  if (canvas->size() == size) {
+    canvas->ClearBox(previous_bounds);
     return;
   }
-  const cv::Mat padded = cv::Mat::zeros(size.height + 2, size.width + 2, CV_8U);
-  *canvas = padded(cv::Rect(1, 1, size.width, size.height));
-}
-
-// Outline = mask pixels with a 4-neighbour outside the mask (or the image),
-// computed without branches; relies on the mask's zero border.
-void MarkOutline(const cv::Mat& mask, const cv::Rect& bounds,
-                 cv::Mat* outline) {
-  const std::size_t step = mask.step;
-  for (int y = bounds.y; y < bounds.y + bounds.height; ++y) {
-    const uint8_t* __restrict row = mask.ptr<uint8_t>(y);
-    const uint8_t* __restrict up = row - step;
-    const uint8_t* __restrict down = row + step;
-    uint8_t* __restrict out = outline->ptr<uint8_t>(y);
-    for (int x = bounds.x; x < bounds.x + bounds.width; ++x) {
-      out[x] = row[x] & ~(row[x - 1] & row[x + 1] & up[x] & down[x]);
-    }
-  }
+  *canvas = BitMask(size);
 }
 
 }  // namespace

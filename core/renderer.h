@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/bit_mask.h"
 #include "core/body_model.h"
 #include "core/camera.h"
 #include "core/skeleton.h"
@@ -18,10 +19,9 @@ namespace posestream::core {
 // given (pass Camera::Scaled for a reduced scale). It may be reused between
 // renders: only the previous `bounds` are cleared, so do not draw into it.
 struct RenderedBody {
-  cv::Mat mask;     // CV_8U, camera size, 255 inside the body model
-  cv::Mat outline;  // CV_8U, 255 on mask pixels with a 4-neighbour outside it
-  cv::Rect
-      bounds;  // bounding box of the mask (px); empty when nothing is visible
+  BitMask mask;     // camera size, set inside the body model
+  BitMask outline;  // set on mask pixels with a 4-neighbour outside it
+  cv::Rect bounds;  // the mask's bounding box (px); empty if nothing shows
   std::vector<double> span_left, span_right;  // scratch: one polygon's rows
 };
 

@@ -38,12 +38,12 @@ class LikelihoodTest : public testing::Test {
         renderer->Render(pose, shape_, camera_->Scaled(0.25), &small).ok());
     ImageEvidence e;
     e.has_person = true;
-    e.silhouette = full.mask;
+    e.silhouette = full.mask.ToMat();
     e.bounds = full.bounds;
-    cv::dilate(full.mask, e.dilated,
+    cv::dilate(e.silhouette, e.dilated,
                cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11}));
     e.small_silhouette = small.mask;
-    e.small_area = cv::countNonZero(small.mask);
+    e.small_area = static_cast<int>(small.mask.Count());
     e.scale = 0.25;
     e.tau = 15;
     e.distance = cv::Mat(full.mask.size(), CV_32F, cv::Scalar(distance));
@@ -86,9 +86,9 @@ TEST_F(LikelihoodTest, EEdgeIsTheMeanTruncatedDistanceOnTheOutline) {
   ASSERT_TRUE(
       renderer->Render(pose_, shape_, camera_->Scaled(0.25), &small).ok());
   int right = 0, total = 0;
-  for (int y = 0; y < small.outline.rows; ++y) {
-    for (int x = 0; x < small.outline.cols; ++x) {
-      if (!small.outline.at<uint8_t>(y, x)) continue;
+  for (int y = 0; y < small.outline.size().height; ++y) {
+    for (int x = 0; x < small.outline.size().width; ++x) {
+      if (!small.outline.at(x, y)) continue;
       ++total;
       right += std::lround((x + 0.5) / 0.25 - 0.5) >= split;
     }

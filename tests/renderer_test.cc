@@ -47,7 +47,7 @@ TEST(RendererTest, CylinderMaskMatchesAnalyticAreaAndBox) {
   const double side = (2 * f * r / depth) * (2 * f * half / depth);
   const double cap_depth = f * half / (depth - r) - f * half / depth;
   const double area = side + std::numbers::pi * (f * r / depth) * cap_depth;
-  EXPECT_NEAR(cv::countNonZero(out.mask), area, 0.015 * area);
+  EXPECT_NEAR(out.mask.Count(), area, 0.015 * area);
 }
 
 TEST(RendererTest, ConeIsNarrowerAtItsThinEnd) {
@@ -58,8 +58,9 @@ TEST(RendererTest, ConeIsNarrowerAtItsThinEnd) {
   ASSERT_TRUE(MakeRenderer()->RenderParts({&cone, 1}, camera, &out).ok());
   const int top = out.bounds.y + 3,
             bottom = out.bounds.y + out.bounds.height - 4;
-  const int wide = cv::countNonZero(out.mask.row(top)),
-            narrow = cv::countNonZero(out.mask.row(bottom));
+  const cv::Mat mask = out.mask.ToMat();
+  const int wide = cv::countNonZero(mask.row(top)),
+            narrow = cv::countNonZero(mask.row(bottom));
   EXPECT_NEAR(wide, 2 * 800 * 120 / 4000.0, 2.5);
   EXPECT_NEAR(narrow, 2 * 800 * 40 / 4000.0, 2.5);
 }
@@ -71,10 +72,10 @@ TEST(RendererTest, OutlineIsTheMaskBoundary) {
   RenderedBody out;
   ASSERT_TRUE(MakeRenderer()->RenderParts({&cylinder, 1}, camera, &out).ok());
   cv::Mat outside_mask;
-  cv::bitwise_and(out.outline, ~out.mask, outside_mask);
+  cv::bitwise_and(out.outline.ToMat(), ~out.mask.ToMat(), outside_mask);
   EXPECT_EQ(cv::countNonZero(outside_mask), 0);
   // About the perimeter of a 32 x 163 px shape.
-  EXPECT_NEAR(cv::countNonZero(out.outline), 2 * (32 + 163), 30);
+  EXPECT_NEAR(out.outline.Count(), 2 * (32 + 163), 30);
 }
 
 TEST(RendererTest, BodyCoversItsJointsAndScales) {
@@ -91,17 +92,16 @@ TEST(RendererTest, BodyCoversItsJointsAndScales) {
       renderer->Render(joints, shape, camera.Scaled(0.25), &quarter).ok());
   for (int j = 0; j < kNumJoints; ++j) {
     const Eigen::Vector2d px = *camera.Project(joints.col(j));
-    EXPECT_EQ(full.mask.at<uint8_t>(static_cast<int>(std::lround(px.y())),
-                                    static_cast<int>(std::lround(px.x()))),
-              255)
+    EXPECT_TRUE(full.mask.at(static_cast<int>(std::lround(px.x())),
+                             static_cast<int>(std::lround(px.y()))))
         << kJointNames[j];
   }
   // About 1.75 m tall at 4 m: f * 1750 / 4000 px.
   EXPECT_NEAR(full.bounds.height, 760 * 1750 / 4000.0, 25);
-  const double ratio = cv::countNonZero(quarter.mask) /
-                       static_cast<double>(cv::countNonZero(full.mask));
+  const double ratio =
+      quarter.mask.Count() / static_cast<double>(full.mask.Count());
   EXPECT_NEAR(ratio, 1.0 / 16, 0.01);
-  EXPECT_EQ(quarter.mask.cols, 160);
+  EXPECT_EQ(quarter.mask.size().width, 160);
 }
 
 TEST(RendererTest, RefusesBadOptions) {
