@@ -62,6 +62,11 @@ class Camera {
   // of the camera (Zc <= 1 mm).
   bool ProjectCameraPoint(const Eigen::Vector3d& cam,
                           Eigen::Vector2d* pixel) const;
+  // The same for n camera-frame points given as coordinate arrays (mm), into
+  // u and v (px); false when any is not in front of the camera. Laid out so
+  // that the compiler vectorises it; the renderer projects its rings this way.
+  bool ProjectCameraPoints(int n, const double* x, const double* y,
+                           const double* z, double* u, double* v) const;
   // Distorted pixel (px) of a world point (mm); nullopt behind the camera.
   std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& world) const;
 
@@ -89,18 +94,36 @@ class Camera {
   Eigen::Vector3d centre_;
 };
 
-// Inline: the renderer projects a few hundred points per particle.
-inline bool Camera::ProjectCameraPoint(const Eigen::Vector3d& cam,
-                                       Eigen::Vector2d* pixel) const {
-  if (cam.z() <= 1.0) return false;
-  const double x = cam.x() / cam.z();
-  const double y = cam.y() / cam.z();
-  const auto& d = cal_.distortion;
+// Distorted pixel (px) of the normalised image point (x, y) = (Xc/Zc, Yc/Zc).
+inline void DistortAndProject(const Calibration& cal, double x, double y,
+                              double* u, double* v) {
+  const auto& d = cal.distortion;
   const double r2 = x * x + y * y;
   const double radial = 1 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
   const double xd = x * radial + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);
   const double yd = y * radial + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y;
-  *pixel = {cal_.fx * (xd + cal_.skew * yd) + cal_.cx, cal_.fy * yd + cal_.cy};
+  *u = cal.fx * (xd + cal.skew * yd) + cal.cx;
+  *v = cal.fy * yd + cal.cy;
+}
+
+// Inline: the criteria project every particle's joints.
+inline bool Camera::ProjectCameraPoint(const Eigen::Vector3d& cam,
+                                       Eigen::Vector2d* pixel) const {
+  if (cam.z() <= 1.0) return false;
+  DistortAndProject(cal_, cam.x() / cam.z(), cam.y() / cam.z(), &pixel->x(),
+                    &pixel->y());
+  return true;
+}
+
+inline bool Camera::ProjectCameraPoints(int n, const double* x, const double* y,
+                                        const double* z, double* u,
+                                        double* v) const {
+  bool in_front = true;
+  for (int i = 0; i < n; ++i) in_front &= z[i] > 1.0;
+  if (!in_front) return false;
+  for (int i = 0; i < n; ++i) {
+    DistortAndProject(cal_, x[i] / z[i], y[i] / z[i], &u[i], &v[i]);
+  }
   return true;
 }
 

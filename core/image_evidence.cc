@@ -8,24 +8,68 @@
 #include "absl/strings/str_cat.h"
 
 namespace posestream::core {
-cv::Mat DistanceAtRenderScale(const cv::Mat& full, double scale) {
-  const cv::Size small(static_cast<int>(std::lround(full.cols * scale)),
-                       static_cast<int>(std::lround(full.rows * scale)));
-  cv::Mat out(small, CV_32F);
+cv::Mat DistanceAtRenderScale(const cv::Mat& distance, const cv::Rect& where,
+                              cv::Size frame, double scale, float outside) {
+  const cv::Size small(static_cast<int>(std::lround(frame.width * scale)),
+                       static_cast<int>(std::lround(frame.height * scale)));
+  cv::Mat out(small, CV_32F, cv::Scalar(outside));
   const double inv = 1.0 / scale;
   const auto full_index = [inv](int i, int size) {
     return std::clamp(static_cast<int>(std::lround((i + 0.5) * inv - 0.5)), 0,
                       size - 1);
   };
-  std::vector<int> columns(small.width);
-  for (int x = 0; x < small.width; ++x) columns[x] = full_index(x, full.cols);
+  std::vector<int> columns;  // small x -> column of `distance`, or -1
+  columns.reserve(small.width);
+  for (int x = 0; x < small.width; ++x) {
+    const int u = full_index(x, frame.width) - where.x;
+    columns.push_back(u >= 0 && u < where.width ? u : -1);
+  }
   for (int y = 0; y < small.height; ++y) {
-    const float* src = full.ptr<float>(full_index(y, full.rows));
+    const int v = full_index(y, frame.height) - where.y;
+    if (v < 0 || v >= where.height) continue;
+    const float* src = distance.ptr<float>(v);
     float* dst = out.ptr<float>(y);
-    for (int x = 0; x < small.width; ++x) dst[x] = src[columns[x]];
+    for (int x = 0; x < small.width; ++x) {
+      if (columns[x] >= 0) dst[x] = src[columns[x]];
+    }
   }
   return out;
 }
+
+cv::Mat DistanceAtRenderScale(const cv::Mat& full, double scale) {
+  return DistanceAtRenderScale(full, cv::Rect(cv::Point(), full.size()),
+                               full.size(), scale, 0.0f);
+}
+
+namespace {
+
+// The silhouette at the render grid: its INTER_AREA resize, thresholded at
+// half. The mask is zero outside `bounds`; when the grid is the frame divided
+// by a whole k, each reduced pixel is the mean of its own k x k block, so only
+// the blocks covering `bounds` are resized.
+cv::Mat SilhouetteAtRenderScale(const cv::Mat& silhouette,
+                                const cv::Rect& bounds, cv::Size small) {
+  cv::Mat resized = cv::Mat::zeros(small, CV_8U);
+  if (bounds.area() <= 0) return resized;
+  const int k = silhouette.cols / std::max(1, small.width);
+  if (k < 1 || small.width * k != silhouette.cols ||
+      small.height * k != silhouette.rows) {
+    cv::resize(silhouette, resized, small, 0, 0, cv::INTER_AREA);
+  } else {
+    const int x0 = bounds.x / k, y0 = bounds.y / k;
+    const int x1 = (bounds.x + bounds.width + k - 1) / k;
+    const int y1 = (bounds.y + bounds.height + k - 1) / k;
+    const cv::Rect blocks(x0, y0, x1 - x0, y1 - y0);
+    cv::Mat part = resized(blocks);
+    cv::resize(silhouette(cv::Rect(blocks.x * k, blocks.y * k, blocks.width * k,
+                                   blocks.height * k)),
+               part, blocks.size(), 0, 0, cv::INTER_AREA);
+  }
+  cv::threshold(resized, resized, 127, 255, cv::THRESH_BINARY);
+  return resized;
+}
+
+}  // namespace
 
 absl::Status EvidenceExtractor::Options::Validate() const {
   if (!(render_scale > 0.05 && render_scale <= 1))
@@ -78,7 +122,6 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
   e.has_person = sil->area > 0;
   const cv::Size small(static_cast<int>(std::lround(frame.cols * e.scale)),
                        static_cast<int>(std::lround(frame.rows * e.scale)));
-  e.distance = cv::Mat(frame.size(), CV_32F, cv::Scalar(e.tau));
   try {
     // Dilation only reaches dilation_px beyond the silhouette's box.
     e.dilated = cv::Mat::zeros(frame.size(), CV_8U);
@@ -91,10 +134,8 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
       cv::Mat part = e.dilated(grown);
       cv::dilate(e.silhouette(grown), part, dilate_kernel_);
     }
-    cv::Mat resized;
-    cv::resize(e.silhouette, resized, small, 0, 0, cv::INTER_AREA);
-    cv::threshold(resized, resized, 127, 255, cv::THRESH_BINARY);
-    e.small_silhouette = BitMask::FromMat(resized);
+    e.small_silhouette = BitMask::FromMat(
+        SilhouetteAtRenderScale(e.silhouette, e.bounds, small));
     e.small_area = static_cast<int>(e.small_silhouette.Count());
     if (e.has_person) {
       const int m = options_.roi_margin_px;
@@ -107,12 +148,12 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
       // Edges of the background are suppressed by the dilated silhouette (paper
       // §IV-A2).
       edges &= e.dilated(e.roi);
-      cv::Mat no_edge = edges == 0, dist;
-      cv::distanceTransform(no_edge, dist, cv::DIST_L2, cv::DIST_MASK_5);
-      cv::min(dist, e.tau, dist);
-      dist.copyTo(e.distance(e.roi));
+      cv::Mat no_edge = edges == 0;
+      cv::distanceTransform(no_edge, e.distance, cv::DIST_L2, cv::DIST_MASK_5);
+      cv::min(e.distance, e.tau, e.distance);
     }
-    e.small_distance = DistanceAtRenderScale(e.distance, e.scale);
+    e.small_distance = DistanceAtRenderScale(
+        e.distance, e.roi, frame.size(), e.scale, static_cast<float>(e.tau));
   } catch (const cv::Exception& ex) {
     return absl::InternalError(absl::StrCat("image evidence: ", ex.what()));
   }

@@ -18,8 +18,10 @@ struct ImageEvidence {
   cv::Rect roi;             // region the edge evidence was computed in, px
   cv::Mat silhouette;       // CV_8U 0/255, full resolution
   cv::Mat dilated;  // CV_8U, silhouette dilated by dilation_px (criterion I)
-  cv::Mat
-      distance;  // CV_32F, px: distance to the nearest silhouette edge, <= tau
+  // CV_32F over `roi` (its pixel (0, 0) is the frame's roi.tl()), px: the
+  // distance to the nearest edge near the silhouette, at most tau; tau
+  // everywhere outside roi.
+  cv::Mat distance;
   BitMask small_silhouette;  // the silhouette at the render scale (E_sil)
   int small_area = 0;        // px at the render scale
   // CV_32F, full-resolution px: `distance` sampled at the full-resolution pixel
@@ -29,11 +31,15 @@ struct ImageEvidence {
   double tau = 0;       // px, truncation of `distance`
 };
 
-// `distance` (CV_32F) sampled onto the grid `scale` times its size: each
-// reduced pixel takes the full pixel its centre falls in, u = round((u' + 0.5)
-// / scale
-// - 0.5), as the edge term reads it.
-cv::Mat DistanceAtRenderScale(const cv::Mat& distance, double scale);
+// `distance` (CV_32F, covering `where` of a frame of size `frame`, px)
+// sampled onto the grid `scale` times the frame's size: each reduced pixel
+// takes the full pixel its centre falls in, u = round((u' + 0.5) / scale -
+// 0.5), as the edge term reads it; pixels falling outside `where` read
+// `outside`.
+cv::Mat DistanceAtRenderScale(const cv::Mat& distance, const cv::Rect& where,
+                              cv::Size frame, double scale, float outside);
+// The same for a map covering the whole frame.
+cv::Mat DistanceAtRenderScale(const cv::Mat& full, double scale);
 
 class EvidenceExtractor {
  public:

@@ -10,9 +10,12 @@
 namespace posestream::core {
 namespace {
 
-bool XThenY(const cv::Point2f& a, const cv::Point2f& b) {
-  return a.x < b.x || (a.x == b.x && a.y < b.y);
-}
+// A function object rather than a function, so that std::sort inlines it.
+struct XThenY {
+  bool operator()(const cv::Point2f& a, const cv::Point2f& b) const {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+  }
+};
 
 // Convex hull of `n` points already in XThenY order by Andrew's monotone
 // chain, counter-clockwise in image coordinates, into `hull` (room for n + 1);
@@ -158,20 +161,27 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
           (end == 0 ? part.start_width : part.end_width) * width_axis;
       const Eigen::Vector3d d =
           (end == 0 ? part.start_depth : part.end_depth) * depth_axis;
+      // Coordinates as arrays, computed as Eigen would compute
+      // centre + cos * w + sin * d, so that the loops vectorise.
+      std::array<double, kMaxRingPoints> x, y, z, u, v;
       for (int i = 0; i < n; ++i) {
-        Eigen::Vector2d px;
-        if (!camera.ProjectCameraPoint(centre + cos_[i] * w + sin_[i] * d,
-                                       &px) ||
-            std::abs(px.x()) > 1e6 || std::abs(px.y()) > 1e6) {
-          visible = false;
-          break;
-        }
+        x[i] = centre.x() + cos_[i] * w.x() + sin_[i] * d.x();
+        y[i] = centre.y() + cos_[i] * w.y() + sin_[i] * d.y();
+        z[i] = centre.z() + cos_[i] * w.z() + sin_[i] * d.z();
+      }
+      if (!camera.ProjectCameraPoints(n, x.data(), y.data(), z.data(), u.data(),
+                                      v.data())) {
+        visible = false;
+        break;
+      }
+      for (int i = 0; i < n; ++i) {
+        visible &= !(std::abs(u[i]) > 1e6 || std::abs(v[i]) > 1e6);
         projected[end * n + i] =
-            cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y()));
+            cv::Point2f(static_cast<float>(u[i]), static_cast<float>(v[i]));
       }
     }
     if (!visible) continue;
-    std::sort(projected.data(), projected.data() + 2 * n, XThenY);
+    std::sort(projected.data(), projected.data() + 2 * n, XThenY());
     const int hull_size = ConvexHull(projected.data(), 2 * n, hull.data());
     const cv::Rect r = FillConvex(hull.data(), hull_size, &out->mask,
                                   &out->span_left, &out->span_right);

@@ -1,6 +1,8 @@
 # One GoogleTest executable per area, registered with CTest.
 set(POSESTREAM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout")
 set(POSESTREAM_TEST_DATASET "${CMAKE_BINARY_DIR}/test_data/synth")
+# Seconds a test may run; the sanitizer presets raise it (TSan runs 5-15x slower).
+set(POSESTREAM_TEST_TIMEOUT 300 CACHE STRING "CTest timeout of each test (s)")
 
 add_library(posestream_test_main STATIC test_main.cc)
 target_compile_options(posestream_test_main PRIVATE ${POSESTREAM_WARNINGS})
@@ -15,14 +17,14 @@ function(posestream_test name)
     POSESTREAM_TEST_DATASET="${POSESTREAM_TEST_DATASET}"
     POSESTREAM_CLI="$<TARGET_FILE:posestream>")
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 300)
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${POSESTREAM_TEST_TIMEOUT})
 endfunction()
 
 # A small generated dataset shared by the tests that need video.
 add_test(NAME generate_test_dataset
   COMMAND posestream synth --out ${POSESTREAM_TEST_DATASET} --seed 7 --frames 150
           --train_frames 300 --background_frames 30)
-set_tests_properties(generate_test_dataset PROPERTIES FIXTURES_SETUP synth_dataset TIMEOUT 300)
+set_tests_properties(generate_test_dataset PROPERTIES FIXTURES_SETUP synth_dataset TIMEOUT ${POSESTREAM_TEST_TIMEOUT})
 
 posestream_test(camera_test posestream_core)
 posestream_test(pose_test posestream_core)

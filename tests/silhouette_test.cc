@@ -8,6 +8,7 @@
 
 #include "core/background_model.h"
 #include "core/humaneva.h"
+#include "core/image_evidence.h"
 
 namespace posestream::core {
 namespace {
@@ -90,6 +91,42 @@ TEST(BackgroundModelTest, EmptySceneHasNoPersonAndBadInputIsRefused) {
   EXPECT_EQ(too_many.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(too_many.message().find("limit"), std::string::npos);
   EXPECT_FALSE(BackgroundModel::Create({}, {}).ok());
+}
+
+// The render-scale silhouette and distances are computed only around the
+// person; they must equal the whole-frame resize and sampling.
+TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      ReadVideoFrames(BackgroundVideoPath(kDataset, "C1"), -1);
+  ASSERT_TRUE(background.ok());
+  absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
+      EvidenceExtractor::Create({}, *background);
+  ASSERT_TRUE(extractor.ok()) << extractor.status();
+  const TrialId id{"S1", "Walking", 1, "C1"};
+  absl::StatusOr<TrialData> trial = ReadTrial(kDataset, id, {});
+  ASSERT_TRUE(trial.ok()) << trial.status();
+  absl::StatusOr<VideoReader> video = VideoReader::Open(trial->video_path);
+  ASSERT_TRUE(video.ok());
+  cv::Mat frame;
+  int with_person = 0;
+  for (int f = 0; f < 40 && video->Read(&frame); ++f) {
+    absl::StatusOr<ImageEvidence> e = (*extractor)->Extract(frame);
+    ASSERT_TRUE(e.ok()) << e.status();
+    with_person += e->has_person;
+    cv::Mat whole;
+    cv::resize(e->silhouette, whole, e->small_silhouette.size(), 0, 0,
+               cv::INTER_AREA);
+    cv::threshold(whole, whole, 127, 255, cv::THRESH_BINARY);
+    EXPECT_EQ(cv::norm(whole, e->small_silhouette.ToMat(), cv::NORM_INF), 0)
+        << "frame " << f;
+    cv::Mat full(frame.size(), CV_32F, cv::Scalar(e->tau));
+    if (!e->roi.empty()) e->distance.copyTo(full(e->roi));
+    EXPECT_EQ(cv::norm(DistanceAtRenderScale(full, e->scale), e->small_distance,
+                       cv::NORM_INF),
+              0)
+        << "frame " << f;
+  }
+  EXPECT_GT(with_person, 30);
 }
 
 }  // namespace
