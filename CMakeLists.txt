@@ -16,6 +16,9 @@ option(POSESTREAM_FUZZ "Build the fuzz targets as libFuzzer fuzzers" OFF)
 
 # Warnings as errors on our own targets only (generated protobuf code is exempt).
 set(POSESTREAM_WARNINGS -Wall -Wextra -Werror)
+# The tracker's code may use POPCNT and SSE4 (every x86-64 since 2009), not FMA,
+# which would change results. Set empty for an older CPU.
+set(POSESTREAM_CORE_ARCH "-march=x86-64-v2" CACHE STRING "Instruction set flags of core/")
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -25,7 +25,7 @@ add_library(posestream_core
   thread_team.cc
 )
 target_include_directories(posestream_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(posestream_core PRIVATE ${POSESTREAM_WARNINGS})
+target_compile_options(posestream_core PRIVATE ${POSESTREAM_WARNINGS} ${POSESTREAM_CORE_ARCH})
 target_link_libraries(posestream_core PUBLIC
   Eigen3::Eigen
   opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
