@@ -97,7 +97,8 @@ ABSL_FLAG(int, window, 4, "replay, load: frames in flight per session");
 ABSL_FLAG(int, sessions, 4, "load: concurrent sessions");
 ABSL_FLAG(std::string, json, "", "load: the summary file");
 ABSL_FLAG(int, threads, 1,
-          "track: threads evaluating each frame's particles (results do not "
+          "track: threads evaluating each frame's particles; above 1 the next "
+          "frame's evidence is also made beside the filter (results do not "
           "depend on it)");
 ABSL_FLAG(double, render_scale, 0.25,
           "track: scale at which the body model is rendered");

@@ -1,5 +1,6 @@
 #include "client/track_command.h"
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
@@ -105,11 +106,20 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0,
           evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
+  // frames/s is by the wall clock over the whole loop (decode included): with
+  // a look-ahead, evidence and filter overlap and their times do not add up.
+  const auto loop_start = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < video->jpeg.size(); ++i) {
     const int64_t f = video->indices[i];
     if (o.init == "ground_truth" && f < first_truth) continue;
+    // With more than one thread, the next frame's evidence is made beside
+    // this frame's filter step (the answers are the same).
+    const std::string_view next =
+        o.filter.threads > 1 && i + 1 < video->jpeg.size()
+            ? std::string_view(video->jpeg[i + 1])
+            : std::string_view();
     absl::StatusOr<core::FrameResult> result =
-        (*session)->ProcessJpeg(f, video->jpeg[i]);
+        (*session)->ProcessJpeg(f, video->jpeg[i], next);
     if (!result.ok())
       return absl::Status(
           result.status().code(),
@@ -150,6 +160,9 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
         1e-3 * result->evidence_us, 1e-3 * result->filter_us);
     per_frame += row;
   }
+  const double loop_s = std::chrono::duration<double>(
+                            std::chrono::steady_clock::now() - loop_start)
+                            .count();
   if (poses.size() == 0)
     return absl::FailedPreconditionError("track: no frame was tracked");
   const std::string dir = o.out;
@@ -194,8 +207,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       core::MeanStdJson(metrics.Mpjpe()), joints_json,
       metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint),
       fraction(truth_both), evaluated / frames, pruned / frames,
-      frames / (evidence_s + filter_s), 1e3 * evidence_s / frames,
-      1e3 * filter_s / frames);
+      frames / loop_s, 1e3 * evidence_s / frames, 1e3 * filter_s / frames);
   if (absl::Status s = core::WriteTextFile(dir + "/metrics.json", json);
       !s.ok())
     return s;
@@ -206,8 +218,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       id.Stem().c_str(), core::AlgorithmName(filter_options.algorithm),
       static_cast<int>(poses.size()), metrics.JointError().mean,
       metrics.MaxJointError().mean, metrics.PositionError().mean, rot[2].mean,
-      100 * fraction(truth_both), frames / (evidence_s + filter_s),
-      dir.c_str());
+      100 * fraction(truth_both), frames / loop_s, dir.c_str());
   return absl::OkStatus();
 }
 

@@ -8,6 +8,7 @@ add_library(posestream_core
   image_evidence.cc
   jpeg_decoder.cc
   library_threads.cc
+  side_task.cc
   likelihood.cc
   metrics.cc
   particle_filter.cc

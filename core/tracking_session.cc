@@ -68,7 +68,8 @@ TrackingSession::TrackingSession(const SessionConfig& config,
       camera_(camera),
       decoder_(config.jpeg),
       extractor_(std::move(extractor)),
-      filter_(std::move(filter)) {}
+      filter_(std::move(filter)),
+      side_decoder_(config.jpeg) {}
 
 SessionState TrackingSession::ExportState() const {
   SessionState s;
@@ -92,6 +93,7 @@ absl::Status TrackingSession::RestoreState(const SessionState& s) {
   frames_failed_ = s.frames_failed;
   last_frame_index_ = s.last_frame_index;
   last_evidence_ = ImageEvidence();
+  lookahead_.reset();
   last_evidence_.bounds = s.last_silhouette;
   last_evidence_.has_person = s.last_silhouette.area() > 0;
   return absl::OkStatus();
@@ -109,40 +111,68 @@ absl::Status TrackingSession::CheckIndex(int64_t frame_index) const {
   return absl::OkStatus();
 }
 
+TrackingSession::PreparedFrame TrackingSession::Prepare(
+    const JpegDecoder& decoder, std::string_view jpeg,
+    const cv::Rect& near) const {
+  PreparedFrame p;
+  const int64_t t0 = NowNs();
+  absl::StatusOr<cv::Mat> bgr =
+      decoder.Decode(jpeg, cv::Size(camera_.width(), camera_.height()));
+  const int64_t t1 = NowNs();
+  p.decode_us = (t1 - t0) / 1000;
+  if (!bgr.ok()) {
+    p.evidence = bgr.status();
+    return p;
+  }
+  p.evidence = extractor_->Extract(*bgr, near);
+  p.evidence_us = (NowNs() - t1) / 1000;
+  return p;
+}
+
 absl::StatusOr<FrameResult> TrackingSession::ProcessJpeg(
-    int64_t frame_index, std::string_view jpeg) {
+    int64_t frame_index, std::string_view jpeg, std::string_view next_jpeg) {
   const int64_t start = NowNs();
   if (absl::Status s = CheckIndex(frame_index); !s.ok()) {
     ++frames_failed_;
     return s;
   }
-  absl::StatusOr<cv::Mat> bgr =
-      decoder_.Decode(jpeg, cv::Size(camera_.width(), camera_.height()));
-  if (!bgr.ok()) {
-    ++frames_failed_;
-    return bgr.status();
+  PreparedFrame p;
+  if (lookahead_ && lookahead_near_ == last_evidence_.bounds &&
+      lookahead_jpeg_ == jpeg) {
+    p = std::move(*lookahead_);
+  } else {
+    p = Prepare(decoder_, jpeg, last_evidence_.bounds);
   }
-  return Track(frame_index, *bgr, (NowNs() - start) / 1000, start);
+  lookahead_.reset();
+  if (!p.evidence.ok()) {
+    ++frames_failed_;
+    return p.evidence.status();
+  }
+  if (!next_jpeg.empty()) {
+    // If this frame is tracked, the next one is searched near its silhouette.
+    lookahead_jpeg_.assign(next_jpeg);
+    lookahead_near_ = p.evidence->bounds;
+    side_.Start([this] {
+      lookahead_ = Prepare(side_decoder_, lookahead_jpeg_, lookahead_near_);
+    });
+  }
+  absl::StatusOr<FrameResult> result =
+      Track(frame_index, std::move(*p.evidence), p, start);
+  side_.Wait();
+  return result;
 }
 
 absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
-                                                   const cv::Mat& bgr,
-                                                   int64_t decode_us,
+                                                   ImageEvidence evidence,
+                                                   const PreparedFrame& costs,
                                                    int64_t start_ns) {
-  const int64_t t0 = NowNs();
-  absl::StatusOr<ImageEvidence> evidence =
-      extractor_->Extract(bgr, last_evidence_.bounds);
-  if (!evidence.ok()) {
-    ++frames_failed_;
-    return evidence.status();
-  }
   const int64_t t1 = NowNs();
   int steps = static_cast<int>(
       std::min<int64_t>(frame_index - last_frame_index_, 100000));
   if (!filter_->initialised()) {
     const absl::Status s = config_.initial_pose
                                ? filter_->InitFromJoints(*config_.initial_pose)
-                               : filter_->InitFromEvidence(*evidence);
+                               : filter_->InitFromEvidence(evidence);
     if (!s.ok()) {
       ++frames_failed_;
       return s;
@@ -152,18 +182,18 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   }
   FrameResult r;
   r.frame_index = frame_index;
-  r.estimate = filter_->Step(*evidence, steps);
+  r.estimate = filter_->Step(evidence, steps);
   const int64_t t2 = NowNs();
   for (int j = 0; j < kNumJoints; ++j) {
     r.joints_2d.col(j) = camera_.Project(r.estimate.joints.col(j))
                              .value_or(Eigen::Vector2d::Zero());
   }
-  r.decode_us = decode_us;
-  r.evidence_us = (t1 - t0) / 1000;
+  r.decode_us = costs.decode_us;
+  r.evidence_us = costs.evidence_us;
   r.filter_us = (t2 - t1) / 1000;
   r.total_us = (NowNs() - start_ns) / 1000;
   last_frame_index_ = frame_index;
-  last_evidence_ = std::move(*evidence);
+  last_evidence_ = std::move(evidence);
   ++frames_processed_;
   return r;
 }

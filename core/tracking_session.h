@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "core/jpeg_decoder.h"
 #include "core/motion_model.h"
 #include "core/particle_filter.h"
+#include "core/side_task.h"
 
 namespace posestream::core {
 
@@ -57,8 +59,13 @@ class TrackingSession {
   // One frame. Frame indices must increase; a gap of k frames is k prediction
   // steps. A refused frame (bad index, not a JPEG of the session's size,
   // corrupt) returns an error and leaves the filter exactly as it was.
+  // `next_jpeg`, when given, is the frame the caller will send next: its
+  // decode and evidence then run on a side thread during this frame's filter
+  // step, and the next call with the same bytes uses them. The answers are the
+  // same with or without it; only the time changes.
   absl::StatusOr<FrameResult> ProcessJpeg(int64_t frame_index,
-                                          std::string_view jpeg);
+                                          std::string_view jpeg,
+                                          std::string_view next_jpeg = {});
 
   // Threads (at most SessionConfig::filter.threads) the next frames use.
   void SetActiveThreads(int threads) { filter_->SetActiveThreads(threads); }
@@ -81,8 +88,18 @@ class TrackingSession {
                   std::unique_ptr<EvidenceExtractor> extractor,
                   std::unique_ptr<ParticleFilter> filter);
   absl::Status CheckIndex(int64_t frame_index) const;
-  absl::StatusOr<FrameResult> Track(int64_t frame_index, const cv::Mat& bgr,
-                                    int64_t decode_us, int64_t start_ns);
+  // A frame's evidence (or why it has none) and what it cost.
+  struct PreparedFrame {
+    absl::StatusOr<ImageEvidence> evidence =
+        absl::FailedPreconditionError("not prepared");
+    int64_t decode_us = 0, evidence_us = 0;
+  };
+  // The evidence depends only on the bytes and the box searched near.
+  PreparedFrame Prepare(const JpegDecoder& decoder, std::string_view jpeg,
+                        const cv::Rect& near) const;
+  absl::StatusOr<FrameResult> Track(int64_t frame_index, ImageEvidence evidence,
+                                    const PreparedFrame& costs,
+                                    int64_t start_ns);
 
   SessionConfig config_;
   Camera camera_;
@@ -91,6 +108,12 @@ class TrackingSession {
   std::unique_ptr<ParticleFilter> filter_;
   ImageEvidence last_evidence_;
   int64_t frames_processed_ = 0, frames_failed_ = 0, last_frame_index_ = -1;
+  // The look-ahead: the next frame's evidence, made beside a filter step.
+  JpegDecoder side_decoder_;
+  std::string lookahead_jpeg_;
+  cv::Rect lookahead_near_;
+  std::optional<PreparedFrame> lookahead_;
+  SideTask side_;  // last: its thread stops before the members it reads go
 };
 
 }  // namespace posestream::core

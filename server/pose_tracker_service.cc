@@ -1,5 +1,6 @@
 #include "server/pose_tracker_service.h"
 
+#include <deque>
 #include <optional>
 #include <vector>
 
@@ -44,72 +45,71 @@ std::string SessionIdOf(const grpc::CallbackServerContext* ctx) {
 
 }  // namespace
 
-// One Track stream. States: reading (waiting for the client's next frame),
-// working (a worker is tracking it), writing (its answer is on the wire): one
-// at a time. Finish is always called outside mu_, once (guarded by finished_),
-// because OnDone deletes the reactor.
+// One Track stream, as a small pipeline: one read is kept outstanding while
+// up to kInbox frames wait, one frame is tracked at a time, and its answer
+// goes out while the next is tracked. While a frame is tracked, the frame
+// after it (when already received) is handed to the session as its look-ahead,
+// so its decode and evidence overlap the filter step. The bounds keep a client
+// that stops reading from costing more than a few frames and answers: reads
+// stop when the inbox is full, and work stops while kOutbox answers wait.
+// Finish is always called outside mu_, once (guarded by finished_), because
+// OnDone deletes the reactor.
 class TrackReactor final
     : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate> {
  public:
   TrackReactor(PoseTrackerService* service, std::shared_ptr<SessionEntry> entry)
       : service_(service), entry_(std::move(entry)) {
     service_->Register(this);
-    StartRead(&frame_);
+    reading_ = true;
+    StartRead(&incoming_);
   }
 
-  // For draining: claims the finish of a stream that waits for the client, so
-  // that the caller can Finish it; a stream with a frame in flight answers it
-  // first and then finishes by itself (OnWriteDone sees the drain).
+  // For draining: claims the finish of a stream that has nothing of its own
+  // in flight (it waits for the client); a stream tracking or writing answers
+  // what it has and then finishes by itself (it sees the drain).
   bool ClaimForDrain() {
     std::lock_guard<std::mutex> lock(mu_);
-    if (finished_ || state_ != State::kReading) return false;
+    if (finished_ || acting_ > 0 || working_ || writing_ || !outbox_.empty())
+      return false;
     finished_ = true;
     return true;
   }
 
   void OnReadDone(bool ok) override {
-    std::optional<grpc::Status> finish;
+    Actions next;
     {
       std::lock_guard<std::mutex> lock(mu_);
+      reading_ = false;
       if (finished_) return;
-      if (!ok) {  // the client half-closed or went away
-        finished_ = true;
-        finish = service_->draining() ? Unavailable() : grpc::Status::OK;
+      if (ok) {
+        inbox_.push_back(std::move(incoming_));
+        incoming_.Clear();
       } else {
-        state_ = State::kWorking;
+        client_done_ = true;  // the client half-closed or went away
       }
+      next = Plan();
     }
-    if (finish) {
-      Finish(*finish);
-    } else {
-      service_->workers_->Submit([this] { Work(); });
-    }
+    Act(next);
   }
 
   void OnWriteDone(bool ok) override {
-    std::optional<grpc::Status> finish;
+    Actions next;
     {
       std::lock_guard<std::mutex> lock(mu_);
+      writing_ = false;
       if (finished_) return;
-      if (!ok || service_->draining()) {
-        finished_ = true;
-        finish = ok ? Unavailable()
-                    : grpc::Status(grpc::StatusCode::CANCELLED,
-                                   "the client stopped reading");
-      } else {
-        state_ = State::kReading;
+      if (!ok) {
+        end_ = grpc::Status(grpc::StatusCode::CANCELLED,
+                            "the client stopped reading");
       }
+      next = Plan();
     }
-    if (finish) {
-      Finish(*finish);
-    } else {
-      StartRead(&frame_);
-    }
+    Act(next);
   }
 
   void OnDone() override {
     LogLine(absl::StrCat("stream on session ", entry_->id,
-                         " ended after frame ", frame_.frame_index()));
+                         " ended after frame ", last_index_));
     service_->sessions_->ReleaseStream(entry_);
     service_->Unregister(this);
     delete this;
@@ -121,68 +121,147 @@ class TrackReactor final
   }
 
  private:
-  enum class State { kReading, kWorking, kWriting };
+  static constexpr std::size_t kInbox = 2;   // frames received, not tracked
+  static constexpr std::size_t kOutbox = 1;  // answers waiting for the wire
 
-  void Work() {
-    {
-      std::lock_guard<std::mutex> session_lock(entry_->mu);
-      if (IsRetry()) {
-        answer_.ParseFromString(entry_->last_answer);
-      } else {
-        Track();
-      }
+  // What Plan decided, done by Act outside mu_.
+  struct Actions {
+    bool read = false, work = false, write = false;
+  };
+
+  // Under mu_: starts whatever can go on now. The caller must then Act, which
+  // also finishes the stream when that is due.
+  Actions Plan() {
+    Actions a;
+    ++acting_;
+    const bool stopping = end_.has_value() || service_->draining();
+    if (!writing_ && !outbox_.empty() && !end_) {
+      writing_ = true;
+      on_wire_ = std::move(outbox_.front());
+      outbox_.pop_front();
+      a.write = true;
     }
+    if (!working_ && !stopping && !inbox_.empty() && outbox_.size() < kOutbox) {
+      working_ = true;
+      a.work = true;
+    }
+    if (!reading_ && !client_done_ && !stopping && inbox_.size() < kInbox) {
+      reading_ = true;
+      a.read = true;
+    }
+    return a;
+  }
+
+  // Under mu_: the status to finish with, when the stream is over and no
+  // thread will touch the reactor again. A frame being tracked always gets to
+  // its end first (OnDone deletes the reactor); a read or write still on the
+  // wire does not matter, as OnDone waits for its reaction.
+  std::optional<grpc::Status> FinishDue() {
+    if (finished_ || acting_ > 0 || working_) return std::nullopt;
+    std::optional<grpc::Status> status;
+    const bool answered = !writing_ && outbox_.empty();
+    if (end_) {
+      status = end_;
+    } else if (answered && service_->draining()) {
+      status = Unavailable();
+    } else if (answered && client_done_ && inbox_.empty()) {
+      status = grpc::Status::OK;
+    }
+    if (status) finished_ = true;
+    return status;
+  }
+
+  // Starts what Plan decided outside mu_, then finishes if that is due.
+  // Nothing touches the reactor after Finish.
+  void Act(const Actions& a) {
+    if (a.write) StartWrite(&on_wire_);
+    if (a.read) StartRead(&incoming_);
+    if (a.work) service_->workers_->Submit([this] { Work(); });
+    std::optional<grpc::Status> finish;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      state_ = State::kWriting;
+      --acting_;
+      finish = FinishDue();
     }
-    StartWrite(&answer_);
+    if (finish) Finish(*finish);
+  }
+
+  void Work() {
+    v1::Frame frame;
+    std::string next_jpeg;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      frame = std::move(inbox_.front());
+      inbox_.pop_front();
+      if (!inbox_.empty()) next_jpeg = inbox_.front().jpeg();
+    }
+    v1::PoseEstimate answer;
+    {
+      std::lock_guard<std::mutex> session_lock(entry_->mu);
+      if (IsRetry(frame)) {
+        answer.ParseFromString(entry_->last_answer);
+      } else {
+        Track(frame, next_jpeg, &answer);
+      }
+    }
+    Actions next;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      working_ = false;
+      last_index_ = frame.frame_index();
+      outbox_.push_back(std::move(answer));
+      next = Plan();
+    }
+    Act(next);
   }
 
   // The client sent the last tracked frame again, the same bytes (its answer
   // was lost in a restart or a hand-over): it gets the same answer, and the
   // filter does not step twice.
-  bool IsRetry() const {
+  bool IsRetry(const v1::Frame& frame) const {
     return !entry_->last_answer.empty() &&
-           frame_.frame_index() == entry_->tracker->last_frame_index() &&
-           Crc32(frame_.jpeg()) == entry_->last_frame_crc;
+           frame.frame_index() == entry_->tracker->last_frame_index() &&
+           Crc32(frame.jpeg()) == entry_->last_frame_crc;
   }
 
-  // Tracks frame_ into answer_; the caller holds the session's lock.
-  void Track() {
-    {
-      // A session may use the workers that no other frame is using now.
-      const int busy = ++service_->frames_in_work_;
-      entry_->tracker->SetActiveThreads(
-          std::max(1, service_->workers_->size() / busy));
-      absl::StatusOr<core::FrameResult> result =
-          entry_->tracker->ProcessJpeg(frame_.frame_index(), frame_.jpeg());
-      --service_->frames_in_work_;
-      entry_->last_used = std::chrono::steady_clock::now();
-      if (result.ok()) {
-        wire::FillEstimate(*result, &answer_);
-        answer_.SerializeToString(&entry_->last_answer);
-        entry_->last_frame_crc = Crc32(frame_.jpeg());
-        service_->metrics_->RecordFrame(*result);
-        service_->sessions_->AfterFrame(*entry_);
-      } else {
-        answer_.Clear();
-        answer_.set_frame_index(frame_.frame_index());
-        const grpc::Status s = ToGrpcStatus(result.status());
-        answer_.mutable_error()->set_code(static_cast<int>(s.error_code()));
-        answer_.mutable_error()->set_message(s.error_message());
-        service_->metrics_->RecordFrameError(CodeName(s.error_code()));
-      }
+  // Tracks `frame` into `answer`; the caller holds the session's lock.
+  void Track(const v1::Frame& frame, const std::string& next_jpeg,
+             v1::PoseEstimate* answer) {
+    // A session may use the workers that no other frame is using now.
+    const int busy = ++service_->frames_in_work_;
+    entry_->tracker->SetActiveThreads(
+        std::max(1, service_->workers_->size() / busy));
+    absl::StatusOr<core::FrameResult> result = entry_->tracker->ProcessJpeg(
+        frame.frame_index(), frame.jpeg(), next_jpeg);
+    --service_->frames_in_work_;
+    entry_->last_used = std::chrono::steady_clock::now();
+    if (result.ok()) {
+      wire::FillEstimate(*result, answer);
+      answer->SerializeToString(&entry_->last_answer);
+      entry_->last_frame_crc = Crc32(frame.jpeg());
+      service_->metrics_->RecordFrame(*result);
+      service_->sessions_->AfterFrame(*entry_);
+    } else {
+      answer->set_frame_index(frame.frame_index());
+      const grpc::Status s = ToGrpcStatus(result.status());
+      answer->mutable_error()->set_code(static_cast<int>(s.error_code()));
+      answer->mutable_error()->set_message(s.error_message());
+      service_->metrics_->RecordFrameError(CodeName(s.error_code()));
     }
   }
 
   PoseTrackerService* service_;
   std::shared_ptr<SessionEntry> entry_;
   std::mutex mu_;
-  State state_ = State::kReading;
-  bool finished_ = false;
-  v1::Frame frame_;
-  v1::PoseEstimate answer_;
+  bool reading_ = false, working_ = false, writing_ = false;
+  bool client_done_ = false, finished_ = false;
+  int acting_ = 0;  // threads between a Plan and the end of its Act
+  std::optional<grpc::Status> end_;  // a failure that ends the stream
+  int64_t last_index_ = -1;          // of the last frame tracked, for the log
+  v1::Frame incoming_;               // the outstanding read's target
+  std::deque<v1::Frame> inbox_;      // received, waiting to be tracked
+  std::deque<v1::PoseEstimate> outbox_;  // answers waiting to be written
+  v1::PoseEstimate on_wire_;             // the answer being written
 };
 
 // A stream that ends at once with a status.
