@@ -80,11 +80,8 @@ void BM_CriteriaPerParticle(benchmark::State& state) {
   auto lik = *Likelihood::Create({}, *s.camera, s.model.shape,
                                  s.model.joint_bounds, 0.25);
   const Joints& pose = s.walk[100].joints;
-  Joints2d px;
   for (auto _ : state) {
-    const bool ok = lik->ProjectJoints(pose, &px) &&
-                    lik->LimbsInside(px, s.evidence) &&
-                    lik->HeadAndFootInBounds(px, s.evidence);
+    const bool ok = lik->PassesCriteria(pose, s.evidence, true, true);
     benchmark::DoNotOptimize(ok);
   }
 }

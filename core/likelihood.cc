@@ -9,6 +9,17 @@
 namespace posestream::core {
 namespace {
 
+// std::lround (halves away from zero) without its library call; false for
+// values no image has a pixel at (including NaN).
+bool RoundToPixel(double x, int* out) {
+  if (!(std::abs(x) < 1e9)) return false;
+  const double whole = std::floor(x);
+  const double fraction = x - whole;  // exact
+  *out = static_cast<int>(whole) +
+         (fraction > 0.5 || (fraction == 0.5 && x > 0) ? 1 : 0);
+  return true;
+}
+
 constexpr int kLimbs[8][2] = {{kLShoulder, kLElbow}, {kLElbow, kLWrist},
                               {kRShoulder, kRElbow}, {kRElbow, kRWrist},
                               {kLHip, kLKnee},       {kLKnee, kLAnkle},
@@ -67,6 +78,29 @@ bool Likelihood::ProjectJoints(const Joints& world, Joints2d* pixels) const {
   return true;
 }
 
+bool Likelihood::PassesCriteria(const Joints& world, const ImageEvidence& e,
+                                bool limbs_inside, bool head_and_foot) const {
+  Joints2d px;
+  const auto project = [&](int j) {
+    Eigen::Vector2d p;
+    if (!camera_.ProjectCameraPoint(camera_.WorldToCamera(world.col(j)), &p))
+      return false;
+    px.col(j) = p;
+    return true;
+  };
+  if (head_and_foot) {
+    if (!project(kHead) || !project(kLAnkle) || !project(kRAnkle) ||
+        !HeadAndFootInBounds(px, e))
+      return false;
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    const bool done =
+        head_and_foot && (j == kHead || j == kLAnkle || j == kRAnkle);
+    if (!done && !project(j)) return false;
+  }
+  return !limbs_inside || LimbsInside(px, e);
+}
+
 bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {
   if (!e.has_person) return true;  // nothing to test against
   const int n = options_.limb_samples;
@@ -75,9 +109,9 @@ bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d p =
           a + (b - a) * (static_cast<double>(i) / (n - 1));
-      const int u = static_cast<int>(std::lround(p.x())),
-                v = static_cast<int>(std::lround(p.y()));
-      if (u < 0 || v < 0 || u >= e.dilated.cols || v >= e.dilated.rows)
+      int u, v;
+      if (!RoundToPixel(p.x(), &u) || !RoundToPixel(p.y(), &v) || u < 0 ||
+          v < 0 || u >= e.dilated.cols || v >= e.dilated.rows)
         return false;
       if (!e.dilated.at<uint8_t>(v, u)) return false;
     }

@@ -40,6 +40,12 @@ class Likelihood {
   // Projects world joints (mm) to full-resolution pixels; false if any is
   // behind the camera.
   bool ProjectJoints(const Joints& world, Joints2d* pixels) const;
+  // The enabled criteria as the filter applies them: criterion II first,
+  // with only the three joints it reads projected, then the other joints and
+  // criterion I. The same answer as ProjectJoints (false if any joint is
+  // behind the camera) followed by the enabled criteria.
+  bool PassesCriteria(const Joints& world, const ImageEvidence& evidence,
+                      bool limbs_inside, bool head_and_foot) const;
   // Criterion I: points along the projected upper and lower arms and legs all
   // lie inside the dilated silhouette.
   bool LimbsInside(const Joints2d& pixels, const ImageEvidence& evidence) const;

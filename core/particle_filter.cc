@@ -285,14 +285,8 @@ bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
   *joints = JointsOf(p);
   if (options_.algorithm != Algorithm::kIcpf) return true;
   if (!options_.limb_constraint && !options_.joint_constraint) return true;
-  Joints2d px;
-  if (!likelihood_->ProjectJoints(*joints, &px)) return false;
-  // Criterion II first: it reads three joints, criterion I forty points.
-  if (options_.joint_constraint && !likelihood_->HeadAndFootInBounds(px, e))
-    return false;
-  if (options_.limb_constraint && !likelihood_->LimbsInside(px, e))
-    return false;
-  return true;
+  return likelihood_->PassesCriteria(*joints, e, options_.limb_constraint,
+                                     options_.joint_constraint);
 }
 
 void ParticleFilter::RunSwarm(const ImageEvidence& e, Eigen::VectorXd* cost,

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "core/synth_motion.h"
 #include "tests/test_cameras.h"
@@ -134,6 +135,35 @@ TEST_F(LikelihoodTest, CriterionTwoRejectsAPoseShrunkInsideTheSilhouette) {
   Likelihood::NormalisedHeadFoot(px, e.bounds, &head, &foot);
   EXPECT_GT(head, bounds_.head_max);
   EXPECT_LT(foot, bounds_.foot_min);
+}
+
+// The filter's staged criteria give the same answer as projecting every joint
+// and then testing the enabled criteria, for poses that pass and fail each.
+TEST_F(LikelihoodTest, StagedCriteriaEqualTheCriteriaOneByOne) {
+  const ImageEvidence e = EvidenceOf(pose_);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> mm(0, 120);
+  int passed = 0, failed = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    Joints pose = pose_;
+    for (int j = 0; j < kNumJoints; ++j)
+      pose.col(j) += Eigen::Vector3d(mm(rng), mm(rng), mm(rng));
+    if (trial % 50 == 0) pose.row(1).array() -= 20000;  // behind the camera
+    Joints2d px;
+    const bool projected = lik_->ProjectJoints(pose, &px);
+    for (const bool limbs : {false, true}) {
+      for (const bool head_foot : {false, true}) {
+        const bool expected =
+            projected && (!head_foot || lik_->HeadAndFootInBounds(px, e)) &&
+            (!limbs || lik_->LimbsInside(px, e));
+        EXPECT_EQ(lik_->PassesCriteria(pose, e, limbs, head_foot), expected)
+            << "trial " << trial;
+        (expected ? passed : failed)++;
+      }
+    }
+  }
+  EXPECT_GT(passed, 100);
+  EXPECT_GT(failed, 100);
 }
 
 TEST_F(LikelihoodTest, RefusesBadOptions) {
