@@ -20,10 +20,13 @@ bool RoundToPixel(double x, int* out) {
   return true;
 }
 
-constexpr int kLimbs[8][2] = {{kLShoulder, kLElbow}, {kLElbow, kLWrist},
-                              {kRShoulder, kRElbow}, {kRElbow, kRWrist},
-                              {kLHip, kLKnee},       {kLKnee, kLAnkle},
-                              {kRHip, kRKnee},       {kRKnee, kRAnkle}};
+// Criterion I's segments, forearms and shins first and each from its far
+// end: hands and feet leave the silhouette most often, so a failing particle
+// is found after few points. The order cannot change the answer.
+constexpr int kLimbs[8][2] = {{kLElbow, kLWrist},    {kRElbow, kRWrist},
+                              {kLKnee, kLAnkle},     {kRKnee, kRAnkle},
+                              {kLShoulder, kLElbow}, {kRShoulder, kRElbow},
+                              {kLHip, kLKnee},       {kRHip, kRKnee}};
 
 }  // namespace
 
@@ -106,7 +109,7 @@ bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {
   const int n = options_.limb_samples;
   for (const auto& limb : kLimbs) {
     const Eigen::Vector2d a = px.col(limb[0]), b = px.col(limb[1]);
-    for (int i = 0; i < n; ++i) {
+    for (int i = n - 1; i >= 0; --i) {
       const Eigen::Vector2d p =
           a + (b - a) * (static_cast<double>(i) / (n - 1));
       int u, v;
