@@ -65,9 +65,12 @@ absl::Status Bad(absl::string_view what) {
 
 }  // namespace
 
-LocalJoints MotionModel::Reconstruct(const Eigen::VectorXd& g) const {
-  const Eigen::VectorXd p = mean + basis * g;
-  return Eigen::Map<const LocalJoints>(p.data());
+LocalJoints MotionModel::Reconstruct(
+    Eigen::Ref<const Eigen::VectorXd> g) const {
+  // Into the result directly: the filter reconstructs every candidate.
+  LocalJoints local;
+  Eigen::Map<Eigen::VectorXd>(local.data(), local.size()) = mean + basis * g;
+  return local;
 }
 
 Eigen::VectorXd MotionModel::Coefficients(const LocalJoints& local) const {

@@ -60,7 +60,7 @@ struct MotionModel {
 
   int dims() const { return static_cast<int>(basis.cols()); }
   // v0 + V g, as 14 body-frame joints (mm).
-  LocalJoints Reconstruct(const Eigen::VectorXd& g) const;
+  LocalJoints Reconstruct(Eigen::Ref<const Eigen::VectorXd> g) const;
   // V^T (p - v0): the PCA coefficients of body-frame joints.
   Eigen::VectorXd Coefficients(const LocalJoints& local) const;
   // Clamps every coefficient into its bounds.

@@ -67,7 +67,7 @@ class FaultTest : public ::testing::Test {
   std::unique_ptr<v1::PoseTracker::Stub> stub_;
 };
 
-TEST_F(FaultTest, AClientThatNeverReadsHoldsOneFrameAndStallsNoOne) {
+TEST_F(FaultTest, AClientThatNeverReadsIsBoundedAndStallsNoOne) {
   Start();
   ASSERT_TRUE(Create(Light("stalled")).ok());
   ASSERT_TRUE(Create(Request("healthy")).ok());
