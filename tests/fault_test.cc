@@ -42,8 +42,7 @@ class FaultTest : public ::testing::Test {
   }
   grpc::Status Create(const v1::CreateSessionRequest& r) {
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() +
-                     std::chrono::seconds(30));
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
     v1::Session s;
     return stub_->CreateSession(&ctx, r, &s);
   }
@@ -109,20 +108,26 @@ TEST_F(FaultTest, AClientThatNeverReadsIsBoundedAndStallsNoOne) {
   }
   healthy->WritesDone();
   EXPECT_TRUE(healthy->Finish().ok());
-  // The server reads a stream's next frame only after its answer is written,
-  // so once the unread answers fill the stream's flow-control window the
-  // stream stops: what the server holds for it is bounded however long the
-  // client stalls.
+  // The server stops reading a stream while two of its frames wait and stops
+  // tracking while one answer waits for the wire, so once the unread answers
+  // fill the stream's flow-control window the stream stops: what the server
+  // holds for it is bounded however long the client stalls.
   int accepted = written;
-  const auto give_up = Clock::now() + std::chrono::seconds(60);
+  const auto give_up = Clock::now() + TestDeadline(60);
   for (;;) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
     if (written == accepted || Clock::now() > give_up) break;
     accepted = written;
   }
-  EXPECT_EQ(written.load(), accepted) << "writes still flowing after 60 s";
+  EXPECT_EQ(written.load(), accepted)
+      << "writes still flowing after the deadline";
   EXPECT_LT(accepted, 5000000);  // a few MB of frames and answers held
-  EXPECT_LT(worst_ms, 1000);
+  // A latency bound means nothing at a sanitizer's speed (there, one
+  // connection's transport falls minutes behind the flood); the normal build
+  // holds it.
+  if (TestTimeScale() == 1) {
+    EXPECT_LT(worst_ms, 1000);
+  }
   std::printf(
       "stalled client got %d frames onto the wire; healthy worst %.1f ms\n",
       accepted, worst_ms);

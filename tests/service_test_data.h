@@ -28,10 +28,12 @@ inline const std::string kDataset = POSESTREAM_TEST_DATASET;
 
 // Call deadlines of the service tests, times POSESTREAM_TEST_DEADLINE_SCALE
 // (scripts/sanitize sets it: ThreadSanitizer runs them 5-15 times slower).
-inline std::chrono::seconds TestDeadline(int seconds) {
+inline int TestTimeScale() {
   const char* scale = std::getenv("POSESTREAM_TEST_DEADLINE_SCALE");
-  return std::chrono::seconds(seconds *
-                              (scale ? std::max(1, std::atoi(scale)) : 1));
+  return scale ? std::max(1, std::atoi(scale)) : 1;
+}
+inline std::chrono::seconds TestDeadline(int seconds) {
+  return std::chrono::seconds(seconds * TestTimeScale());
 }
 
 inline std::string Jpeg(const cv::Mat& image) {
