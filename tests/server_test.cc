@@ -129,6 +129,58 @@ TEST_F(ServerTest, HundredFramesInOrderEqualToOffline) {
   EXPECT_EQ(info.last_frame_index(), 99);
 }
 
+// A client that writes all its frames before reading: the stream reads ahead
+// and each session makes the next frame's evidence beside the filter step. The
+// answers are the offline tracker's, in order.
+TEST_F(ServerTest, FramesWrittenAheadGetTheOfflineAnswersInOrder) {
+  const std::string id = Create("ahead");
+  auto offline = Offline();
+  Stream s = Open(id);
+  const int n = 30;
+  std::thread writer([&] {
+    for (int f = 0; f < n; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg(TestData().frames[f]);
+      EXPECT_TRUE(s.rw->Write(frame));
+    }
+    s.rw->WritesDone();
+  });
+  for (int f = 0; f < n; ++f) {
+    v1::PoseEstimate e;
+    ASSERT_TRUE(s.rw->Read(&e));
+    ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
+  }
+  writer.join();
+  EXPECT_TRUE(s.rw->Finish().ok());
+}
+
+// The look-ahead is only a cache: a right, a wrong or a broken next frame
+// leaves every answer as a session without look-ahead gives it.
+TEST(TrackingSessionTest, LookAheadNeverChangesAnAnswer) {
+  const auto& frames = TestData().frames;
+  auto plain = Offline(), right = Offline(), wrong = Offline(),
+       broken = Offline();
+  for (int f = 0; f < 12; ++f) {
+    const core::FrameResult expected = *plain->ProcessJpeg(f, frames[f]);
+    const std::pair<core::TrackingSession*, std::string> runs[] = {
+        {right.get(), frames[f + 1]},
+        {wrong.get(), frames[f + 7]},
+        {broken.get(), "not a JPEG"}};
+    for (const auto& [session, next] : runs) {
+      absl::StatusOr<core::FrameResult> r =
+          session->ProcessJpeg(f, frames[f], next);
+      ASSERT_TRUE(r.ok()) << r.status();
+      EXPECT_EQ(r->estimate.joints, expected.estimate.joints) << "frame " << f;
+    }
+  }
+  // A frame refused at decode is refused the same way when it was looked at
+  // ahead, and leaves the session as it was.
+  absl::StatusOr<core::FrameResult> refused =
+      broken->ProcessJpeg(12, "not a JPEG");
+  EXPECT_EQ(refused.status(), plain->ProcessJpeg(12, "not a JPEG").status());
+}
+
 TEST_F(ServerTest, BadFramesGetErrorsAndLeaveTheFilterAsItWas) {
   const std::string id = Create("bad");
   const auto& frames = TestData().frames;
