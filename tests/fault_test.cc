@@ -30,16 +30,8 @@ double ResidentMb() {
   return 0;
 }
 
-class FaultTest : public ::testing::Test {
+class FaultTest : public LocalServiceTest {
  protected:
-  void Start(TrackerServer::Options o = {}) {
-    o.address = "127.0.0.1:0";
-    server_ = *TrackerServer::Start(o, {{"walking", TestData().model}});
-    channel_ =
-        grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
-                            grpc::InsecureChannelCredentials());
-    stub_ = v1::PoseTracker::NewStub(channel_);
-  }
   grpc::Status Create(const v1::CreateSessionRequest& r) {
     grpc::ClientContext ctx;
     ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
@@ -60,14 +52,10 @@ class FaultTest : public ::testing::Test {
       r.mutable_background_jpeg()->RemoveLast();
     return r;
   }
-
-  std::unique_ptr<TrackerServer> server_;
-  std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<v1::PoseTracker::Stub> stub_;
 };
 
 TEST_F(FaultTest, AClientThatNeverReadsIsBoundedAndStallsNoOne) {
-  Start();
+  StartLocalService();
   ASSERT_TRUE(Create(Light("stalled")).ok());
   ASSERT_TRUE(Create(Request("healthy")).ok());
   // The stalled client writes frames as fast as flow control lets it and
@@ -138,7 +126,7 @@ TEST_F(FaultTest, AClientThatNeverReadsIsBoundedAndStallsNoOne) {
 }
 
 TEST_F(FaultTest, SessionChurnReturnsMemoryAndLeaksNoSession) {
-  Start();
+  StartLocalService();
   const std::string& frame = TestData().frames[0];
   auto cycle = [&](int i) {
     const std::string id = "churn-" + std::to_string(i);
@@ -179,7 +167,7 @@ TEST_F(FaultTest, SessionChurnReturnsMemoryAndLeaksNoSession) {
 TEST_F(FaultTest, OverloadPastTheSessionLimitIsOnlyResourceExhausted) {
   TrackerServer::Options o;
   o.sessions.max_sessions = 4;
-  Start(o);
+  StartLocalService(o);
   std::vector<std::thread> clients;
   std::atomic<int> ok{0}, exhausted{0}, other{0};
   for (int i = 0; i < 24; ++i) {

@@ -48,17 +48,9 @@ std::string HttpGet(int port, const std::string& path) {
   return out;
 }
 
-class ServerTest : public testing::Test {
+class ServerTest : public LocalServiceTest {
  protected:
-  void StartServer(TrackerServer::Options o = {}) {
-    o.address = "127.0.0.1:0";
-    server_ = *TrackerServer::Start(o, {{"walking", TestData().model}});
-    channel_ =
-        grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
-                            grpc::InsecureChannelCredentials());
-    stub_ = v1::PoseTracker::NewStub(channel_);
-  }
-  void SetUp() override { StartServer(); }
+  void SetUp() override { StartLocalService(); }
 
   std::string Create(const std::string& id, int particles = 60) {
     grpc::ClientContext ctx;
@@ -104,10 +96,6 @@ class ServerTest : public testing::Test {
     EXPECT_TRUE(serving.ok()) << serving.status();
     return serving.value_or(false);
   }
-
-  std::unique_ptr<TrackerServer> server_;
-  std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<v1::PoseTracker::Stub> stub_;
 };
 
 TEST_F(ServerTest, HundredFramesInOrderEqualToOffline) {
@@ -260,7 +248,7 @@ TEST_F(ServerTest, SessionLimitGivesResourceExhausted) {
   TrackerServer::Options o;
   o.sessions.max_sessions = 2;
   server_.reset();
-  StartServer(o);
+  StartLocalService(o);
   Create("a");
   Create("b");
   grpc::ClientContext ctx;
@@ -312,7 +300,7 @@ TEST_F(ServerTest, IdleSessionIsReaped) {
   o.sessions.session_ttl = milliseconds(200);
   o.reap_interval = milliseconds(50);
   server_.reset();
-  StartServer(o);
+  StartLocalService(o);
   const std::string id = Create("idle");
   v1::GetSessionRequest get;
   get.set_session_id(id);
@@ -352,7 +340,7 @@ TEST_F(ServerTest, MetricsAreServedAsPrometheusText) {
   TrackerServer::Options o;
   o.metrics_address = "127.0.0.1:0";
   server_.reset();
-  StartServer(o);
+  StartLocalService(o);
   const std::string id = Create("metered");
   Stream s = Open(id);
   Send(s, 0, TestData().frames[0]);
@@ -382,7 +370,7 @@ TEST_F(ServerTest, RefusesOversizedMessagesAndTooManyBackgroundFrames) {
   o.max_message_bytes = 64 * 1024;
   o.sessions.max_background_frames = 5;
   server_.reset();
-  StartServer(o);
+  StartLocalService(o);
   grpc::ClientContext ctx;
   v1::Session s;
   // 20 background frames of ~30 KB: over the message limit.
@@ -404,7 +392,7 @@ TEST_F(ServerTest, KeepalivePingFloodsAreCutOff) {
   TrackerServer::Options o;
   o.min_ping_interval = std::chrono::milliseconds(5000);
   server_.reset();
-  StartServer(o);
+  StartLocalService(o);
   const std::string id = Create("pinger");
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 100);

@@ -21,6 +21,7 @@
 #include "core/tracking_session.h"
 #include "posestream/v1/tracker.grpc.pb.h"
 #include "proto/proto_conversion.h"
+#include "server/tracker_server.h"
 
 namespace posestream::server {
 
@@ -116,6 +117,27 @@ inline void ExpectSame(const v1::PoseEstimate& e, const core::FrameResult& r) {
     EXPECT_EQ(e.pose().joints(j).z(), r.estimate.joints(2, j));
   }
 }
+
+// A fixture whose tests talk to a server on a free loopback port that serves
+// the test model, through an insecure channel.
+class LocalServiceTest : public testing::Test {
+ protected:
+  void StartLocalService(TrackerServer::Options o = {}) {
+    o.address = "127.0.0.1:0";
+    absl::StatusOr<std::unique_ptr<TrackerServer>> s =
+        TrackerServer::Start(o, {{"walking", TestData().model}});
+    ASSERT_TRUE(s.ok()) << s.status();
+    server_ = std::move(*s);
+    channel_ =
+        grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
+                            grpc::InsecureChannelCredentials());
+    stub_ = v1::PoseTracker::NewStub(channel_);
+  }
+
+  std::unique_ptr<TrackerServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::PoseTracker::Stub> stub_;
+};
 
 }  // namespace posestream::server
 

@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class SnapshotTest : public ::testing::Test {
+class SnapshotTest : public LocalServiceTest {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
@@ -34,17 +34,10 @@ class SnapshotTest : public ::testing::Test {
 
   void Start(int every_frames = 0, bool restore_on_start = true) {
     TrackerServer::Options o;
-    o.address = "127.0.0.1:0";
     o.sessions.snapshot_dir = dir_.string();
     o.sessions.snapshot_every_frames = every_frames;
     o.sessions.restore_on_start = restore_on_start;
-    absl::StatusOr<std::unique_ptr<TrackerServer>> s =
-        TrackerServer::Start(o, {{"walking", TestData().model}});
-    ASSERT_TRUE(s.ok()) << s.status();
-    server_ = std::move(*s);
-    stub_ = v1::PoseTracker::NewStub(
-        grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
-                            grpc::InsecureChannelCredentials()));
+    StartLocalService(o);
   }
   void Create(const std::string& id) {
     grpc::ClientContext ctx;
@@ -85,8 +78,6 @@ class SnapshotTest : public ::testing::Test {
     return out;
   }
   fs::path dir_;
-  std::unique_ptr<TrackerServer> server_;
-  std::unique_ptr<v1::PoseTracker::Stub> stub_;
 };
 
 TEST_F(SnapshotTest, ARestartedServerContinuesTheSessionExactly) {
