@@ -52,7 +52,7 @@ cv::Mat SilhouetteAtRenderScale(const cv::Mat& silhouette,
   cv::Mat resized = cv::Mat::zeros(small, CV_8U);
   if (bounds.area() <= 0) return resized;
   const int k = silhouette.cols / std::max(1, small.width);
-  if (k < 1 || small.width * k != silhouette.cols ||
+  if (small.width * k != silhouette.cols ||
       small.height * k != silhouette.rows) {
     cv::resize(silhouette, resized, small, 0, 0, cv::INTER_AREA);
   } else {

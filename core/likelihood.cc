@@ -71,12 +71,18 @@ Likelihood::Likelihood(const Options& options, const Camera& camera,
       bounds_(bounds),
       renderer_(std::move(renderer)) {}
 
+bool Likelihood::ProjectJoint(const Joints& world, int j,
+                              Joints2d* pixels) const {
+  Eigen::Vector2d px;
+  if (!camera_.ProjectCameraPoint(camera_.WorldToCamera(world.col(j)), &px))
+    return false;
+  pixels->col(j) = px;
+  return true;
+}
+
 bool Likelihood::ProjectJoints(const Joints& world, Joints2d* pixels) const {
   for (int j = 0; j < kNumJoints; ++j) {
-    Eigen::Vector2d px;
-    if (!camera_.ProjectCameraPoint(camera_.WorldToCamera(world.col(j)), &px))
-      return false;
-    pixels->col(j) = px;
+    if (!ProjectJoint(world, j, pixels)) return false;
   }
   return true;
 }
@@ -84,13 +90,7 @@ bool Likelihood::ProjectJoints(const Joints& world, Joints2d* pixels) const {
 bool Likelihood::PassesCriteria(const Joints& world, const ImageEvidence& e,
                                 bool limbs_inside, bool head_and_foot) const {
   Joints2d px;
-  const auto project = [&](int j) {
-    Eigen::Vector2d p;
-    if (!camera_.ProjectCameraPoint(camera_.WorldToCamera(world.col(j)), &p))
-      return false;
-    px.col(j) = p;
-    return true;
-  };
+  const auto project = [&](int j) { return ProjectJoint(world, j, &px); };
   if (head_and_foot) {
     if (!project(kHead) || !project(kLAnkle) || !project(kRAnkle) ||
         !HeadAndFootInBounds(px, e))

@@ -70,6 +70,8 @@ class Likelihood {
   const Options& options() const { return options_; }
 
  private:
+  // Joint j of `world` (mm) into pixels->col(j); false behind the camera.
+  bool ProjectJoint(const Joints& world, int j, Joints2d* pixels) const;
   Likelihood(const Options& options, const Camera& camera,
              const BodyShape& shape, const JointBounds& bounds,
              double render_scale, std::unique_ptr<BodyRenderer> renderer);
