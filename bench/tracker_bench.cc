@@ -39,7 +39,7 @@ const Scene& TheScene() {
       seq.Append(f, s->walk[f].joints);
     s->model = *TrainMotionModel({seq});
     const SceneRenderer renderer(*s->camera, 7);
-    Rng rng(3);
+    SynthRng rng(3);
     for (int i = 0; i < 30; ++i)
       s->background.push_back(renderer.RenderEmpty(rng));
     s->frame = renderer.RenderPerson(s->walk[100], body,

@@ -15,6 +15,7 @@ add_library(posestream_core
   motion_model.cc
   pose.cc
   pose_csv.cc
+  random.cc
   renderer.cc
   skeleton.cc
   synth.cc

@@ -28,7 +28,7 @@ class Likelihood {
     double b = 0.5;        // weight of E_edge, per px
     double alpha = 0.5;    // Eq. 5's balance of model-only and image-only area
     int limb_samples = 5;  // points per limb segment for criterion I
-    int ring_points = 12;  // renderer cross-section points
+    int ring_points = 8;   // renderer cross-section points
     absl::Status Validate() const;
   };
 

@@ -110,7 +110,7 @@ absl::Status ParticleFilter::RestoreState(const FilterState& s) {
         particles_.rows(), "x", particles_.cols()));
   }
   if (!s.particles.allFinite() || !s.weights.allFinite() ||
-      (s.weights.array() < 0).any() || !std::isfinite(s.rng.spare))
+      (s.weights.array() < 0).any())
     return absl::InvalidArgumentError("filter state has invalid numbers");
   initialised_ = s.initialised;
   steps_taken_ = s.steps_taken;

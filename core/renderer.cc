@@ -122,10 +122,16 @@ absl::StatusOr<std::unique_ptr<BodyRenderer>> BodyRenderer::Create(
 }
 
 BodyRenderer::BodyRenderer(const Options& options) : options_(options) {
-  for (int i = 0; i < options.ring_points; ++i) {
-    const double a = 2 * std::numbers::pi * i / options.ring_points;
-    cos_.push_back(std::cos(a));
-    sin_.push_back(std::sin(a));
+  // A regular n-gon inscribed in a circle is narrower than the circle: its
+  // mean width is 2 r (n / pi) sin(pi / n). Widening its radius by the inverse
+  // gives a silhouette as wide as the solid's on average over the view angle
+  // (2.6 % wider at 8 points, 1.2 % at 12), so few points stay unbiased.
+  const int n = options.ring_points;
+  const double widen = std::numbers::pi / (n * std::sin(std::numbers::pi / n));
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * std::numbers::pi * i / n;
+    cos_.push_back(widen * std::cos(a));
+    sin_.push_back(widen * std::sin(a));
   }
 }
 

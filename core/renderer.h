@@ -32,7 +32,8 @@ class BodyRenderer {
  public:
   static constexpr int kMaxRingPoints = 256;
   struct Options {
-    // Points on each end cross-section; more is smoother and slower.
+    // Points on each end cross-section; more is smoother and slower. The
+    // polygon is widened to the cross-section's mean width.
     int ring_points = 16;
     absl::Status Validate() const;
   };

@@ -10,7 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "core/humaneva.h"
 #include "core/pose_csv.h"
-#include "core/random.h"
+#include "core/synth_random.h"
 #include "core/synth_motion.h"
 #include "core/synth_scene.h"
 #include "core/text_file.h"
@@ -101,7 +101,7 @@ absl::StatusOr<Calibration> SynthCalibration(const std::string& camera,
     return absl::InvalidArgumentError(
         absl::StrCat("synth: unknown camera '", camera, "' (C1, C2, C3)"));
   const CameraPlacement& p = kPlacements[index];
-  Rng rng(Rng::Derive(seed, 200 + index));
+  SynthRng rng(Rng::Derive(seed, 200 + index));
   const double azimuth = p.azimuth + 0.03 * rng.Normal();
   const double distance = p.distance + 60 * rng.Normal();
   const Eigen::Vector3d centre(distance * std::cos(azimuth),
@@ -148,7 +148,7 @@ absl::Status GenerateDataset(
     if (absl::Status s = MakeDirs((root / dir).string()); !s.ok()) return s;
   }
   // One subject: the body and clothes are the same in every trial.
-  Rng subject_rng(Rng::Derive(o.seed, 1));
+  SynthRng subject_rng(Rng::Derive(o.seed, 1));
   const SynthBody body =
       SynthBody::ForHeight(1710 + 80 * subject_rng.Uniform());
   const SynthAppearance look = SynthAppearance::FromSeed(o.seed);
@@ -160,7 +160,7 @@ absl::Status GenerateDataset(
   };
   std::vector<Trial> trials;
   {
-    Rng rng(Rng::Derive(o.seed, 2));
+    SynthRng rng(Rng::Derive(o.seed, 2));
     WalkOptions test;
     test.seed = Rng::Derive(o.seed, 11);
     test.frames = o.frames;
@@ -204,7 +204,7 @@ absl::Status GenerateDataset(
     const cv::Size size(camera->width(), camera->height());
 
     {
-      Rng rng(Rng::Derive(o.seed, 400 + ci));
+      SynthRng rng(Rng::Derive(o.seed, 400 + ci));
       const std::string path = BackgroundVideoPath(o.out_dir, cam_name);
       if (absl::Status s =
               WriteVideo(path, o.background_frames, size, o.fps, o.jpeg_quality,
@@ -218,7 +218,7 @@ absl::Status GenerateDataset(
       const Trial& t = trials[ti];
       if (t.number == 3 && !o.training_videos) continue;
       const TrialId id{subject, "Walking", t.number, cam_name};
-      Rng rng(Rng::Derive(o.seed, 1000 * t.number + ci));
+      SynthRng rng(Rng::Derive(o.seed, 1000 * t.number + ci));
       const auto& walk = walks[ti];
       if (absl::Status s = WriteVideo(
               VideoPath(o.out_dir, id), static_cast<int>(walk.size()), size,

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "absl/status/status.h"
-#include "core/random.h"
+#include "core/synth_random.h"
 
 namespace posestream::core {
 namespace {
@@ -36,7 +36,7 @@ double Bump(double phase, double centre, double width) {
 // ramp.
 class CycleNoise {
  public:
-  CycleNoise(Rng& rng, double spread, int cycles) {
+  CycleNoise(SynthRng& rng, double spread, int cycles) {
     for (int i = 0; i < cycles + 2; ++i)
       knots_.push_back(1.0 + spread * rng.Normal());
   }
@@ -89,7 +89,7 @@ absl::Status WalkOptions::Validate() const {
 absl::StatusOr<std::vector<WalkFrame>> GenerateWalk(const WalkOptions& o,
                                                     const SynthBody& b) {
   if (absl::Status s = o.Validate(); !s.ok()) return s;
-  Rng rng(o.seed);
+  SynthRng rng(o.seed);
   const double dt = 1.0 / o.fps;
   const int cycles =
       static_cast<int>(o.frames * dt * o.speed / o.stride_length) + 4;

@@ -234,7 +234,7 @@ cv::Rect ScreenBounds(const Camera& camera, const Vec3& centre, double radius) {
 }  // namespace
 
 SynthAppearance SynthAppearance::FromSeed(uint64_t seed) {
-  Rng rng(Rng::Derive(seed, 77));
+  SynthRng rng(Rng::Derive(seed, 77));
   // Saturated shirts and dark or blue trousers, as people wear them; the
   // palettes stay away from the room's beige floor.
   const cv::Vec3f shirts[] = {Bgr(40, 40, 180), Bgr(160, 90, 30),
@@ -293,7 +293,7 @@ SceneRenderer::SceneRenderer(const Camera& camera, uint64_t scene_seed)
   }
   cv::GaussianBlur(background_, background_, cv::Size(3, 3),
                    0.5);  // lens softness
-  Rng rng(Rng::Derive(scene_seed, 5));
+  SynthRng rng(Rng::Derive(scene_seed, 5));
   noise_.create(h + kNoiseMargin, w + kNoiseMargin, CV_16SC3);
   for (int y = 0; y < noise_.rows; ++y) {
     cv::Vec3s* row = noise_.ptr<cv::Vec3s>(y);
@@ -305,7 +305,7 @@ SceneRenderer::SceneRenderer(const Camera& camera, uint64_t scene_seed)
   }
 }
 
-void SceneRenderer::AddNoise(cv::Mat* frame, Rng& rng) const {
+void SceneRenderer::AddNoise(cv::Mat* frame, SynthRng& rng) const {
   const int ox = static_cast<int>(rng.Next() % kNoiseMargin),
             oy = static_cast<int>(rng.Next() % kNoiseMargin);
   const double gain = 1.0 + 0.004 * rng.Normal();
@@ -315,7 +315,7 @@ void SceneRenderer::AddNoise(cv::Mat* frame, Rng& rng) const {
   wide.convertTo(*frame, CV_8UC3);
 }
 
-cv::Mat SceneRenderer::RenderEmpty(Rng& rng) const {
+cv::Mat SceneRenderer::RenderEmpty(SynthRng& rng) const {
   cv::Mat frame = background_.clone();
   AddNoise(&frame, rng);
   return frame;
@@ -324,7 +324,7 @@ cv::Mat SceneRenderer::RenderEmpty(Rng& rng) const {
 cv::Mat SceneRenderer::RenderPerson(const WalkFrame& pose,
                                     const SynthBody& body,
                                     const SynthAppearance& look,
-                                    Rng& rng) const {
+                                    SynthRng& rng) const {
   const double s = body.height / 1750.0;
   const auto& j = pose.joints;
   std::vector<Ellipsoid> ellipsoids;

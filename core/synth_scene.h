@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/camera.h"
-#include "core/random.h"
+#include "core/synth_random.h"
 #include "core/synth_motion.h"
 
 namespace posestream::core {
@@ -30,13 +30,13 @@ class SceneRenderer {
   // The empty scene without noise (BGR, CV_8UC3).
   const cv::Mat& background() const { return background_; }
   // An empty-scene frame with sensor noise.
-  cv::Mat RenderEmpty(Rng& rng) const;
+  cv::Mat RenderEmpty(SynthRng& rng) const;
   // A frame with the person at `pose`.
   cv::Mat RenderPerson(const WalkFrame& pose, const SynthBody& body,
-                       const SynthAppearance& look, Rng& rng) const;
+                       const SynthAppearance& look, SynthRng& rng) const;
 
  private:
-  void AddNoise(cv::Mat* frame, Rng& rng) const;
+  void AddNoise(cv::Mat* frame, SynthRng& rng) const;
 
   Camera camera_;
   std::vector<Eigen::Vector3f> rays_;  // world-frame unit ray per pixel

@@ -84,8 +84,6 @@ void FillSnapshotState(const core::SessionState& state,
   f->set_initialised(fs.initialised);
   f->set_steps_taken(fs.steps_taken);
   for (const uint64_t w : fs.rng.words) f->add_rng_words(w);
-  f->set_rng_spare(fs.rng.spare);
-  f->set_rng_has_spare(fs.rng.has_spare);
   f->set_rows(static_cast<int>(fs.particles.rows()));
   f->set_cols(static_cast<int>(fs.particles.cols()));
   f->mutable_particles()->Add(fs.particles.data(),
@@ -115,8 +113,6 @@ absl::StatusOr<core::SessionState> SessionStateOf(
   fs.initialised = f.initialised();
   fs.steps_taken = f.steps_taken();
   for (int i = 0; i < 4; ++i) fs.rng.words[i] = f.rng_words(i);
-  fs.rng.spare = f.rng_spare();
-  fs.rng.has_spare = f.rng_has_spare();
   fs.particles = Eigen::Map<const Eigen::MatrixXd>(f.particles().data(),
                                                    f.rows(), f.cols());
   fs.weights = Eigen::Map<const Eigen::VectorXd>(f.weights().data(), f.cols());

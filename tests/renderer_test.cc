@@ -50,6 +50,32 @@ TEST(RendererTest, CylinderMaskMatchesAnalyticAreaAndBox) {
   EXPECT_NEAR(out.mask.Count(), area, 0.015 * area);
 }
 
+TEST(RendererTest, FewRingPointsKeepTheMeanWidth) {
+  // A cylinder turned about its own axis: the polygon's width changes with
+  // the angle, but its mean must be the circle's diameter.
+  const Camera camera = PinholeCamera();
+  const double f = 800, r = 300, depth = 3000;
+  BodyRenderer::Options options;
+  options.ring_points = 8;
+  const auto renderer = *BodyRenderer::Create(options);
+  PlacedPart cylinder = MakeRoundPart({0, -500, depth}, {0, 500, depth}, r, r);
+  constexpr int kAngles = 64;
+  double mean_width = 0;
+  for (int k = 0; k < kAngles; ++k) {
+    const double a = std::numbers::pi / 4 * k / kAngles;  // the 8-gon's period
+    cylinder.width_axis = Eigen::Vector3d(std::cos(a), 0, std::sin(a));
+    cylinder.depth_axis = Eigen::Vector3d(-std::sin(a), 0, std::cos(a));
+    RenderedBody out;
+    ASSERT_TRUE(renderer->RenderParts({&cylinder, 1}, camera, &out).ok());
+    mean_width += cv::countNonZero(out.mask.ToMat().row(240)) /
+                  static_cast<double>(kAngles);
+  }
+  // The silhouette of a circle of radius r at distance d is 2 f r /
+  // sqrt(d^2 - r^2) wide; an inscribed 8-gon would be 2.5 % narrower.
+  const double width = 2 * f * r / std::sqrt(depth * depth - r * r);
+  EXPECT_NEAR(mean_width, width, 0.006 * width);
+}
+
 TEST(RendererTest, ConeIsNarrowerAtItsThinEnd) {
   const Camera camera = PinholeCamera();
   const PlacedPart cone =

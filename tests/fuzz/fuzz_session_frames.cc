@@ -29,7 +29,7 @@ posestream::core::TrackingSession* Session() {
     c.initial_pose = walk[0].joints;
     const Camera camera = *Camera::Create(c.camera);
     const SceneRenderer renderer(camera, 7);
-    Rng rng(3);
+    SynthRng rng(3);
     std::vector<cv::Mat> background;
     for (int i = 0; i < 3; ++i) background.push_back(renderer.RenderEmpty(rng));
     return TrackingSession::Create(c, background)->release();

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
 
   const core::Camera camera = *core::Camera::Create(cal);
   const core::SceneRenderer renderer(camera, 7);
-  core::Rng rng(3);
+  core::SynthRng rng(3);
   const cv::Mat person = renderer.RenderPerson(
       walk[1], body, core::SynthAppearance::FromSeed(1), rng);
   cv::Mat small;
