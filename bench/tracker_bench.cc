@@ -22,6 +22,7 @@ struct Scene {
   std::vector<cv::Mat> background;
   cv::Mat frame;
   std::string jpeg;
+  cv::Mat grid_frame;  // the JPEG decoded onto the evidence grid, as a session does
   std::unique_ptr<EvidenceExtractor> extractor;
   ImageEvidence evidence;
 };
@@ -48,22 +49,30 @@ const Scene& TheScene() {
     cv::imencode(".jpg", s->frame, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
     s->jpeg.assign(buf.begin(), buf.end());
     s->extractor = *EvidenceExtractor::Create({}, s->background);
-    s->evidence = *s->extractor->Extract(s->frame);
+    s->grid_frame = *JpegDecoder({}).Decode(
+        s->jpeg, {}, s->extractor->options().reduction);
+    s->evidence = *s->extractor->Extract(s->grid_frame);
     return s;
   }();
   return *scene;
 }
 
+// The argument is the reduction: 1 is the whole frame, 2 what a session
+// decodes (EvidenceExtractor::Options::reduction).
 void BM_JpegDecode(benchmark::State& state) {
   const Scene& s = TheScene();
   JpegDecoder decoder({});
-  for (auto _ : state) benchmark::DoNotOptimize(decoder.Decode(s.jpeg));
+  const int reduction = static_cast<int>(state.range(0));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(decoder.Decode(s.jpeg, {}, reduction));
 }
-BENCHMARK(BM_JpegDecode)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_JpegDecode)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
+// The frame as decoded onto the evidence grid, the whole frame searched.
 void BM_EvidencePerFrame(benchmark::State& state) {
   const Scene& s = TheScene();
-  for (auto _ : state) benchmark::DoNotOptimize(s.extractor->Extract(s.frame));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(s.extractor->Extract(s.grid_frame));
 }
 BENCHMARK(BM_EvidencePerFrame)->Unit(benchmark::kMicrosecond);
 
@@ -71,7 +80,8 @@ BENCHMARK(BM_EvidencePerFrame)->Unit(benchmark::kMicrosecond);
 void BM_EvidencePerFrameTracking(benchmark::State& state) {
   const Scene& s = TheScene();
   for (auto _ : state)
-    benchmark::DoNotOptimize(s.extractor->Extract(s.frame, s.evidence.bounds));
+    benchmark::DoNotOptimize(
+        s.extractor->Extract(s.grid_frame, s.evidence.bounds));
 }
 BENCHMARK(BM_EvidencePerFrameTracking)->Unit(benchmark::kMicrosecond);
 

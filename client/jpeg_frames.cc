@@ -71,11 +71,11 @@ absl::StatusOr<JpegFrames> ReadJpegFrames(const std::string& video,
 }
 
 absl::StatusOr<std::vector<cv::Mat>> DecodeJpegFrames(
-    const JpegFrames& frames) {
+    const JpegFrames& frames, int reduction) {
   core::JpegDecoder decoder({});
   std::vector<cv::Mat> out;
   for (std::size_t i = 0; i < frames.jpeg.size(); ++i) {
-    absl::StatusOr<cv::Mat> image = decoder.Decode(frames.jpeg[i]);
+    absl::StatusOr<cv::Mat> image = decoder.Decode(frames.jpeg[i], {}, reduction);
     if (!image.ok())
       return absl::InvalidArgumentError(absl::StrCat(
           "frame ", frames.indices[i], ": ", image.status().message()));

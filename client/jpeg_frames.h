@@ -25,7 +25,8 @@ absl::StatusOr<JpegFrames> ReadJpegFrames(const std::string& video,
                                           int quality = 90);
 
 // Decodes every frame (8-bit BGR) the way the server does (libturbojpeg).
-absl::StatusOr<std::vector<cv::Mat>> DecodeJpegFrames(const JpegFrames& frames);
+absl::StatusOr<std::vector<cv::Mat>> DecodeJpegFrames(const JpegFrames& frames,
+                                                      int reduction = 1);
 
 }  // namespace posestream::client
 

@@ -68,7 +68,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       trial->background_path, 0, ReplaySource{}.background_frames - 1);
   if (!background_jpeg.ok()) return background_jpeg.status();
   absl::StatusOr<std::vector<cv::Mat>> background =
-      DecodeJpegFrames(*background_jpeg);
+      DecodeJpegFrames(*background_jpeg, o.evidence.reduction);
   if (!background.ok()) return background.status();
   core::SessionConfig config;
   config.camera = trial->calibration;

@@ -60,17 +60,14 @@ absl::Status CollectHeadFoot(const TrainCommandOptions& o,
   for (int64_t f = 0; video->Read(&frame); ++f) {
     const core::Joints* truth = trial->ground_truth->Find(f);
     if (!truth) continue;
-    if (f % 10 == 0) {
-      absl::StatusOr<core::ImageEvidence> e = (*extractor)->Extract(frame);
-      if (!e.ok()) return e.status();
-      if (e->has_person)
-        shape_samples->push_back(
-            {std::move(*e), *truth, static_cast<int>(cameras->size()) - 1});
-    }
-    absl::StatusOr<core::Silhouette> s =
-        (*extractor)->background().Extract(frame);
-    if (!s.ok()) return s.status();
-    if (s->area == 0) continue;
+    // The silhouette box exactly as the tracker will see it (frame px).
+    absl::StatusOr<core::ImageEvidence> e = (*extractor)->Extract(frame);
+    if (!e.ok()) return e.status();
+    if (!e->has_person) continue;
+    const cv::Rect box = e->bounds;
+    if (f % 10 == 0)
+      shape_samples->push_back(
+          {std::move(*e), *truth, static_cast<int>(cameras->size()) - 1});
     core::Joints2d px;
     bool visible = true;
     for (int j = 0; j < core::kNumJoints && visible; ++j) {
@@ -80,7 +77,7 @@ absl::Status CollectHeadFoot(const TrainCommandOptions& o,
     }
     if (!visible) continue;
     double h, ft;
-    core::Likelihood::NormalisedHeadFoot(px, s->bounds, &h, &ft);
+    core::Likelihood::NormalisedHeadFoot(px, box, &h, &ft);
     head->push_back(h);
     foot->push_back(ft);
   }

@@ -69,11 +69,45 @@ cv::Mat SilhouetteAtRenderScale(const cv::Mat& silhouette,
   return resized;
 }
 
+// The side (odd; 0 or 1 for none) on a grid `reduction` times coarser of a
+// kernel `side` frame px wide: its radius is rounded down, so that it never
+// reaches further than in the frame. (Rounding the dilation's 2.5 grid px up
+// to 3 loosened criterion I, and lost C1 of the tuning seed in 6 of 12 runs.)
+int KernelOnGrid(int side, int reduction) {
+  if (side <= 1) return side;
+  return 2 * ((side - 1) / 2 / reduction) + 1;
+}
+
 }  // namespace
+
+cv::Mat ReduceFrame(const cv::Mat& frame, int reduction) {
+  if (reduction == 1) return frame;
+  cv::Mat reduced;
+  cv::resize(frame, reduced,
+             cv::Size(frame.cols / reduction, frame.rows / reduction), 0, 0,
+             cv::INTER_AREA);
+  return reduced;
+}
+
+BackgroundModel::Options EvidenceExtractor::Options::GridBackground() const {
+  BackgroundModel::Options grid = background;
+  const int k = std::max(1, reduction);
+  grid.open_size = KernelOnGrid(background.open_size, k);
+  grid.close_size = KernelOnGrid(background.close_size, k);
+  grid.min_area = background.min_area / (k * k);
+  grid.search_margin_px = (background.search_margin_px + k - 1) / k;
+  return grid;
+}
 
 absl::Status EvidenceExtractor::Options::Validate() const {
   if (!(render_scale > 0.05 && render_scale <= 1))
     return absl::InvalidArgumentError("render_scale must be in (0.05, 1]");
+  if (reduction != 1 && reduction != 2 && reduction != 4)
+    return absl::InvalidArgumentError("reduction must be 1, 2 or 4");
+  if (render_scale * reduction > 1)
+    return absl::InvalidArgumentError(
+        "render_scale times reduction must be at most 1 (the render grid "
+        "cannot be finer than the evidence grid)");
   if (dilation_px < 0 || dilation_px > 50)
     return absl::InvalidArgumentError("dilation_px must be in 0..50");
   if (!(canny_low > 0 && canny_high >= canny_low))
@@ -89,8 +123,14 @@ absl::Status EvidenceExtractor::Options::Validate() const {
 absl::StatusOr<std::unique_ptr<EvidenceExtractor>> EvidenceExtractor::Create(
     const Options& options, const std::vector<cv::Mat>& background_frames) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (background_frames.empty())
+    return absl::InvalidArgumentError("background: no frames");
+  std::vector<cv::Mat> grid;
+  grid.reserve(background_frames.size());
+  for (const cv::Mat& f : background_frames)
+    grid.push_back(ReduceFrame(f, options.reduction));
   absl::StatusOr<std::unique_ptr<BackgroundModel>> bg =
-      BackgroundModel::Create(options.background, background_frames);
+      BackgroundModel::Create(options.GridBackground(), grid);
   if (!bg.ok()) return bg.status();
   return Create(options, std::move(*bg));
 }
@@ -106,54 +146,80 @@ absl::StatusOr<std::unique_ptr<EvidenceExtractor>> EvidenceExtractor::Create(
 EvidenceExtractor::EvidenceExtractor(
     const Options& options, std::unique_ptr<BackgroundModel> background)
     : options_(options), background_(std::move(background)) {
-  const int k = 2 * options.dilation_px + 1;
-  dilate_kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
+  const int side = KernelOnGrid(2 * options.dilation_px + 1, options.reduction);
+  dilate_kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {side, side});
 }
 
 absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
     const cv::Mat& frame, const cv::Rect& near) const {
-  absl::StatusOr<Silhouette> sil = background_->Extract(frame, near);
+  const int k = options_.reduction;
+  const cv::Size grid_size = background_->size();
+  if (frame.size() != grid_size &&
+      frame.size() != cv::Size(grid_size.width * k, grid_size.height * k)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "frame is ", frame.cols, "x", frame.rows, "; the background is ",
+        grid_size.width * k, "x", grid_size.height * k, " (evidence grid ",
+        grid_size.width, "x", grid_size.height, ")"));
+  }
+  const cv::Mat grid =
+      frame.size() == grid_size ? frame : ReduceFrame(frame, k);
+  // The previous box in whole grid px around it.
+  cv::Rect near_grid;
+  if (near.area() > 0) {
+    const int x0 = near.x / k, y0 = near.y / k;
+    near_grid = cv::Rect(x0, y0, (near.br().x + k - 1) / k - x0,
+                         (near.br().y + k - 1) / k - y0);
+  }
+  absl::StatusOr<Silhouette> sil = background_->Extract(grid, near_grid);
   if (!sil.ok()) return sil.status();
   ImageEvidence e;
   e.scale = options_.render_scale;
   e.tau = options_.tau_px;
+  e.reduction = k;
   e.silhouette = std::move(sil->mask);
-  e.bounds = sil->bounds;
+  const cv::Rect grid_bounds = sil->bounds;
+  e.bounds = cv::Rect(grid_bounds.x * k, grid_bounds.y * k,
+                      grid_bounds.width * k, grid_bounds.height * k);
   e.has_person = sil->area > 0;
-  const cv::Size small(static_cast<int>(std::lround(frame.cols * e.scale)),
-                       static_cast<int>(std::lround(frame.rows * e.scale)));
+  const cv::Size small(
+      static_cast<int>(std::lround(grid_size.width * k * e.scale)),
+      static_cast<int>(std::lround(grid_size.height * k * e.scale)));
+  const cv::Rect whole(0, 0, grid_size.width, grid_size.height);
   try {
-    // Dilation only reaches dilation_px beyond the silhouette's box.
-    e.dilated = cv::Mat::zeros(frame.size(), CV_8U);
+    // Dilation only reaches the kernel's radius beyond the silhouette's box.
+    e.dilated = cv::Mat::zeros(grid_size, CV_8U);
     if (e.has_person) {
-      const int d = options_.dilation_px + 1;
+      const int d = dilate_kernel_.cols / 2 + 1;
       const cv::Rect grown =
-          cv::Rect(e.bounds.x - d, e.bounds.y - d, e.bounds.width + 2 * d,
-                   e.bounds.height + 2 * d) &
-          cv::Rect(0, 0, frame.cols, frame.rows);
+          cv::Rect(grid_bounds.x - d, grid_bounds.y - d,
+                   grid_bounds.width + 2 * d, grid_bounds.height + 2 * d) &
+          whole;
       cv::Mat part = e.dilated(grown);
       cv::dilate(e.silhouette(grown), part, dilate_kernel_);
     }
     e.small_silhouette = BitMask::FromMat(
-        SilhouetteAtRenderScale(e.silhouette, e.bounds, small));
+        SilhouetteAtRenderScale(e.silhouette, grid_bounds, small));
     e.small_area = static_cast<int>(e.small_silhouette.Count());
     if (e.has_person) {
-      const int m = options_.roi_margin_px;
-      e.roi = cv::Rect(e.bounds.x - m, e.bounds.y - m, e.bounds.width + 2 * m,
-                       e.bounds.height + 2 * m) &
-              cv::Rect(0, 0, frame.cols, frame.rows);
+      const int m = (options_.roi_margin_px + k - 1) / k;
+      e.roi = cv::Rect(grid_bounds.x - m, grid_bounds.y - m,
+                       grid_bounds.width + 2 * m, grid_bounds.height + 2 * m) &
+              whole;
       cv::Mat grey, edges;
-      cv::cvtColor(frame(e.roi), grey, cv::COLOR_BGR2GRAY);
+      cv::cvtColor(grid(e.roi), grey, cv::COLOR_BGR2GRAY);
       cv::Canny(grey, edges, options_.canny_low, options_.canny_high);
       // Edges of the background are suppressed by the dilated silhouette (paper
       // §IV-A2).
       edges &= e.dilated(e.roi);
       cv::Mat no_edge = edges == 0;
       cv::distanceTransform(no_edge, e.distance, cv::DIST_L2, cv::DIST_MASK_5);
+      // Grid px to frame px (a power of two: exact), then truncated.
+      if (k != 1) e.distance *= k;
       cv::min(e.distance, e.tau, e.distance);
     }
-    e.small_distance = DistanceAtRenderScale(
-        e.distance, e.roi, frame.size(), e.scale, static_cast<float>(e.tau));
+    e.small_distance =
+        DistanceAtRenderScale(e.distance, e.roi, grid_size, e.scale * k,
+                              static_cast<float>(e.tau));
   } catch (const cv::Exception& ex) {
     return absl::InternalError(absl::StrCat("image evidence: ", ex.what()));
   }

@@ -60,7 +60,10 @@ absl::StatusOr<cv::Size> JpegDecoder::ReadSize(std::string_view bytes) const {
 }
 
 absl::StatusOr<cv::Mat> JpegDecoder::Decode(std::string_view bytes,
-                                            cv::Size expected) const {
+                                            cv::Size expected,
+                                            int reduction) const {
+  if (reduction != 1 && reduction != 2 && reduction != 4)
+    return absl::InvalidArgumentError("JPEG reduction must be 1, 2 or 4");
   absl::StatusOr<cv::Size> size = ReadSize(bytes);
   if (!size.ok()) return size.status();
   if (!expected.empty() && *size != expected) {
@@ -68,11 +71,18 @@ absl::StatusOr<cv::Mat> JpegDecoder::Decode(std::string_view bytes,
         "JPEG is %dx%d px, the session expects %dx%d", size->width,
         size->height, expected.width, expected.height));
   }
-  cv::Mat image(*size, CV_8UC3);
+  if (size->width % reduction != 0 || size->height % reduction != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("JPEG of %dx%d px cannot be reduced by %d",
+                        size->width, size->height, reduction));
+  }
+  const cv::Size out(size->width / reduction, size->height / reduction);
+  cv::Mat image(out, CV_8UC3);
+  // Asked for the reduced size, libturbojpeg scales in the inverse DCT.
   if (tjDecompress2(static_cast<tjhandle>(handle_),
                     reinterpret_cast<const unsigned char*>(bytes.data()),
                     static_cast<unsigned long>(bytes.size()), image.data,
-                    size->width, 0, size->height, TJPF_BGR,
+                    out.width, 0, out.height, TJPF_BGR,
                     TJFLAG_ACCURATEDCT) != 0) {
     // Corrupt data after a good header: libturbojpeg reports and we refuse the
     // frame.

@@ -29,9 +29,11 @@ class JpegDecoder {
   // The declared size (px) of a JPEG, from its header alone.
   absl::StatusOr<cv::Size> ReadSize(std::string_view bytes) const;
   // Decodes to 8-bit BGR. `expected` (when not empty) is the only size
-  // accepted.
-  absl::StatusOr<cv::Mat> Decode(std::string_view bytes,
-                                 cv::Size expected = {}) const;
+  // accepted. With `reduction` 2 or 4 the image is decoded at 1/2 or 1/4 of
+  // its size (libturbojpeg's scaled inverse DCT, about half the time at 1/2);
+  // its size must then divide by `reduction`.
+  absl::StatusOr<cv::Mat> Decode(std::string_view bytes, cv::Size expected = {},
+                                 int reduction = 1) const;
 
  private:
   Options options_;

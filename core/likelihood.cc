@@ -114,8 +114,12 @@ bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {
           a + (b - a) * (static_cast<double>(i) / (n - 1));
       int u, v;
       if (!RoundToPixel(p.x(), &u) || !RoundToPixel(p.y(), &v) || u < 0 ||
-          v < 0 || u >= e.dilated.cols || v >= e.dilated.rows)
+          v < 0)
         return false;
+      // The frame pixel's grid pixel.
+      u /= e.reduction;
+      v /= e.reduction;
+      if (u >= e.dilated.cols || v >= e.dilated.rows) return false;
       if (!e.dilated.at<uint8_t>(v, u)) return false;
     }
   }

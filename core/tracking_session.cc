@@ -19,16 +19,25 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
     const SessionConfig& config, const std::vector<cv::Mat>& background) {
   absl::StatusOr<Camera> camera = Camera::Create(config.camera);
   if (!camera.ok()) return camera.status();
+  if (absl::Status s = config.evidence.Validate(); !s.ok()) return s;
+  const cv::Size frame(camera->width(), camera->height());
+  const cv::Size grid = config.evidence.GridSize(frame);
+  std::vector<cv::Mat> on_grid;
+  on_grid.reserve(background.size());
   for (std::size_t i = 0; i < background.size(); ++i) {
-    if (background[i].size() != cv::Size(camera->width(), camera->height())) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("background frame ", i, " is ", background[i].cols, "x",
-                       background[i].rows, ", the camera is ", camera->width(),
-                       "x", camera->height()));
+    if (background[i].size() == frame && grid != frame) {
+      on_grid.push_back(ReduceFrame(background[i], config.evidence.reduction));
+    } else if (background[i].size() == grid) {
+      on_grid.push_back(background[i]);
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "background frame ", i, " is ", background[i].cols, "x",
+          background[i].rows, ", the camera is ", frame.width, "x",
+          frame.height, " (evidence grid ", grid.width, "x", grid.height, ")"));
     }
   }
   absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
-      BackgroundModel::Create(config.evidence.background, background);
+      BackgroundModel::Create(config.evidence.GridBackground(), on_grid);
   if (!model.ok()) return model.status();
   return Create(config, std::move(*model));
 }
@@ -38,12 +47,21 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
   absl::StatusOr<Camera> camera = Camera::Create(config.camera);
   if (!camera.ok()) return camera.status();
   if (absl::Status s = config.jpeg.Validate(); !s.ok()) return s;
-  if (background &&
-      background->size() != cv::Size(camera->width(), camera->height())) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("the background is ", background->size().width, "x",
-                     background->size().height, ", the camera is ",
-                     camera->width(), "x", camera->height()));
+  if (absl::Status s = config.evidence.Validate(); !s.ok()) return s;
+  const cv::Size frame(camera->width(), camera->height());
+  const cv::Size grid = config.evidence.GridSize(frame);
+  if (grid.width * config.evidence.reduction != frame.width ||
+      grid.height * config.evidence.reduction != frame.height) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the camera's ", frame.width, "x", frame.height,
+        " px do not divide by the evidence reduction ",
+        config.evidence.reduction));
+  }
+  if (background && background->size() != grid) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the background is ", background->size().width, "x",
+        background->size().height, ", the evidence grid of the ", frame.width,
+        "x", frame.height, " camera is ", grid.width, "x", grid.height));
   }
   absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
       EvidenceExtractor::Create(config.evidence, std::move(background));
@@ -117,7 +135,8 @@ TrackingSession::PreparedFrame TrackingSession::Prepare(
   PreparedFrame p;
   const int64_t t0 = NowNs();
   absl::StatusOr<cv::Mat> bgr =
-      decoder.Decode(jpeg, cv::Size(camera_.width(), camera_.height()));
+      decoder.Decode(jpeg, cv::Size(camera_.width(), camera_.height()),
+                     config_.evidence.reduction);
   const int64_t t1 = NowNs();
   p.decode_us = (t1 - t0) / 1000;
   if (!bgr.ok()) {

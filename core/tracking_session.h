@@ -47,12 +47,15 @@ struct SessionState {
 
 class TrackingSession {
  public:
-  // `background` are BGR frames of the empty scene, of the camera's size.
+  // `background` are BGR frames of the empty scene, each of the camera's size
+  // (then reduced by ReduceFrame) or already on the evidence grid (the
+  // camera's size / config.evidence.reduction), such as JPEGs decoded
+  // reduced, as the server and `posestream track` decode them.
   static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(
       const SessionConfig& config, const std::vector<cv::Mat>& background);
-  // The same with the background already learned (its size must be the
-  // camera's), for a caller that feeds a BackgroundModel::Builder frame by
-  // frame.
+  // The same with the background already learned on the evidence grid (with
+  // config.evidence.GridBackground()), for a caller that feeds a
+  // BackgroundModel::Builder frame by frame.
   static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(
       const SessionConfig& config, std::unique_ptr<BackgroundModel> background);
 

@@ -74,10 +74,14 @@ SessionManager::BuildTracker(const v1::CreateSessionRequest& request,
   config.evidence.background.max_frames = options_.max_background_frames;
   // One decoded background frame at a time: 60 of them would be 55 MB.
   core::JpegDecoder decoder(options_.jpeg);
-  core::BackgroundModel::Builder background(config.evidence.background);
+  // The background is learned on the evidence grid, from JPEGs decoded reduced
+  // as the session's frames will be.
+  core::BackgroundModel::Builder background(config.evidence.GridBackground());
   for (int i = 0; i < request.background_jpeg_size(); ++i) {
-    absl::StatusOr<cv::Mat> frame = decoder.Decode(
-        request.background_jpeg(i), cv::Size(camera->width, camera->height));
+    absl::StatusOr<cv::Mat> frame =
+        decoder.Decode(request.background_jpeg(i),
+                       cv::Size(camera->width, camera->height),
+                       config.evidence.reduction);
     if (!frame.ok())
       return absl::InvalidArgumentError(
           absl::StrCat("background frame ", i, ": ", frame.status().message()));

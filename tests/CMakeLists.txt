@@ -29,6 +29,7 @@ set_tests_properties(generate_test_dataset PROPERTIES FIXTURES_SETUP synth_datas
 posestream_test(camera_test posestream_core)
 posestream_test(pose_test posestream_core)
 posestream_test(random_test posestream_core)
+posestream_test(jpeg_decoder_test posestream_core)
 posestream_test(pose_csv_test posestream_core)
 posestream_test(renderer_test posestream_core)
 posestream_test(bit_mask_test posestream_core)

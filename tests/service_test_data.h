@@ -102,7 +102,7 @@ inline std::unique_ptr<core::TrackingSession> Offline(int particles = 60) {
   core::JpegDecoder decoder(c.jpeg);
   std::vector<cv::Mat> background;
   for (const std::string& b : d.background)
-    background.push_back(*decoder.Decode(b));
+    background.push_back(*decoder.Decode(b, {}, c.evidence.reduction));
   return *core::TrackingSession::Create(c, background);
 }
 

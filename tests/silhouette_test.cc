@@ -119,14 +119,78 @@ TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
     cv::threshold(whole, whole, 127, 255, cv::THRESH_BINARY);
     EXPECT_EQ(cv::norm(whole, e->small_silhouette.ToMat(), cv::NORM_INF), 0)
         << "frame " << f;
-    cv::Mat full(frame.size(), CV_32F, cv::Scalar(e->tau));
+    // The whole evidence grid's distances (frame px).
+    cv::Mat full(e->silhouette.size(), CV_32F, cv::Scalar(e->tau));
     if (!e->roi.empty()) e->distance.copyTo(full(e->roi));
-    EXPECT_EQ(cv::norm(DistanceAtRenderScale(full, e->scale), e->small_distance,
-                       cv::NORM_INF),
+    EXPECT_EQ(cv::norm(DistanceAtRenderScale(full, e->scale * e->reduction),
+                       e->small_distance, cv::NORM_INF),
               0)
         << "frame " << f;
   }
   EXPECT_GT(with_person, 30);
+}
+
+// The evidence grid halves the frame: its box, areas and distances must
+// agree with the full-resolution evidence's to within the coarser grid.
+TEST(EvidenceTest, TheHalfGridAgreesWithTheFullResolution) {
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      ReadVideoFrames(BackgroundVideoPath(kDataset, "C1"), -1);
+  ASSERT_TRUE(background.ok());
+  EvidenceExtractor::Options full_options, half_options;
+  full_options.reduction = 1;
+  half_options.reduction = 2;
+  const auto full = *EvidenceExtractor::Create(full_options, *background);
+  const auto half = *EvidenceExtractor::Create(half_options, *background);
+  EXPECT_EQ(half->background().size(), cv::Size(320, 240));
+  const TrialId id{"S1", "Walking", 1, "C1"};
+  absl::StatusOr<TrialData> trial = ReadTrial(kDataset, id, {});
+  ASSERT_TRUE(trial.ok()) << trial.status();
+  absl::StatusOr<VideoReader> video = VideoReader::Open(trial->video_path);
+  ASSERT_TRUE(video.ok());
+  cv::Mat frame;
+  int compared = 0;
+  for (int f = 0; f < 40 && video->Read(&frame); ++f) {
+    const ImageEvidence a = *full->Extract(frame);
+    const ImageEvidence b = *half->Extract(frame);
+    ASSERT_EQ(a.has_person, b.has_person) << "frame " << f;
+    if (!a.has_person) continue;
+    ++compared;
+    EXPECT_EQ(b.reduction, 2);
+    EXPECT_EQ(b.silhouette.size(), cv::Size(320, 240));
+    EXPECT_EQ(b.bounds.x % 2 + b.bounds.y % 2 + b.bounds.width % 2 +
+                  b.bounds.height % 2,
+              0);
+    for (const auto& [p, q] : {std::pair{a.bounds.tl(), b.bounds.tl()},
+                              std::pair{a.bounds.br(), b.bounds.br()}}) {
+      EXPECT_LE(std::abs(p.x - q.x), 4) << "frame " << f;
+      EXPECT_LE(std::abs(p.y - q.y), 4) << "frame " << f;
+    }
+    EXPECT_NEAR(b.small_area, a.small_area, 0.08 * a.small_area)
+        << "frame " << f;
+    // Distances stay in frame px: their means over the render grid agree.
+    EXPECT_NEAR(cv::mean(b.small_distance)[0], cv::mean(a.small_distance)[0],
+                1.0)
+        << "frame " << f;
+  }
+  EXPECT_GT(compared, 30);
+}
+
+TEST(EvidenceTest, GridOptionsNeverReachFurtherThanInTheFrame) {
+  EvidenceExtractor::Options o;  // dilation 5, open 3, close 7, margin 64
+  o.reduction = 2;
+  const BackgroundModel::Options grid = o.GridBackground();
+  EXPECT_EQ(grid.open_size, 1);
+  EXPECT_EQ(grid.close_size, 3);
+  EXPECT_EQ(grid.min_area, o.background.min_area / 4);
+  EXPECT_EQ(grid.search_margin_px, 32);
+  EXPECT_EQ(o.GridSize({640, 480}), cv::Size(320, 240));
+  o.reduction = 3;
+  EXPECT_FALSE(o.Validate().ok());
+  o.reduction = 4;
+  o.render_scale = 0.5;  // finer than the grid
+  EXPECT_FALSE(o.Validate().ok());
+  o.render_scale = 0.25;
+  EXPECT_TRUE(o.Validate().ok());
 }
 
 }  // namespace
