@@ -352,39 +352,37 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   // and its index, so the team's size cannot change any result.
   const uint64_t step_seed = Rng::Derive(options_.seed, ++steps_taken_);
   const int members = active_threads_;
-  team_->Run(
-      [&](int member) {
-        for (int i = member; i < n; i += members) {
-          particle_rngs_[i] = Rng(Rng::Derive(step_seed, i));
-          for (int k = 0; k < steps; ++k)
-            Predict(particles_.col(i), &particle_rngs_[i]);
-          alive_[i] = PassesCriteria(particles_.col(i), e, &joints_[i]);
-        }
-      },
-      members);
+  team_->ForEach(n, members, [&](int, int i) {
+    particle_rngs_[i] = Rng(Rng::Derive(step_seed, i));
+    for (int k = 0; k < steps; ++k)
+      Predict(particles_.col(i), &particle_rngs_[i]);
+    alive_[i] = PassesCriteria(particles_.col(i), e, &joints_[i]);
+  });
   int survivors = static_cast<int>(std::count(alive_.begin(), alive_.end(), 1));
   est.particles_pruned = n - survivors;
   const int wanted =
       static_cast<int>(std::ceil(options_.min_survivors_fraction * n));
   // Re-draws: in each round every pruned particle tries one more prediction
   // from a random parent.
+  std::vector<int> pruned;
   while (survivors < wanted && est.extra_rounds < options_.max_extra_rounds) {
     ++est.extra_rounds;
-    team_->Run(
-        [&](int member) {
+    pruned.clear();
+    for (int i = 0; i < n; ++i) {
+      if (!alive_[i]) pruned.push_back(i);
+    }
+    team_->ForEach(
+        static_cast<int>(pruned.size()), members, [&](int member, int k) {
+          const int i = pruned[k];
           Eigen::VectorXd& candidate = candidates_[member];
-          for (int i = member; i < n; i += members) {
-            if (alive_[i]) continue;
-            Rng& rng = particle_rngs_[i];
-            candidate = parents_.col(static_cast<int>(rng.Next() % n));
-            for (int k = 0; k < steps; ++k) Predict(candidate, &rng);
-            if (PassesCriteria(candidate, e, &joints_[i])) {
-              particles_.col(i) = candidate;
-              alive_[i] = 2;  // survived in this round
-            }
+          Rng& rng = particle_rngs_[i];
+          candidate = parents_.col(static_cast<int>(rng.Next() % n));
+          for (int s = 0; s < steps; ++s) Predict(candidate, &rng);
+          if (PassesCriteria(candidate, e, &joints_[i])) {
+            particles_.col(i) = candidate;
+            alive_[i] = 2;  // survived in this round
           }
-        },
-        members);
+        });
     for (int i = 0; i < n; ++i) {
       if (alive_[i] == 2) {
         alive_[i] = 1;
@@ -423,16 +421,13 @@ void ParticleFilter::EvaluateAll(const std::vector<int>& which,
                                  const std::vector<Joints>& joints,
                                  const ImageEvidence& e,
                                  Eigen::VectorXd* cost) {
-  const int members = active_threads_;
-  team_->Run(
-      [&](int member) {
-        for (std::size_t k = member; k < which.size(); k += members) {
-          const int i = which[k];
-          (*cost)[i] =
-              likelihood_->Evaluate(joints[i], e, &scratch_[member]).cost;
-        }
-      },
-      members);
+  team_->ForEach(static_cast<int>(which.size()), active_threads_,
+                 [&](int member, int k) {
+                   const int i = which[k];
+                   (*cost)[i] =
+                       likelihood_->Evaluate(joints[i], e, &scratch_[member])
+                           .cost;
+                 });
 }
 
 Estimate ParticleFilter::CurrentEstimate() const {
