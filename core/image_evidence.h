@@ -17,7 +17,7 @@ namespace posestream::core {
 struct ImageEvidence {
   bool has_person = false;  // false when no silhouette was found
   cv::Rect bounds;  // the silhouette's bounding box, frame px (whole grid px)
-  int reduction = 1;  // frame px per grid px
+  int reduction = 1;  // frame px per grid px: 1, 2 or 4
   cv::Rect roi;       // region the edge evidence was computed in, grid px
   cv::Mat silhouette;  // CV_8U 0/255, grid
   // CV_8U, grid: the silhouette dilated by dilation_px frame px, rounded down

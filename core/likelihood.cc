@@ -15,8 +15,10 @@ bool RoundToPixel(double x, int* out) {
   if (!(std::abs(x) < 1e9)) return false;
   const double whole = std::floor(x);
   const double fraction = x - whole;  // exact
+  // Bitwise, not short-circuit: half of the fractions are above 0.5, so a
+  // branch here is mispredicted about every other point.
   *out = static_cast<int>(whole) +
-         (fraction > 0.5 || (fraction == 0.5 && x > 0) ? 1 : 0);
+         static_cast<int>((fraction > 0.5) | ((fraction == 0.5) & (x > 0)));
   return true;
 }
 
@@ -69,7 +71,11 @@ Likelihood::Likelihood(const Options& options, const Camera& camera,
       small_camera_(camera.Scaled(render_scale)),
       shape_(shape),
       bounds_(bounds),
-      renderer_(std::move(renderer)) {}
+      renderer_(std::move(renderer)) {
+  const int n = options_.limb_samples;
+  for (int i = 0; i < n; ++i)
+    limb_fractions_.push_back(static_cast<double>(i) / (n - 1));
+}
 
 bool Likelihood::ProjectJoint(const Joints& world, int j,
                               Joints2d* pixels) const {
@@ -107,18 +113,19 @@ bool Likelihood::PassesCriteria(const Joints& world, const ImageEvidence& e,
 bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {
   if (!e.has_person) return true;  // nothing to test against
   const int n = options_.limb_samples;
+  // The reduction is 1, 2 or 4: a shift, not a division, per point.
+  const int shift = std::countr_zero(static_cast<unsigned>(e.reduction));
   for (const auto& limb : kLimbs) {
     const Eigen::Vector2d a = px.col(limb[0]), b = px.col(limb[1]);
     for (int i = n - 1; i >= 0; --i) {
-      const Eigen::Vector2d p =
-          a + (b - a) * (static_cast<double>(i) / (n - 1));
+      const Eigen::Vector2d p = a + (b - a) * limb_fractions_[i];
       int u, v;
       if (!RoundToPixel(p.x(), &u) || !RoundToPixel(p.y(), &v) || u < 0 ||
           v < 0)
         return false;
-      // The frame pixel's grid pixel.
-      u /= e.reduction;
-      v /= e.reduction;
+      // The frame pixel's grid pixel (u, v >= 0).
+      u >>= shift;
+      v >>= shift;
       if (u >= e.dilated.cols || v >= e.dilated.rows) return false;
       if (!e.dilated.at<uint8_t>(v, u)) return false;
     }

@@ -2,6 +2,7 @@
 #define POSESTREAM_CORE_LIKELIHOOD_H_
 
 #include <memory>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/body_model.h"
@@ -80,6 +81,9 @@ class Likelihood {
   Camera small_camera_;
   BodyShape shape_;
   JointBounds bounds_;
+  // Criterion I's positions along a segment, i / (limb_samples - 1): made
+  // once, not divided out for every point of every candidate.
+  std::vector<double> limb_fractions_;
   std::unique_ptr<BodyRenderer> renderer_;
   mutable RenderedBody scratch_;  // for the single-threaded Evaluate
 };
