@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Draws docs/images/e2e_throughput.png from the end-to-end table of
-docs/PERFORMANCE.md (session 3 against the session-2 binary, one sitting)."""
+docs/PERFORMANCE.md (the current build against the previous session's binary,
+one sitting; its last column holds the previous binary's figures)."""
 import re
 import sys
 
@@ -26,9 +27,9 @@ for ax, rate, k_new, k_old, label in (
         (axes[1], "60", 1, 3, "p99 latency (ms), every session at 60 frames/s")):
     x = range(len(sessions))
     ax.bar([i - 0.2 for i in x], [rows[(n, rate)][k_old] for n in sessions], 0.4,
-           label="session 2 binary", color="#bbbbbb")
+           label="previous session's binary", color="#bbbbbb")
     ax.bar([i + 0.2 for i in x], [rows[(n, rate)][k_new] for n in sessions], 0.4,
-           label="session 3", color="#3572b0")
+           label="current build", color="#3572b0")
     ax.set_xticks(list(x), [f"{n} session{'s' if n > 1 else ''}" for n in sessions])
     ax.set_title(label, fontsize=10)
     ax.grid(axis="y", alpha=0.3)

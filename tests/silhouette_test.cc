@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 
 #include "core/background_model.h"
@@ -95,18 +96,28 @@ TEST(BackgroundModelTest, EmptySceneHasNoPersonAndBadInputIsRefused) {
 
 // The render-scale silhouette and distances are computed only around the
 // person; they must equal the whole-frame resize and sampling.
-TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
-  absl::StatusOr<std::vector<cv::Mat>> background =
+// The C1 background frames and the Walking_1 (C1) video of the test dataset.
+void OpenWalkingC1(std::vector<cv::Mat>* background,
+                   std::optional<VideoReader>* video) {
+  absl::StatusOr<std::vector<cv::Mat>> frames =
       ReadVideoFrames(BackgroundVideoPath(kDataset, "C1"), -1);
-  ASSERT_TRUE(background.ok());
-  absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
-      EvidenceExtractor::Create({}, *background);
-  ASSERT_TRUE(extractor.ok()) << extractor.status();
+  ASSERT_TRUE(frames.ok()) << frames.status();
+  *background = std::move(*frames);
   const TrialId id{"S1", "Walking", 1, "C1"};
   absl::StatusOr<TrialData> trial = ReadTrial(kDataset, id, {});
   ASSERT_TRUE(trial.ok()) << trial.status();
-  absl::StatusOr<VideoReader> video = VideoReader::Open(trial->video_path);
-  ASSERT_TRUE(video.ok());
+  absl::StatusOr<VideoReader> reader = VideoReader::Open(trial->video_path);
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  video->emplace(std::move(*reader));
+}
+
+TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
+  std::vector<cv::Mat> background;
+  std::optional<VideoReader> video;
+  ASSERT_NO_FATAL_FAILURE(OpenWalkingC1(&background, &video));
+  absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
+      EvidenceExtractor::Create({}, background);
+  ASSERT_TRUE(extractor.ok()) << extractor.status();
   cv::Mat frame;
   int with_person = 0;
   for (int f = 0; f < 40 && video->Read(&frame); ++f) {
@@ -133,20 +144,15 @@ TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
 // The evidence grid halves the frame: its box, areas and distances must
 // agree with the full-resolution evidence's to within the coarser grid.
 TEST(EvidenceTest, TheHalfGridAgreesWithTheFullResolution) {
-  absl::StatusOr<std::vector<cv::Mat>> background =
-      ReadVideoFrames(BackgroundVideoPath(kDataset, "C1"), -1);
-  ASSERT_TRUE(background.ok());
+  std::vector<cv::Mat> background;
+  std::optional<VideoReader> video;
+  ASSERT_NO_FATAL_FAILURE(OpenWalkingC1(&background, &video));
   EvidenceExtractor::Options full_options, half_options;
   full_options.reduction = 1;
   half_options.reduction = 2;
-  const auto full = *EvidenceExtractor::Create(full_options, *background);
-  const auto half = *EvidenceExtractor::Create(half_options, *background);
+  const auto full = *EvidenceExtractor::Create(full_options, background);
+  const auto half = *EvidenceExtractor::Create(half_options, background);
   EXPECT_EQ(half->background().size(), cv::Size(320, 240));
-  const TrialId id{"S1", "Walking", 1, "C1"};
-  absl::StatusOr<TrialData> trial = ReadTrial(kDataset, id, {});
-  ASSERT_TRUE(trial.ok()) << trial.status();
-  absl::StatusOr<VideoReader> video = VideoReader::Open(trial->video_path);
-  ASSERT_TRUE(video.ok());
   cv::Mat frame;
   int compared = 0;
   for (int f = 0; f < 40 && video->Read(&frame); ++f) {
