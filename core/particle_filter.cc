@@ -364,13 +364,12 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
       static_cast<int>(std::ceil(options_.min_survivors_fraction * n));
   // Re-draws: in each round every pruned particle tries one more prediction
   // from a random parent.
-  std::vector<int> pruned;
+  std::vector<int> pruned;  // in index order
+  for (int i = 0; i < n; ++i) {
+    if (!alive_[i]) pruned.push_back(i);
+  }
   while (survivors < wanted && est.extra_rounds < options_.max_extra_rounds) {
     ++est.extra_rounds;
-    pruned.clear();
-    for (int i = 0; i < n; ++i) {
-      if (!alive_[i]) pruned.push_back(i);
-    }
     team_->ForEach(
         static_cast<int>(pruned.size()), members, [&](int member, int k) {
           const int i = pruned[k];
@@ -383,14 +382,18 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
             alive_[i] = 2;  // survived in this round
           }
         });
-    for (int i = 0; i < n; ++i) {
+    // The survivors join; the rest stay pruned for the next round.
+    std::size_t still_pruned = 0;
+    for (const int i : pruned) {
       if (alive_[i] == 2) {
         alive_[i] = 1;
         ++survivors;
-      } else if (!alive_[i]) {
-        ++est.particles_pruned;
+      } else {
+        pruned[still_pruned++] = i;
       }
     }
+    pruned.resize(still_pruned);
+    est.particles_pruned += static_cast<int>(still_pruned);
   }
   if (survivors == 0) {  // never let the criteria kill the track
     est.criteria_fallback = true;
