@@ -120,17 +120,35 @@ absl::Status EvidenceExtractor::Options::Validate() const {
   return background.Validate();
 }
 
+absl::StatusOr<std::unique_ptr<BackgroundModel>>
+EvidenceExtractor::LearnBackground(const Options& options,
+                                   const std::vector<cv::Mat>& background_frames,
+                                   cv::Size frame) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  const cv::Size grid = options.GridSize(frame);
+  std::vector<cv::Mat> on_grid;
+  on_grid.reserve(background_frames.size());
+  for (std::size_t i = 0; i < background_frames.size(); ++i) {
+    const cv::Mat& f = background_frames[i];
+    if (f.size() == grid) {
+      on_grid.push_back(f);
+    } else if (f.size() == frame) {
+      on_grid.push_back(ReduceFrame(f, options.reduction));
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "background frame ", i, " is ", f.cols, "x", f.rows, ", the frames are ",
+          frame.width, "x", frame.height, " (evidence grid ", grid.width, "x",
+          grid.height, ")"));
+    }
+  }
+  return BackgroundModel::Create(options.GridBackground(), on_grid);
+}
+
 absl::StatusOr<std::unique_ptr<EvidenceExtractor>> EvidenceExtractor::Create(
     const Options& options, const std::vector<cv::Mat>& background_frames) {
-  if (absl::Status s = options.Validate(); !s.ok()) return s;
-  if (background_frames.empty())
-    return absl::InvalidArgumentError("background: no frames");
-  std::vector<cv::Mat> grid;
-  grid.reserve(background_frames.size());
-  for (const cv::Mat& f : background_frames)
-    grid.push_back(ReduceFrame(f, options.reduction));
-  absl::StatusOr<std::unique_ptr<BackgroundModel>> bg =
-      BackgroundModel::Create(options.GridBackground(), grid);
+  absl::StatusOr<std::unique_ptr<BackgroundModel>> bg = LearnBackground(
+      options, background_frames,
+      background_frames.empty() ? cv::Size() : background_frames[0].size());
   if (!bg.ok()) return bg.status();
   return Create(options, std::move(*bg));
 }

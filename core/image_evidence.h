@@ -74,8 +74,14 @@ class EvidenceExtractor {
     }
   };
 
-  // `background_frames`: BGR frames of the empty scene, of the frame size
-  // (each reduced by ReduceFrame).
+  // The background model on the evidence grid of `frame`-sized frames (px),
+  // learned from BGR frames of the empty scene, each of the frame size
+  // (reduced by ReduceFrame) or already on the grid (such as JPEGs decoded
+  // reduced).
+  static absl::StatusOr<std::unique_ptr<BackgroundModel>> LearnBackground(
+      const Options& options, const std::vector<cv::Mat>& background_frames,
+      cv::Size frame);
+  // `background_frames` as for LearnBackground, of the size of frame 0.
   static absl::StatusOr<std::unique_ptr<EvidenceExtractor>> Create(
       const Options& options, const std::vector<cv::Mat>& background_frames);
   // `background` learned on the evidence grid with GridBackground() options.

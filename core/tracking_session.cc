@@ -19,25 +19,10 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
     const SessionConfig& config, const std::vector<cv::Mat>& background) {
   absl::StatusOr<Camera> camera = Camera::Create(config.camera);
   if (!camera.ok()) return camera.status();
-  if (absl::Status s = config.evidence.Validate(); !s.ok()) return s;
-  const cv::Size frame(camera->width(), camera->height());
-  const cv::Size grid = config.evidence.GridSize(frame);
-  std::vector<cv::Mat> on_grid;
-  on_grid.reserve(background.size());
-  for (std::size_t i = 0; i < background.size(); ++i) {
-    if (background[i].size() == frame && grid != frame) {
-      on_grid.push_back(ReduceFrame(background[i], config.evidence.reduction));
-    } else if (background[i].size() == grid) {
-      on_grid.push_back(background[i]);
-    } else {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "background frame ", i, " is ", background[i].cols, "x",
-          background[i].rows, ", the camera is ", frame.width, "x",
-          frame.height, " (evidence grid ", grid.width, "x", grid.height, ")"));
-    }
-  }
   absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
-      BackgroundModel::Create(config.evidence.GridBackground(), on_grid);
+      EvidenceExtractor::LearnBackground(
+          config.evidence, background,
+          cv::Size(camera->width(), camera->height()));
   if (!model.ok()) return model.status();
   return Create(config, std::move(*model));
 }
