@@ -67,9 +67,9 @@ absl::Status StreamOnce(Connection& connection, const std::string& session_id,
     o.frame_index = estimate.frame_index();
     {
       std::lock_guard<std::mutex> lock(mu);
-      o.latency_ms = std::chrono::duration<double, std::milli>(
-                         now - sent[result->frames.size()])
-                         .count();
+      o.sent_at = sent[result->frames.size()];
+      o.latency_ms =
+          std::chrono::duration<double, std::milli>(now - o.sent_at).count();
       ++answered;
     }
     cv.notify_all();

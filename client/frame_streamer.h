@@ -32,6 +32,7 @@ struct FrameOutcome {
   int64_t frame_index = 0;
   v1::PoseEstimate estimate;  // estimate.has_error() for a refused frame
   double latency_ms = 0;      // from sending the frame to reading its answer
+  std::chrono::steady_clock::time_point sent_at;  // when it was sent
 };
 
 struct StreamResult {

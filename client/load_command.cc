@@ -77,12 +77,17 @@ absl::Status RunLoad(const LoadOptions& o) {
   int64_t total = 0, failed = 0;
   int reconnects = 0;
   std::string per_session;
+  std::string latency_rows = "session,frame_index,sent_s,latency_ms\n";
   std::printf("%-22s %8s %8s %10s %9s %9s\n", "session", "frames", "failed",
               "frames/s", "p50 ms", "p99 ms");
   for (const PerSession& r : runs) {
     std::vector<double> lat;
     int bad = 0;
     for (const FrameOutcome& f : r.result.frames) {
+      absl::StrAppendFormat(
+          &latency_rows, "%s,%d,%.4f,%.3f\n", r.id, f.frame_index,
+          std::chrono::duration<double>(f.sent_at - start).count(),
+          f.latency_ms);
       lat.push_back(f.latency_ms);
       all.push_back(f.latency_ms);
       if (f.estimate.has_error()) {
@@ -130,6 +135,11 @@ absl::Status RunLoad(const LoadOptions& o) {
                             : "\"max\"",
       s.Json(), errors_json, reconnects, per_session);
   if (absl::Status st = core::WriteTextFile(o.json, json); !st.ok()) return st;
+  if (!o.latency_csv.empty()) {
+    if (absl::Status st = core::WriteTextFile(o.latency_csv, latency_rows);
+        !st.ok())
+      return st;
+  }
   std::printf(
       "%d sessions, %lld frames (%lld failed) in %.1f s: %.1f frames/s, "
       "latency p50 %.2f p90 %.2f p99 %.2f max %.2f ms -> %s\n",

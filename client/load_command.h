@@ -15,6 +15,9 @@ struct LoadOptions {
   int sessions = 4;
   int frames = 300;  // per session; more than the video repeats it
   std::string json;  // the summary file
+  // Optional: one row per answer (session, frame, sent at s from the start,
+  // latency ms), to see when the slow answers came.
+  std::string latency_csv;
 };
 
 absl::Status RunLoad(const LoadOptions& options);

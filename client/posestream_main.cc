@@ -96,6 +96,9 @@ ABSL_FLAG(std::string, auth_token_file, "",
 ABSL_FLAG(int, window, 4, "replay, load: frames in flight per session");
 ABSL_FLAG(int, sessions, 4, "load: concurrent sessions");
 ABSL_FLAG(std::string, json, "", "load: the summary file");
+ABSL_FLAG(std::string, latency_csv, "",
+          "load: optional file with one row per answer (session, frame, sent "
+          "s, latency ms)");
 ABSL_FLAG(int, threads, 1,
           "track: threads evaluating each frame's particles; above 1 the next "
           "frame's evidence is also made beside the filter (results do not "
@@ -125,7 +128,7 @@ constexpr char kUsage[] =
     "[--rate 60|max] [--frames A:B] --out DIR\n"
     "  load     --server HOST:PORT --dataset ROOT --camera C1 --model NAME "
     "--sessions N --frames M [--rate R|max]\n"
-    "           --json FILE\n"
+    "           --json FILE [--latency_csv FILE]\n"
     "  health   --server HOST:PORT                                          "
     "exit 0 when the server is SERVING\n";
 
@@ -315,6 +318,7 @@ int RunLoadCommand() {
     return Fail(absl::InvalidArgumentError("load: --frames must be a number"));
   }
   o.json = absl::GetFlag(FLAGS_json);
+  o.latency_csv = absl::GetFlag(FLAGS_latency_csv);
   if (absl::Status s = posestream::client::RunLoad(o); !s.ok()) return Fail(s);
   return 0;
 }

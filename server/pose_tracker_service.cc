@@ -274,10 +274,14 @@ class RefusedStream final
 
 PoseTrackerService::PoseTrackerService(SessionManager* sessions,
                                        WorkerPool* workers,
+                                       WorkerPool* creators,
+                                       int max_pending_creates,
                                        ServerMetrics* metrics,
                                        const TokenAuthenticator* authenticator)
     : sessions_(sessions),
       workers_(workers),
+      creators_(creators),
+      max_pending_creates_(max_pending_creates),
       metrics_(metrics),
       authenticator_(authenticator) {}
 
@@ -306,21 +310,47 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
   if (draining_)
     return FinishUnary(ctx, grpc::Status(grpc::StatusCode::UNAVAILABLE,
                                          "server is shutting down"));
-  const absl::StatusOr<std::string> who = Identify(ctx);
+  absl::StatusOr<std::string> who = Identify(ctx);
   if (!who.ok()) return FinishUnary(ctx, ToGrpcStatus(who.status()));
+  if (pending_creates_.fetch_add(1) >= max_pending_creates_) {
+    pending_creates_.fetch_sub(1);
+    LogLine("CreateSession refused: too many creations waiting");
+    return FinishUnary(
+        ctx, grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          absl::StrCat(max_pending_creates_,
+                                       " sessions are being created; retry "
+                                       "in a moment")));
+  }
+  // The request and response live until Finish; the reactor may be finished
+  // from any thread.
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  creators_->Submit([this, reactor, request, response, owner = *who] {
+    const grpc::Status status =
+        draining_ ? grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                 "server is shutting down")
+                  : CreateNow(*request, owner, response);
+    pending_creates_.fetch_sub(1);
+    reactor->Finish(status);
+  });
+  return reactor;
+}
+
+grpc::Status PoseTrackerService::CreateNow(
+    const v1::CreateSessionRequest& request, const std::string& owner,
+    v1::Session* response) {
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
-      sessions_->Create(*request, *who);
+      sessions_->Create(request, owner);
   if (!entry.ok()) {
     LogLine(absl::StrCat("CreateSession refused: ", entry.status().ToString()));
-    return FinishUnary(ctx, ToGrpcStatus(entry.status()));
+    return ToGrpcStatus(entry.status());
   }
   DescribeSession(**entry, response);
   ReleaseFreedMemory();  // what learning the background needed for a moment
   LogLine(absl::StrCat("session ", response->session_id(), " ready (",
                        core::AlgorithmName((*entry)->algorithm), ", model ",
-                       request->motion_model(), ")"));
+                       request.motion_model(), ")"));
   metrics_->SetActiveSessions(sessions_->active_sessions());
-  return FinishUnary(ctx, grpc::Status::OK);
+  return grpc::Status::OK;
 }
 
 grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* PoseTrackerService::Track(

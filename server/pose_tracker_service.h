@@ -21,11 +21,17 @@ class TrackReactor;
 // DESIGN §6 on gRPC's callback API. Frames are processed on a bounded worker
 // pool; each stream has one frame in flight (the next is read only after its
 // answer is written), so no client can make the server queue frames.
+// Sessions are created on their own pool (`creators`, normally one thread at
+// a lower priority): learning a background takes tens of milliseconds, which
+// would otherwise hold up gRPC's threads and the frames of running sessions.
 class PoseTrackerService final : public v1::PoseTracker::CallbackService {
  public:
   // `authenticator` (may be null: every caller is the anonymous identity "")
-  // checks the bearer token of every call.
+  // checks the bearer token of every call. At most `max_pending_creates`
+  // CreateSession calls wait or run at once; more are refused with
+  // RESOURCE_EXHAUSTED.
   PoseTrackerService(SessionManager* sessions, WorkerPool* workers,
+                     WorkerPool* creators, int max_pending_creates,
                      ServerMetrics* metrics,
                      const TokenAuthenticator* authenticator = nullptr);
   ~PoseTrackerService() override;
@@ -51,6 +57,7 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   void BeginDrain();
   bool draining() const { return draining_; }
   int open_streams() const;
+  int pending_creates() const { return pending_creates_; }
 
  private:
   friend class TrackReactor;
@@ -61,8 +68,15 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   absl::StatusOr<std::string> Identify(
       const grpc::CallbackServerContext* ctx) const;
 
+  // The body of CreateSession, run on the creators' pool.
+  grpc::Status CreateNow(const v1::CreateSessionRequest& request,
+                         const std::string& owner, v1::Session* response);
+
   SessionManager* sessions_;
   WorkerPool* workers_;
+  WorkerPool* creators_;
+  const int max_pending_creates_;
+  std::atomic<int> pending_creates_{0};
   ServerMetrics* metrics_;
   const TokenAuthenticator* authenticator_;
   std::atomic<bool> draining_{false};

@@ -33,6 +33,12 @@ ABSL_FLAG(int, max_background_frames, 120,
           "most background JPEGs in CreateSession");
 ABSL_FLAG(int, max_particles, 5000, "most particles a session may ask for");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
+ABSL_FLAG(int, create_nice, 10,
+          "nice value (0..19) of the thread that creates sessions, so that a "
+          "creation yields the cores to running sessions' frames");
+ABSL_FLAG(int, max_pending_creates, 8,
+          "CreateSession calls waiting or running at once; more are refused "
+          "with RESOURCE_EXHAUSTED");
 ABSL_FLAG(std::string, snapshot_dir, "",
           "directory for session snapshots: written on SIGTERM (drain), "
           "restored at start");
@@ -96,6 +102,8 @@ int main(int argc, char** argv) {
   o.sessions.jpeg.max_height = absl::GetFlag(FLAGS_max_jpeg_height);
   o.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   o.workers = absl::GetFlag(FLAGS_workers);
+  o.create_nice = absl::GetFlag(FLAGS_create_nice);
+  o.max_pending_creates = absl::GetFlag(FLAGS_max_pending_creates);
   o.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
   o.tls_key_file = absl::GetFlag(FLAGS_tls_key);
   o.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);

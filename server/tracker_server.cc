@@ -60,6 +60,11 @@ absl::Status TrackerServer::Options::Validate() const {
   if (address.empty()) return absl::InvalidArgumentError("address is empty");
   if (workers < 0 || workers > 256)
     return absl::InvalidArgumentError("workers must be in 0..256");
+  if (create_nice < 0 || create_nice > 19)
+    return absl::InvalidArgumentError("create_nice must be in 0..19");
+  if (max_pending_creates < 1 || max_pending_creates > 1000)
+    return absl::InvalidArgumentError(
+        "max_pending_creates must be in 1..1000");
   if (max_message_bytes < 1024)
     return absl::InvalidArgumentError(
         "max_message_bytes must be at least 1024");
@@ -103,6 +108,7 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
                          sessions.snapshot_dir));
   }
   t->workers_ = std::make_unique<WorkerPool>(workers);
+  t->creators_ = std::make_unique<WorkerPool>(1, options.create_nice);
   if (!options.auth_token_file.empty()) {
     absl::StatusOr<TokenAuthenticator> auth =
         TokenAuthenticator::FromFile(options.auth_token_file);
@@ -113,7 +119,8 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
       ServerCredentialsFor(options);
   if (!credentials.ok()) return credentials.status();
   t->service_ = std::make_unique<PoseTrackerService>(
-      t->sessions_.get(), t->workers_.get(), t->metrics_.get(),
+      t->sessions_.get(), t->workers_.get(), t->creators_.get(),
+      options.max_pending_creates, t->metrics_.get(),
       t->authenticator_.get());
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -172,11 +179,12 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
     stopping_ = true;
   }
   cv_.notify_all();
-  // Give open streams the grace to answer their frame in flight and end; then
-  // stop at once. (gRPC's own Shutdown(deadline) waits for the whole deadline
-  // with callback services even when nothing is open.)
+  // Give open streams the grace to answer their frame in flight and end, and
+  // creations under way the grace to finish (so that their sessions are in
+  // the snapshots); then stop at once. (gRPC's own Shutdown(deadline) waits
+  // for the whole deadline with callback services even when nothing is open.)
   const auto deadline = std::chrono::steady_clock::now() + grace;
-  while (service_->open_streams() > 0 &&
+  while ((service_->open_streams() > 0 || service_->pending_creates() > 0) &&
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -193,6 +201,8 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
 TrackerServer::~TrackerServer() {
   // A server whose Start failed part-way has nothing to shut down.
   if (server_) Shutdown(std::chrono::milliseconds(0));
+  // gRPC's Shutdown has waited for every call, creations included.
+  creators_.reset();
   workers_.reset();  // finish queued frames before the service goes
 }
 

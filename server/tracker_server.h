@@ -32,6 +32,11 @@ class TrackerServer {
     std::string address = "0.0.0.0:50051";  // port 0 picks a free one
     SessionManager::Options sessions;
     int workers = 0;                  // 0: one per core
+    // Sessions are created one at a time on a thread of this nice value
+    // (0..19), so that creating one does not hold up the others' frames.
+    int create_nice = 10;
+    // CreateSession calls waiting or running at once; more are refused.
+    int max_pending_creates = 8;
     int max_message_bytes = 8 << 20;  // gRPC receive limit per message
     std::chrono::milliseconds reap_interval{5000};
     // Keepalive enforcement: pings more often than this without data count as
@@ -75,6 +80,7 @@ class TrackerServer {
   std::unique_ptr<TokenAuthenticator> authenticator_;
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<WorkerPool> workers_;
+  std::unique_ptr<WorkerPool> creators_;
   std::unique_ptr<PoseTrackerService> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

@@ -1,12 +1,21 @@
 #include "server/worker_pool.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 
 namespace posestream::server {
 
-WorkerPool::WorkerPool(int threads) {
-  for (int i = 0; i < std::max(1, threads); ++i)
-    threads_.emplace_back([this] { Loop(); });
+WorkerPool::WorkerPool(int threads, int nice) {
+  for (int i = 0; i < std::max(1, threads); ++i) {
+    threads_.emplace_back([this, nice] {
+      // Raising one's own nice value needs no privilege; if it fails anyway
+      // the pool still works, only at normal priority.
+      if (nice > 0) setpriority(PRIO_PROCESS, gettid(), std::min(nice, 19));
+      Loop();
+    });
+  }
 }
 
 WorkerPool::~WorkerPool() {

@@ -15,7 +15,10 @@ namespace posestream::server {
 // can starve the others.
 class WorkerPool {
  public:
-  explicit WorkerPool(int threads);
+  // `nice` above 0 lowers the threads' scheduling priority (Linux per-thread
+  // nice, 1..19): work that may wait, such as creating sessions, then yields
+  // the cores to frames.
+  explicit WorkerPool(int threads, int nice = 0);
   ~WorkerPool();  // finishes the queued tasks, then joins
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;

@@ -8,10 +8,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "client/health_check.h"
 #include "core/humaneva.h"
 #include "core/tracking_session.h"
@@ -260,6 +263,73 @@ TEST_F(ServerTest, SessionLimitGivesResourceExhausted) {
   close.set_session_id("a");
   ASSERT_TRUE(stub_->CloseSession(&close_ctx, close, &s).ok());
   Create("c");
+}
+
+TEST_F(ServerTest, CreationsBeyondThePendingLimitAreRefusedAndTheRestServed) {
+  TrackerServer::Options o;
+  o.max_pending_creates = 2;
+  server_.reset();
+  StartLocalService(o);
+  // Eight creations sent at once: learning a background takes milliseconds,
+  // so all eight arrive while the first two wait or run.
+  constexpr int kCalls = 8;
+  struct Call {
+    grpc::ClientContext ctx;
+    v1::CreateSessionRequest request;
+    v1::Session response;
+    grpc::Status status;
+  };
+  std::vector<Call> calls(kCalls);
+  std::mutex mu;
+  std::condition_variable cv;
+  int done = 0;
+  for (int i = 0; i < kCalls; ++i)
+    calls[i].request = Request(absl::StrCat("pending", i));
+  for (Call& c : calls) {
+    c.ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+    stub_->async()->CreateSession(&c.ctx, &c.request, &c.response,
+                                  [&, call = &c](grpc::Status st) {
+                                    std::lock_guard<std::mutex> lock(mu);
+                                    call->status = std::move(st);
+                                    ++done;
+                                    cv.notify_all();
+                                  });
+  }
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [&] { return done == kCalls; });
+  }
+  int created = 0, refused = 0;
+  for (const Call& c : calls) {
+    if (c.status.ok()) {
+      ++created;
+      EXPECT_EQ(c.response.session_id(), c.request.session_id());
+    } else {
+      ++refused;
+      EXPECT_EQ(c.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+      EXPECT_NE(c.status.error_message().find("being created"),
+                std::string::npos)
+          << c.status.error_message();
+    }
+  }
+  EXPECT_GE(created, 1);
+  EXPECT_GE(refused, 1);
+  EXPECT_EQ(server_->sessions().active_sessions(), created);
+  Create("after");  // the server goes on
+}
+
+TEST_F(ServerTest, BadCreationOptionsAreRefusedAtStart) {
+  for (const auto& [nice, pending] : {std::pair{-1, 8}, std::pair{20, 8},
+                                      std::pair{10, 0}}) {
+    TrackerServer::Options o;
+    o.create_nice = nice;
+    o.max_pending_creates = pending;
+    o.address = "127.0.0.1:0";
+    const absl::StatusOr<std::unique_ptr<TrackerServer>> s =
+        TrackerServer::Start(o, {{"walking", TestData().model}});
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument)
+        << nice << " " << pending;
+  }
 }
 
 TEST_F(ServerTest, ReconnectingContinuesTheSession) {
