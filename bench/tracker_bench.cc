@@ -2,6 +2,8 @@
 // renders in-process (no files needed).
 #include <benchmark/benchmark.h>
 
+#include <map>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/image_evidence.h"
@@ -107,21 +109,41 @@ void BM_BottomLayerPerParticle(benchmark::State& state) {
 }
 BENCHMARK(BM_BottomLayerPerParticle)->Unit(benchmark::kMicrosecond);
 
+// The scene's evidence with its silhouette at `percent` of the frame (the
+// render scale); 25 is the scene's own. A render scale above 1/2 needs the
+// evidence at full resolution.
+const ImageEvidence& EvidenceAtScale(int percent) {
+  static std::map<int, ImageEvidence> by_scale;
+  const auto it = by_scale.find(percent);
+  if (it != by_scale.end()) return it->second;
+  const Scene& s = TheScene();
+  EvidenceExtractor::Options o = s.extractor->options();
+  o.render_scale = percent / 100.0;
+  if (o.render_scale * o.reduction > 1) o.reduction = 1;
+  const auto extractor = *EvidenceExtractor::Create(o, s.background);
+  const cv::Mat frame = *JpegDecoder({}).Decode(s.jpeg, {}, o.reduction);
+  return by_scale[percent] = *extractor->Extract(frame);
+}
+
 // One filter step (prediction, criteria with re-draws, bottom layer, estimate)
-// for N particles.
+// for N particles (first argument), the body model rendered at the second
+// argument's percent of the frame (25 is what sessions use; a larger scale
+// makes an evaluation dearer, and with it what ICPF's pruning saves).
 void BM_FilterStep(benchmark::State& state, Algorithm algorithm) {
   const Scene& s = TheScene();
   ParticleFilter::Options o;
   o.algorithm = algorithm;
   o.num_particles = static_cast<int>(state.range(0));
-  auto filter = *ParticleFilter::Create(o, s.model, *s.camera, 0.25);
+  const double render_scale = state.range(1) / 100.0;
+  auto filter = *ParticleFilter::Create(o, s.model, *s.camera, render_scale);
+  const ImageEvidence& evidence = EvidenceAtScale(static_cast<int>(state.range(1)));
   int64_t evaluated = 0, pruned = 0;
   for (auto _ : state) {
     // A step from the previous frame's true pose to this frame, as in tracking.
     state.PauseTiming();
     (void)filter->InitFromJoints(s.walk[99].joints);
     state.ResumeTiming();
-    const Estimate e = filter->Step(s.evidence, 1);
+    const Estimate e = filter->Step(evidence, 1);
     evaluated += e.particles_evaluated;
     pruned += e.particles_pruned;
   }
@@ -130,16 +152,16 @@ void BM_FilterStep(benchmark::State& state, Algorithm algorithm) {
   state.counters["pruned"] = benchmark::Counter(
       static_cast<double>(pruned), benchmark::Counter::kAvgIterations);
 }
+void FilterStepArguments(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"N", "scale_pct"});
+  for (const int n : {100, 500, 2000}) b->Args({n, 25});
+  for (const int scale : {50, 100}) b->Args({500, scale});
+  b->Unit(benchmark::kMillisecond);
+}
 BENCHMARK_CAPTURE(BM_FilterStep, icpf, Algorithm::kIcpf)
-    ->Arg(100)
-    ->Arg(500)
-    ->Arg(2000)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(FilterStepArguments);
 BENCHMARK_CAPTURE(BM_FilterStep, condensation, Algorithm::kCondensation)
-    ->Arg(100)
-    ->Arg(500)
-    ->Arg(2000)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(FilterStepArguments);
 
 }  // namespace
 }  // namespace posestream::core
