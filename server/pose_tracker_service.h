@@ -21,9 +21,9 @@ class TrackReactor;
 // DESIGN §6 on gRPC's callback API. Frames are processed on a bounded worker
 // pool; each stream has one frame in flight (the next is read only after its
 // answer is written), so no client can make the server queue frames.
-// Sessions are created on their own pool (`creators`, normally one thread at
-// a lower priority): learning a background takes tens of milliseconds, which
-// would otherwise hold up gRPC's threads and the frames of running sessions.
+// Sessions are created on their own pool (`creators`, normally one thread):
+// learning a background takes tens of milliseconds, which on gRPC's threads
+// held up the frames of running sessions.
 class PoseTrackerService final : public v1::PoseTracker::CallbackService {
  public:
   // `authenticator` (may be null: every caller is the anonymous identity "")

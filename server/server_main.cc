@@ -33,8 +33,8 @@ ABSL_FLAG(int, max_background_frames, 120,
           "most background JPEGs in CreateSession");
 ABSL_FLAG(int, max_particles, 5000, "most particles a session may ask for");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
-ABSL_FLAG(int, create_nice, 10,
-          "nice value (0..19) of the thread that creates sessions, so that a "
+ABSL_FLAG(int, create_nice, 0,
+          "nice value (0..19) of the thread that creates sessions; above 0 a "
           "creation yields the cores to running sessions' frames");
 ABSL_FLAG(int, max_pending_creates, 8,
           "CreateSession calls waiting or running at once; more are refused "

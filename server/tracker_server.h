@@ -32,9 +32,11 @@ class TrackerServer {
     std::string address = "0.0.0.0:50051";  // port 0 picks a free one
     SessionManager::Options sessions;
     int workers = 0;                  // 0: one per core
-    // Sessions are created one at a time on a thread of this nice value
-    // (0..19), so that creating one does not hold up the others' frames.
-    int create_nice = 10;
+    // Sessions are created one at a time on a thread of their own, never on
+    // gRPC's threads (a creation there held up other streams' frames by up to
+    // 77 ms). A nice value above 0 (up to 19) also yields the cores to frames;
+    // at 4 x 60 frames/s it measured no better than 0.
+    int create_nice = 0;
     // CreateSession calls waiting or running at once; more are refused.
     int max_pending_creates = 8;
     int max_message_bytes = 8 << 20;  // gRPC receive limit per message
