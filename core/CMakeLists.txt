@@ -18,7 +18,6 @@ add_library(posestream_core
   random.cc
   renderer.cc
   skeleton.cc
-  sorting_network.cc
   synth.cc
   tracking_session.cc
   synth_motion.cc

@@ -10,7 +10,14 @@
 namespace posestream::core {
 namespace {
 
-// Convex hull of `n` points already in x-then-y order by Andrew's monotone
+// A function object rather than a function, so that std::sort inlines it.
+struct XThenY {
+  bool operator()(const cv::Point2f& a, const cv::Point2f& b) const {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+  }
+};
+
+// Convex hull of `n` points already in XThenY order by Andrew's monotone
 // chain, counter-clockwise in image coordinates, into `hull` (room for n + 1);
 // returns its size. No allocation: this runs ten times per particle.
 int ConvexHull(const cv::Point2f* points, int n, cv::Point2f* hull) {
@@ -114,8 +121,7 @@ absl::StatusOr<std::unique_ptr<BodyRenderer>> BodyRenderer::Create(
   return std::unique_ptr<BodyRenderer>(new BodyRenderer(options));
 }
 
-BodyRenderer::BodyRenderer(const Options& options)
-    : options_(options), sort_points_(2 * options.ring_points) {
+BodyRenderer::BodyRenderer(const Options& options) : options_(options) {
   // A regular n-gon inscribed in a circle is narrower than the circle: its
   // mean width is 2 r (n / pi) sin(pi / n). Widening its radius by the inverse
   // gives a silhouette as wide as the solid's on average over the view angle
@@ -181,11 +187,7 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
       }
     }
     if (!visible) continue;
-    // Into x-then-y order, as the monotone chain needs.
-    std::array<uint64_t, 4 * kMaxRingPoints> keys;  // the points, then scratch
-    for (int i = 0; i < 2 * n; ++i) keys[i] = PointKey(projected[i]);
-    sort_points_.Sort(keys.data(), 2 * n, keys.data() + 2 * n);
-    for (int i = 0; i < 2 * n; ++i) projected[i] = PointOfKey(keys[i]);
+    std::sort(projected.data(), projected.data() + 2 * n, XThenY());
     const int hull_size = ConvexHull(projected.data(), 2 * n, hull.data());
     const cv::Rect r = FillConvex(hull.data(), hull_size, &out->mask,
                                   &out->span_left, &out->span_right);

@@ -12,7 +12,6 @@
 #include "core/body_model.h"
 #include "core/camera.h"
 #include "core/skeleton.h"
-#include "core/sorting_network.h"
 
 namespace posestream::core {
 
@@ -54,7 +53,6 @@ class BodyRenderer {
   explicit BodyRenderer(const Options& options);
   Options options_;
   std::vector<double> cos_, sin_;
-  SortingNetwork sort_points_;  // for a part's 2 x ring_points points
 };
 
 }  // namespace posestream::core
