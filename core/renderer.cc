@@ -63,16 +63,21 @@ cv::Rect FillConvex(const cv::Point2f* hull, int n, BitMask* mask,
         std::max(y0, static_cast<int>(std::ceil(std::min(p.y, q.y))));
     const int yb =
         std::min(y1, static_cast<int>(std::floor(std::max(p.y, q.y))));
+    if (p.y == q.y) {
+      for (int y = ya; y <= yb; ++y) {
+        double& l = (*left)[y - y0];
+        double& r = (*right)[y - y0];
+        l = std::min<double>(l, std::min(p.x, q.x));
+        r = std::max<double>(r, std::max(p.x, q.x));
+      }
+      continue;
+    }
+    // One division per edge, not per row.
+    const double slope = static_cast<double>(q.x - p.x) / (q.y - p.y);
     for (int y = ya; y <= yb; ++y) {
       double& l = (*left)[y - y0];
       double& r = (*right)[y - y0];
-      if (p.y == q.y) {
-        l = std::min<double>(l, std::min(p.x, q.x));
-        r = std::max<double>(r, std::max(p.x, q.x));
-        continue;
-      }
-      const double x =
-          p.x + (y - p.y) * static_cast<double>(q.x - p.x) / (q.y - p.y);
+      const double x = p.x + (y - p.y) * slope;
       l = std::min(l, x);
       r = std::max(r, x);
     }
