@@ -5,6 +5,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
 
 #include "client/load_command.h"
 #include "client/replay_command.h"
@@ -81,8 +87,26 @@ TEST_F(ClientTest, LoadRunsConcurrentSessions) {
   l.sessions = 3;
   l.frames = 15;
   l.json = testing::TempDir() + "/load.json";
+  l.latency_csv = testing::TempDir() + "/load_latency.csv";
   ASSERT_TRUE(RunLoad(l).ok());
   const std::string json = Slurp(l.json);
+  // One row per answer after the header, each with a latency and a send time
+  // within the run.
+  std::istringstream rows(Slurp(l.latency_csv));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "session,frame_index,sent_s,latency_ms");
+  int answers = 0;
+  while (std::getline(rows, line)) {
+    ++answers;
+    const std::vector<std::string> f = absl::StrSplit(line, ',');
+    ASSERT_EQ(f.size(), 4u) << line;
+    double sent = -1, latency = -1;
+    EXPECT_TRUE(absl::SimpleAtod(f[2], &sent) && sent >= 0 && sent < 600)
+        << line;
+    EXPECT_TRUE(absl::SimpleAtod(f[3], &latency) && latency > 0) << line;
+  }
+  EXPECT_EQ(answers, 45);
   for (const char* key :
        {"\"sessions\": 3", "\"frames_total\": 45", "\"frames_failed\": 0",
         "\"frames_per_second\"", "\"latency_ms\"", "\"errors_by_code\"",
