@@ -122,7 +122,9 @@ inline bool Camera::ProjectCameraPoints(int n, const double* x, const double* y,
   for (int i = 0; i < n; ++i) in_front &= z[i] > 1.0;
   if (!in_front) return false;
   for (int i = 0; i < n; ++i) {
-    DistortAndProject(cal_, x[i] / z[i], y[i] / z[i], &u[i], &v[i]);
+    const double inverse_depth = 1.0 / z[i];  // one division, not two
+    DistortAndProject(cal_, x[i] * inverse_depth, y[i] * inverse_depth, &u[i],
+                      &v[i]);
   }
   return true;
 }
