@@ -310,7 +310,7 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
   if (draining_)
     return FinishUnary(ctx, grpc::Status(grpc::StatusCode::UNAVAILABLE,
                                          "server is shutting down"));
-  absl::StatusOr<std::string> who = Identify(ctx);
+  const absl::StatusOr<std::string> who = Identify(ctx);
   if (!who.ok()) return FinishUnary(ctx, ToGrpcStatus(who.status()));
   if (pending_creates_.fetch_add(1) >= max_pending_creates_) {
     pending_creates_.fetch_sub(1);
