@@ -72,6 +72,8 @@ class TrackerServer {
   SessionManager& sessions() { return *sessions_; }
   ServerMetrics& metrics() { return *metrics_; }
   int metrics_port() const { return metrics_->port(); }
+  // CreateSession calls waiting or running now.
+  int pending_creates() const { return service_->pending_creates(); }
 
  private:
   TrackerServer() = default;

@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
@@ -267,55 +268,49 @@ TEST_F(ServerTest, SessionLimitGivesResourceExhausted) {
 
 TEST_F(ServerTest, CreationsBeyondThePendingLimitAreRefusedAndTheRestServed) {
   TrackerServer::Options o;
-  o.max_pending_creates = 2;
+  o.max_pending_creates = 1;
   server_.reset();
   StartLocalService(o);
-  // Eight creations sent at once: learning a background takes milliseconds,
-  // so all eight arrive while the first two wait or run.
-  constexpr int kCalls = 8;
-  struct Call {
-    grpc::ClientContext ctx;
-    v1::CreateSessionRequest request;
-    v1::Session response;
-    grpc::Status status;
-  };
-  std::vector<Call> calls(kCalls);
+  // A slow creation (120 background frames to learn) holds the one place...
+  v1::CreateSessionRequest slow = Request("slow");
+  while (slow.background_jpeg_size() < 120)
+    slow.add_background_jpeg(TestData().background[slow.background_jpeg_size() %
+                                                   TestData().background.size()]);
+  grpc::ClientContext slow_ctx;
+  slow_ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+  v1::Session slow_session;
   std::mutex mu;
   std::condition_variable cv;
-  int done = 0;
-  for (int i = 0; i < kCalls; ++i)
-    calls[i].request = Request(absl::StrCat("pending", i));
-  for (Call& c : calls) {
-    c.ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
-    stub_->async()->CreateSession(&c.ctx, &c.request, &c.response,
-                                  [&, call = &c](grpc::Status st) {
-                                    std::lock_guard<std::mutex> lock(mu);
-                                    call->status = std::move(st);
-                                    ++done;
-                                    cv.notify_all();
-                                  });
-  }
+  std::optional<grpc::Status> slow_status;
+  stub_->async()->CreateSession(&slow_ctx, &slow, &slow_session,
+                                [&](grpc::Status st) {
+                                  std::lock_guard<std::mutex> lock(mu);
+                                  slow_status = std::move(st);
+                                  cv.notify_all();
+                                });
+  const auto give_up = std::chrono::steady_clock::now() + TestDeadline(30);
+  while (server_->pending_creates() == 0 && !slow_status &&
+         std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_EQ(server_->pending_creates(), 1) << "the slow creation never started";
+  // ...so that one more is refused at once, naming the limit.
+  grpc::ClientContext ctx;
+  v1::Session s;
+  const grpc::Status refused =
+      stub_->CreateSession(&ctx, Request("refused"), &s);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
+      << refused.error_message();
+  EXPECT_NE(refused.error_message().find("being created"), std::string::npos)
+      << refused.error_message();
   {
     std::unique_lock<std::mutex> lock(mu);
-    cv.wait(lock, [&] { return done == kCalls; });
+    cv.wait(lock, [&] { return slow_status.has_value(); });
   }
-  int created = 0, refused = 0;
-  for (const Call& c : calls) {
-    if (c.status.ok()) {
-      ++created;
-      EXPECT_EQ(c.response.session_id(), c.request.session_id());
-    } else {
-      ++refused;
-      EXPECT_EQ(c.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-      EXPECT_NE(c.status.error_message().find("being created"),
-                std::string::npos)
-          << c.status.error_message();
-    }
-  }
-  EXPECT_GE(created, 1);
-  EXPECT_GE(refused, 1);
-  EXPECT_EQ(server_->sessions().active_sessions(), created);
-  Create("after");  // the server goes on
+  EXPECT_TRUE(slow_status->ok()) << slow_status->error_message();
+  EXPECT_EQ(slow_session.session_id(), "slow");
+  EXPECT_EQ(server_->pending_creates(), 0);
+  Create("after");  // the place is free again
+  EXPECT_EQ(server_->sessions().active_sessions(), 2);
 }
 
 TEST_F(ServerTest, BadCreationOptionsAreRefusedAtStart) {
