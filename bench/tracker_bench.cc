@@ -118,6 +118,7 @@ const ImageEvidence& EvidenceAtScale(int percent) {
   if (it != by_scale.end()) return it->second;
   const Scene& s = TheScene();
   EvidenceExtractor::Options o = s.extractor->options();
+  if (percent / 100.0 == o.render_scale) return s.evidence;  // the scene's own
   o.render_scale = percent / 100.0;
   if (o.render_scale * o.reduction > 1) o.reduction = 1;
   const auto extractor = *EvidenceExtractor::Create(o, s.background);
