@@ -6,13 +6,13 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/image_evidence.h"
-#include "core/jpeg_decoder.h"
-#include "core/library_threads.h"
-#include "core/particle_filter.h"
-#include "core/synth.h"
-#include "core/synth_motion.h"
-#include "core/synth_scene.h"
+#include "core/concurrency/library_threads.h"
+#include "core/evidence/image_evidence.h"
+#include "core/formats/jpeg_decoder.h"
+#include "core/synth/synth.h"
+#include "core/synth/synth_motion.h"
+#include "core/synth/synth_scene.h"
+#include "core/tracking/particle_filter.h"
 
 namespace posestream::core {
 namespace {

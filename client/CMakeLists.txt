@@ -16,7 +16,7 @@ add_library(posestream_client_lib
 )
 target_include_directories(posestream_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(posestream_client_lib PRIVATE ${POSESTREAM_WARNINGS})
-target_link_libraries(posestream_client_lib PUBLIC posestream_core posestream_proto posestream_proto_conversion gRPC::grpc++)
+target_link_libraries(posestream_client_lib PUBLIC posestream_core posestream_core_synth posestream_proto posestream_proto_conversion gRPC::grpc++)
 
 add_executable(posestream posestream_main.cc)
 target_compile_options(posestream PRIVATE ${POSESTREAM_WARNINGS})

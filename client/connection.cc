@@ -2,7 +2,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "core/text_file.h"
+#include "core/support/text_file.h"
 
 namespace posestream::client {
 namespace {

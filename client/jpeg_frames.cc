@@ -5,7 +5,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "absl/strings/str_cat.h"
-#include "core/jpeg_decoder.h"
+#include "core/formats/jpeg_decoder.h"
 
 namespace posestream::client {
 namespace {

@@ -11,7 +11,7 @@
 #include "client/frame_streamer.h"
 #include "client/latency_summary.h"
 #include "client/replay_setup.h"
-#include "core/text_file.h"
+#include "core/support/text_file.h"
 
 namespace posestream::client {
 

@@ -8,9 +8,9 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/humaneva.h"
-#include "core/pose_csv.h"
-#include "core/video_writer.h"
+#include "core/formats/humaneva.h"
+#include "core/formats/pose_csv.h"
+#include "core/formats/video_writer.h"
 
 namespace posestream::client {
 

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "absl/status/status.h"
-#include "core/camera.h"
-#include "core/skeleton.h"
+#include "core/geometry/camera.h"
+#include "core/geometry/skeleton.h"
 
 namespace posestream::client {
 

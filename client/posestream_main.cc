@@ -18,8 +18,8 @@
 #include "client/replay_command.h"
 #include "client/track_command.h"
 #include "client/train_command.h"
-#include "core/library_threads.h"
-#include "core/synth.h"
+#include "core/concurrency/library_threads.h"
+#include "core/synth/synth.h"
 #include "proto/proto_conversion.h"
 
 // synth

@@ -1,8 +1,8 @@
 #include "client/project_command.h"
 
-#include "core/camera.h"
-#include "core/pose_csv.h"
-#include "core/text_file.h"
+#include "core/formats/pose_csv.h"
+#include "core/geometry/camera.h"
+#include "core/support/text_file.h"
 
 namespace posestream::client {
 

@@ -15,9 +15,9 @@
 #include "client/latency_summary.h"
 #include "client/overlay.h"
 #include "client/replay_setup.h"
-#include "core/jpeg_decoder.h"
-#include "core/metrics.h"
-#include "core/text_file.h"
+#include "core/formats/jpeg_decoder.h"
+#include "core/support/text_file.h"
+#include "core/tracking/metrics.h"
 
 namespace posestream::client {
 namespace {

@@ -8,7 +8,7 @@
 #include "client/connection.h"
 #include "client/jpeg_frames.h"
 #include "client/replay_command.h"
-#include "core/humaneva.h"
+#include "core/formats/humaneva.h"
 #include "posestream/v1/tracker.grpc.pb.h"
 
 namespace posestream::client {

@@ -8,11 +8,11 @@
 #include "absl/strings/str_format.h"
 #include "client/jpeg_frames.h"
 #include "client/replay_command.h"
-#include "core/humaneva.h"
-#include "core/metrics.h"
-#include "core/motion_model.h"
-#include "core/text_file.h"
-#include "core/tracking_session.h"
+#include "core/formats/humaneva.h"
+#include "core/support/text_file.h"
+#include "core/tracking/metrics.h"
+#include "core/tracking/motion_model.h"
+#include "core/tracking/tracking_session.h"
 
 namespace posestream::client {
 namespace {

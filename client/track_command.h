@@ -4,7 +4,7 @@
 #include <string>
 
 #include "absl/status/status.h"
-#include "core/particle_filter.h"
+#include "core/tracking/particle_filter.h"
 
 namespace posestream::client {
 

@@ -6,10 +6,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "core/humaneva.h"
-#include "core/image_evidence.h"
-#include "core/likelihood.h"
-#include "core/motion_model.h"
+#include "core/evidence/image_evidence.h"
+#include "core/formats/humaneva.h"
+#include "core/tracking/likelihood.h"
+#include "core/tracking/motion_model.h"
 
 namespace posestream::client {
 namespace {

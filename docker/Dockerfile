@@ -4,11 +4,9 @@
 FROM debian:bookworm AS build
 COPY . /src
 WORKDIR /src
-# The same scripts that CI runs: setup installs the Debian packages, test builds and
-# runs the whole suite (it needs ../shared for the camera tests; without it they fail,
-# so the image build uses scripts/build and runs the tests that need no shared data).
-RUN scripts/setup && POSESTREAM_BUILD_DIR=/build scripts/build \
-    && cd /build && ctest --output-on-failure -j"$(nproc)" -E "camera_test|npz_to_csv_test"
+# The same script that CI runs: setup installs the Debian packages, then the whole
+# suite is built and run (the tests carry their own data in tests/data/).
+RUN POSESTREAM_BUILD_DIR=/build scripts/test
 
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \

@@ -2,9 +2,9 @@
 #define POSESTREAM_PROTO_PROTO_CONVERSION_H_
 
 #include "absl/status/statusor.h"
-#include "core/camera.h"
-#include "core/particle_filter.h"
-#include "core/tracking_session.h"
+#include "core/geometry/camera.h"
+#include "core/tracking/particle_filter.h"
+#include "core/tracking/tracking_session.h"
 #include "posestream/v1/tracker.pb.h"
 
 namespace posestream::wire {

@@ -8,7 +8,7 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
-#include "core/library_threads.h"
+#include "core/concurrency/library_threads.h"
 #include "server/log.h"
 #include "server/process_memory.h"
 #include "server/tracker_server.h"

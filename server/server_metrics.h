@@ -11,7 +11,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "core/tracking_session.h"
+#include "core/tracking/tracking_session.h"
 
 namespace posestream::server {
 

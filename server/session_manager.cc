@@ -5,8 +5,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/jpeg_decoder.h"
-#include "core/text_file.h"
+#include "core/formats/jpeg_decoder.h"
+#include "core/support/text_file.h"
 #include "proto/proto_conversion.h"
 #include "server/log.h"
 #include "server/session_snapshot.h"

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/motion_model.h"
-#include "core/tracking_session.h"
+#include "core/tracking/motion_model.h"
+#include "core/tracking/tracking_session.h"
 #include "posestream/v1/tracker.pb.h"
 
 namespace posestream::server {

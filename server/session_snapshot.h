@@ -6,8 +6,8 @@
 #include <string_view>
 
 #include "absl/status/statusor.h"
-#include "core/motion_model.h"
-#include "core/tracking_session.h"
+#include "core/tracking/motion_model.h"
+#include "core/tracking/tracking_session.h"
 #include "posestream/snapshot/v1/session_snapshot.pb.h"
 
 namespace posestream::server {

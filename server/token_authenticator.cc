@@ -6,7 +6,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "core/text_file.h"
+#include "core/support/text_file.h"
 
 namespace posestream::server {
 namespace {

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
-#include "core/text_file.h"
+#include "core/support/text_file.h"
 #include "server/log.h"
 #include "server/process_memory.h"
 

@@ -3,7 +3,7 @@
 
 #include <Eigen/Core>
 
-#include "core/camera.h"
+#include "core/geometry/camera.h"
 
 namespace posestream::core {
 

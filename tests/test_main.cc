@@ -3,7 +3,7 @@
 // outside its sight).
 #include <gtest/gtest.h>
 
-#include "core/library_threads.h"
+#include "core/concurrency/library_threads.h"
 
 int main(int argc, char** argv) {
   posestream::core::RunLibrariesOnCallerThreads();

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "core/jpeg_decoder.h"
+#include "core/formats/jpeg_decoder.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   static const posestream::core::JpegDecoder* decoder = [] {

@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <string_view>
 
-#include "core/synth.h"
-#include "core/synth_motion.h"
-#include "core/synth_scene.h"
-#include "core/tracking_session.h"
+#include "core/synth/synth.h"
+#include "core/synth/synth_motion.h"
+#include "core/synth/synth_scene.h"
+#include "core/tracking/tracking_session.h"
 
 namespace {
 

@@ -7,12 +7,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/camera.h"
-#include "core/motion_model.h"
-#include "core/pose_csv.h"
-#include "core/synth.h"
-#include "core/synth_motion.h"
-#include "core/synth_scene.h"
+#include "core/formats/pose_csv.h"
+#include "core/geometry/camera.h"
+#include "core/synth/synth.h"
+#include "core/synth/synth_motion.h"
+#include "core/synth/synth_scene.h"
+#include "core/tracking/motion_model.h"
 #include "server/session_snapshot.h"
 
 namespace {

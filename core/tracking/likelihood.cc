@@ -1,0 +1,202 @@
+#include "core/tracking/likelihood.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace posestream::core {
+namespace {
+
+// std::lround (halves away from zero) without its library call; false for
+// values no image has a pixel at (including NaN).
+bool RoundToPixel(double x, int* out) {
+  if (!(std::abs(x) < 1e9)) return false;
+  const double whole = std::floor(x);
+  const double fraction = x - whole;  // exact
+  // Bitwise, not short-circuit: half of the fractions are above 0.5, so a
+  // branch here is mispredicted about every other point.
+  *out = static_cast<int>(whole) +
+         static_cast<int>((fraction > 0.5) | ((fraction == 0.5) & (x > 0)));
+  return true;
+}
+
+// Criterion I's segments, forearms and shins first and each from its far
+// end: hands and feet leave the silhouette most often, so a failing particle
+// is found after few points. The order cannot change the answer.
+constexpr int kLimbs[8][2] = {{kLElbow, kLWrist},    {kRElbow, kRWrist},
+                              {kLKnee, kLAnkle},     {kRKnee, kRAnkle},
+                              {kLShoulder, kLElbow}, {kRShoulder, kRElbow},
+                              {kLHip, kLKnee},       {kRHip, kRKnee}};
+
+}  // namespace
+
+absl::Status Likelihood::Options::Validate() const {
+  if (!(a >= 0 && b >= 0 && std::isfinite(a) && std::isfinite(b))) {
+    return absl::InvalidArgumentError(
+        "likelihood weights a and b must be finite and not negative");
+  }
+  if (!(alpha >= 0 && alpha <= 1))
+    return absl::InvalidArgumentError("alpha must be in [0, 1]");
+  if (limb_samples < 2 || limb_samples > 50)
+    return absl::InvalidArgumentError("limb_samples must be in 2..50");
+  if (ring_points < 4 || ring_points > 64)
+    return absl::InvalidArgumentError("ring_points must be in 4..64");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<Likelihood>> Likelihood::Create(
+    const Options& options, const Camera& camera, const BodyShape& shape,
+    const JointBounds& bounds, double render_scale) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (absl::Status s = shape.Validate(); !s.ok()) return s;
+  if (!(render_scale > 0 && render_scale <= 1))
+    return absl::InvalidArgumentError("render_scale must be in (0, 1]");
+  BodyRenderer::Options ro;
+  ro.ring_points = options.ring_points;
+  absl::StatusOr<std::unique_ptr<BodyRenderer>> renderer =
+      BodyRenderer::Create(ro);
+  if (!renderer.ok()) return renderer.status();
+  return std::unique_ptr<Likelihood>(new Likelihood(
+      options, camera, shape, bounds, render_scale, std::move(*renderer)));
+}
+
+Likelihood::Likelihood(const Options& options, const Camera& camera,
+                       const BodyShape& shape, const JointBounds& bounds,
+                       double render_scale,
+                       std::unique_ptr<BodyRenderer> renderer)
+    : options_(options),
+      camera_(camera),
+      small_camera_(camera.Scaled(render_scale)),
+      shape_(shape),
+      bounds_(bounds),
+      renderer_(std::move(renderer)) {
+  const int n = options_.limb_samples;
+  for (int i = 0; i < n; ++i)
+    limb_fractions_.push_back(static_cast<double>(i) / (n - 1));
+}
+
+bool Likelihood::ProjectJoint(const Joints& world, int j,
+                              Joints2d* pixels) const {
+  Eigen::Vector2d px;
+  if (!camera_.ProjectCameraPoint(camera_.WorldToCamera(world.col(j)), &px))
+    return false;
+  pixels->col(j) = px;
+  return true;
+}
+
+bool Likelihood::ProjectJoints(const Joints& world, Joints2d* pixels) const {
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (!ProjectJoint(world, j, pixels)) return false;
+  }
+  return true;
+}
+
+bool Likelihood::PassesCriteria(const Joints& world, const ImageEvidence& e,
+                                bool limbs_inside, bool head_and_foot) const {
+  Joints2d px;
+  const auto project = [&](int j) { return ProjectJoint(world, j, &px); };
+  if (head_and_foot) {
+    if (!project(kHead) || !project(kLAnkle) || !project(kRAnkle) ||
+        !HeadAndFootInBounds(px, e))
+      return false;
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    const bool done =
+        head_and_foot && (j == kHead || j == kLAnkle || j == kRAnkle);
+    if (!done && !project(j)) return false;
+  }
+  return !limbs_inside || LimbsInside(px, e);
+}
+
+bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {
+  if (!e.has_person) return true;  // nothing to test against
+  const int n = options_.limb_samples;
+  // The reduction is 1, 2 or 4: a shift, not a division, per point.
+  const int shift = std::countr_zero(static_cast<unsigned>(e.reduction));
+  for (const auto& limb : kLimbs) {
+    const Eigen::Vector2d a = px.col(limb[0]), b = px.col(limb[1]);
+    for (int i = n - 1; i >= 0; --i) {
+      const Eigen::Vector2d p = a + (b - a) * limb_fractions_[i];
+      int u, v;
+      if (!RoundToPixel(p.x(), &u) || !RoundToPixel(p.y(), &v) || u < 0 ||
+          v < 0)
+        return false;
+      // The frame pixel's grid pixel (u, v >= 0).
+      u >>= shift;
+      v >>= shift;
+      if (u >= e.dilated.cols || v >= e.dilated.rows) return false;
+      if (!e.dilated.at<uint8_t>(v, u)) return false;
+    }
+  }
+  return true;
+}
+
+void Likelihood::NormalisedHeadFoot(const Joints2d& px, const cv::Rect& box,
+                                    double* head_y, double* foot_y) {
+  const double h = std::max(1, box.height);
+  *head_y = (px(1, kHead) - box.y) / h;
+  *foot_y = (std::max(px(1, kLAnkle), px(1, kRAnkle)) - box.y) / h;
+}
+
+bool Likelihood::HeadAndFootInBounds(const Joints2d& px,
+                                     const ImageEvidence& e) const {
+  if (!e.has_person) return true;
+  double head, foot;
+  NormalisedHeadFoot(px, e.bounds, &head, &foot);
+  return head >= bounds_.head_min && head <= bounds_.head_max &&
+         foot >= bounds_.foot_min && foot <= bounds_.foot_max;
+}
+
+LikelihoodTerms Likelihood::Evaluate(const Joints& world,
+                                     const ImageEvidence& e) const {
+  return Evaluate(world, e, &scratch_);
+}
+
+LikelihoodTerms Likelihood::Evaluate(const Joints& world,
+                                     const ImageEvidence& e,
+                                     RenderedBody* scratch) const {
+  LikelihoodTerms t;
+  if (!renderer_->Render(world, shape_, small_camera_, scratch).ok() ||
+      scratch->bounds.area() == 0) {
+    t.e_sil = 1;
+    t.e_edge = e.tau;
+  } else {
+    const cv::Rect& r = scratch->bounds;
+    const int w0 = BitMask::FirstWord(r), w1 = BitMask::LastWord(r);
+    int64_t overlap = 0, model = 0, outline_points = 0;
+    // The distances are 0 or at least 1 px, floats below 2^8, so every
+    // partial sum of a few thousand of them is exact in a double and the
+    // order of the sum cannot change it.
+    double edge_sum = 0;
+    for (int y = r.y; y < r.y + r.height; ++y) {
+      const uint64_t* m = scratch->mask.row(y);
+      const uint64_t* s = e.small_silhouette.row(y);
+      const uint64_t* o = scratch->outline.row(y);
+      const float* dist = e.small_distance.ptr<float>(y);
+      for (int w = w0; w <= w1; ++w) {
+        model += std::popcount(m[w]);
+        overlap += std::popcount(m[w] & s[w]);
+        outline_points += std::popcount(o[w]);
+        const float* d = dist + 64 * w;
+        double word_sum = 0;
+        for (uint64_t bits = o[w]; bits != 0; bits &= bits - 1) {
+          word_sum += d[std::countr_zero(bits)];
+        }
+        edge_sum += word_sum;
+      }
+    }
+    const double Y = static_cast<double>(overlap),
+                 B = static_cast<double>(model - overlap);
+    const double R = std::max(0.0, e.small_area - Y);
+    const double a = options_.alpha;
+    t.e_sil = (B + Y > 0 ? (1 - a) * B / (B + Y) : (1 - a)) +
+              (R + Y > 0 ? a * R / (R + Y) : 0.0);
+    t.e_edge = outline_points > 0 ? edge_sum / outline_points : e.tau;
+  }
+  t.cost = options_.a * t.e_sil + options_.b * t.e_edge;
+  return t;
+}
+
+}  // namespace posestream::core

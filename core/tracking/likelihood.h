@@ -1,0 +1,93 @@
+#ifndef POSESTREAM_CORE_TRACKING_LIKELIHOOD_H_
+#define POSESTREAM_CORE_TRACKING_LIKELIHOOD_H_
+
+#include <memory>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/evidence/image_evidence.h"
+#include "core/evidence/renderer.h"
+#include "core/formats/pose_csv.h"
+#include "core/geometry/body_model.h"
+#include "core/geometry/camera.h"
+#include "core/tracking/motion_model.h"
+
+namespace posestream::core {
+
+// The two layers of the paper's likelihood (Eq. 4): cheap criteria on projected
+// joints, then the silhouette and edge costs of the rendered body model.
+struct LikelihoodTerms {
+  double e_sil = 1;   // Eq. 5, in [0, 1]
+  double e_edge = 0;  // Eq. 8, mean truncated distance, px
+  double cost = 0;    // a E_sil + b E_edge; the weight is exp(-cost)
+};
+
+class Likelihood {
+ public:
+  struct Options {
+    double a = 40;         // weight of E_sil
+    double b = 0.5;        // weight of E_edge, per px
+    double alpha = 0.5;    // Eq. 5's balance of model-only and image-only area
+    int limb_samples = 5;  // points per limb segment for criterion I
+    int ring_points = 8;   // renderer cross-section points
+    absl::Status Validate() const;
+  };
+
+  // `camera` is the full-resolution camera of the frames.
+  static absl::StatusOr<std::unique_ptr<Likelihood>> Create(
+      const Options& options, const Camera& camera, const BodyShape& shape,
+      const JointBounds& bounds, double render_scale);
+
+  // Projects world joints (mm) to full-resolution pixels; false if any is
+  // behind the camera.
+  bool ProjectJoints(const Joints& world, Joints2d* pixels) const;
+  // The enabled criteria as the filter applies them: criterion II first,
+  // with only the three joints it reads projected, then the other joints and
+  // criterion I. The same answer as ProjectJoints (false if any joint is
+  // behind the camera) followed by the enabled criteria.
+  bool PassesCriteria(const Joints& world, const ImageEvidence& evidence,
+                      bool limbs_inside, bool head_and_foot) const;
+  // Criterion I: points along the projected upper and lower arms and legs all
+  // lie inside the dilated silhouette.
+  bool LimbsInside(const Joints2d& pixels, const ImageEvidence& evidence) const;
+  // Criterion II: the head's and the lower ankle's normalised y in the
+  // silhouette's box lie within the learned bounds.
+  bool HeadAndFootInBounds(const Joints2d& pixels,
+                           const ImageEvidence& evidence) const;
+  // The bottom layer for a pose (world mm), drawing into the Likelihood's own
+  // scratch image (not for concurrent calls).
+  LikelihoodTerms Evaluate(const Joints& world,
+                           const ImageEvidence& evidence) const;
+  // The same with a caller's scratch image: safe to call from several threads
+  // at once, one scratch per thread.
+  LikelihoodTerms Evaluate(const Joints& world, const ImageEvidence& evidence,
+                           RenderedBody* scratch) const;
+
+  // Normalised y (0 top, 1 bottom) of the head and of the lower ankle in `box`.
+  static void NormalisedHeadFoot(const Joints2d& pixels, const cv::Rect& box,
+                                 double* head_y, double* foot_y);
+
+  const Camera& camera() const { return camera_; }
+  const Options& options() const { return options_; }
+
+ private:
+  // Joint j of `world` (mm) into pixels->col(j); false behind the camera.
+  bool ProjectJoint(const Joints& world, int j, Joints2d* pixels) const;
+  Likelihood(const Options& options, const Camera& camera,
+             const BodyShape& shape, const JointBounds& bounds,
+             double render_scale, std::unique_ptr<BodyRenderer> renderer);
+  Options options_;
+  Camera camera_;
+  Camera small_camera_;
+  BodyShape shape_;
+  JointBounds bounds_;
+  // Criterion I's positions along a segment, i / (limb_samples - 1): made
+  // once, not divided out for every point of every candidate.
+  std::vector<double> limb_fractions_;
+  std::unique_ptr<BodyRenderer> renderer_;
+  mutable RenderedBody scratch_;  // for the single-threaded Evaluate
+};
+
+}  // namespace posestream::core
+
+#endif  // POSESTREAM_CORE_TRACKING_LIKELIHOOD_H_

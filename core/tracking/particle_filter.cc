@@ -1,0 +1,455 @@
+#include "core/tracking/particle_filter.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "absl/strings/str_cat.h"
+
+namespace posestream::core {
+namespace {
+
+// Rows of a particle column.
+constexpr int kRx = 0, kRy = 1, kRz = 2, kPrevX = 3, kPrevY = 4, kOx = 5,
+              kOy = 6, kOz = 7, kG = 8;
+// How far (mm) the pelvis may leave its training height range: another subject
+// or shoes change it a little.
+constexpr double kPelvisSlack = 30;
+
+}  // namespace
+
+absl::StatusOr<Algorithm> ParseAlgorithm(const std::string& name) {
+  if (name == "icpf") return Algorithm::kIcpf;
+  if (name == "condensation") return Algorithm::kCondensation;
+  if (name == "apsopf") return Algorithm::kApsopf;
+  return absl::InvalidArgumentError(absl::StrCat(
+      "unknown algorithm '", name, "' (icpf, condensation, apsopf)"));
+}
+
+const char* AlgorithmName(Algorithm a) {
+  switch (a) {
+    case Algorithm::kIcpf:
+      return "icpf";
+    case Algorithm::kCondensation:
+      return "condensation";
+    case Algorithm::kApsopf:
+      return "apsopf";
+  }
+  return "?";
+}
+
+absl::Status ParticleFilter::Options::Validate() const {
+  if (num_particles < 1 || num_particles > 100000)
+    return absl::InvalidArgumentError("num_particles must be in 1..100000");
+  if (!(min_survivors_fraction >= 0 && min_survivors_fraction <= 1)) {
+    return absl::InvalidArgumentError(
+        "min_survivors_fraction must be in [0, 1]");
+  }
+  if (max_extra_rounds < 0 || max_extra_rounds > 50)
+    return absl::InvalidArgumentError("max_extra_rounds must be in 0..50");
+  if (!(diffusion_scale > 0 && diffusion_scale <= 100))
+    return absl::InvalidArgumentError("diffusion_scale must be in (0, 100]");
+  if (threads < 1 || threads > 64)
+    return absl::InvalidArgumentError("threads must be in 1..64");
+  if (pso_iterations < 0 || pso_iterations > 20)
+    return absl::InvalidArgumentError("pso_iterations must be in 0..20");
+  return likelihood.Validate();
+}
+
+absl::StatusOr<std::unique_ptr<ParticleFilter>> ParticleFilter::Create(
+    const Options& options, const MotionModel& model, const Camera& camera,
+    double render_scale) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (absl::Status s = model.Validate(); !s.ok()) return s;
+  absl::StatusOr<std::unique_ptr<Likelihood>> lik =
+      Likelihood::Create(options.likelihood, camera, model.shape,
+                         model.joint_bounds, render_scale);
+  if (!lik.ok()) return lik.status();
+  return std::unique_ptr<ParticleFilter>(
+      new ParticleFilter(options, model, std::move(*lik)));
+}
+
+ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
+                               std::unique_ptr<Likelihood> likelihood)
+    : options_(options),
+      model_(model),
+      likelihood_(std::move(likelihood)),
+      rng_(options.seed) {
+  particles_.setZero(kG + 2 * model_.dims(), options_.num_particles);
+  weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
+  scratch_.resize(options_.threads);
+  team_ = std::make_unique<ThreadTeam>(options_.threads);
+  active_threads_ = options_.threads;
+  particle_rngs_.assign(options_.num_particles, Rng(0));
+  joints_.resize(options_.num_particles);
+  alive_.resize(options_.num_particles);
+  candidates_.resize(options_.threads);
+}
+
+ParticleFilter::~ParticleFilter() = default;
+
+FilterState ParticleFilter::ExportState() const {
+  FilterState s;
+  s.initialised = initialised_;
+  s.steps_taken = steps_taken_;
+  s.rng = rng_.SaveState();
+  s.particles = particles_;
+  s.weights = weights_;
+  return s;
+}
+
+absl::Status ParticleFilter::RestoreState(const FilterState& s) {
+  if (s.particles.rows() != particles_.rows() ||
+      s.particles.cols() != particles_.cols() ||
+      s.weights.size() != weights_.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "filter state is ", s.particles.rows(), "x", s.particles.cols(),
+        " with ", s.weights.size(), " weights; this filter is ",
+        particles_.rows(), "x", particles_.cols()));
+  }
+  if (!s.particles.allFinite() || !s.weights.allFinite() ||
+      (s.weights.array() < 0).any())
+    return absl::InvalidArgumentError("filter state has invalid numbers");
+  initialised_ = s.initialised;
+  steps_taken_ = s.steps_taken;
+  rng_.RestoreState(s.rng);
+  particles_ = s.particles;
+  weights_ = s.weights;
+  return absl::OkStatus();
+}
+
+void ParticleFilter::SetActiveThreads(int threads) {
+  active_threads_ = std::clamp(threads, 1, options_.threads);
+}
+
+Joints ParticleFilter::JointsOf(const Eigen::VectorXd& p) const {
+  PoseState s;
+  s.root = p.segment<3>(kRx);
+  s.orientation = p.segment<3>(kOx);
+  s.local = model_.Reconstruct(p.segment(kG, dims()));
+  return JointsFromState(s);
+}
+
+absl::Status ParticleFilter::InitFromJoints(const Joints& world_joints) {
+  absl::StatusOr<PoseState> s = StateFromJoints(world_joints);
+  if (!s.ok()) return s.status();
+  Eigen::VectorXd g = model_.Coefficients(s->local);
+  model_.Clamp(&g);
+  const Dynamics& dyn = model_.dynamics;
+  const Eigen::Vector3d forward3 =
+      RotationFromOrientation(s->orientation).col(1);
+  const Eigen::Vector2d forward = forward3.head<2>().normalized();
+  const int d = dims();
+  for (int i = 0; i < options_.num_particles; ++i) {
+    auto p = particles_.col(i);
+    p.segment<3>(kRx) = s->root;
+    const Eigen::Vector2d v =
+        dyn.speed * forward +
+        0.25 * dyn.speed * Eigen::Vector2d(rng_.Normal(), rng_.Normal());
+    p(kPrevX) = s->root.x() - v.x();
+    p(kPrevY) = s->root.y() - v.y();
+    p.segment<3>(kOx) = s->orientation;
+    p.segment(kG, d) = g;
+    for (int k = 0; k < d; ++k)
+      p(kG + d + k) = g[k] - dyn.g_velocity[k] * rng_.Normal();
+  }
+  weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
+  initialised_ = true;
+  return absl::OkStatus();
+}
+
+absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
+  if (!e.has_person)
+    return absl::FailedPreconditionError(
+        "auto-initialisation needs a silhouette in the first frame");
+  const Camera& camera = likelihood_->camera();
+  const Eigen::Vector2d foot(e.bounds.x + 0.5 * e.bounds.width,
+                             e.bounds.y + e.bounds.height - 1);
+  const std::optional<Eigen::Vector3d> ground =
+      camera.IntersectGround(foot, 0.0);
+  if (!ground)
+    return absl::FailedPreconditionError(
+        "the silhouette's foot point does not meet the floor");
+  // The feet are in front of the pelvis as seen from the camera; try positions
+  // along the view.
+  Eigen::Vector2d away = (ground->head<2>() - camera.centre().head<2>());
+  away.normalize();
+  struct Candidate {
+    double cost;
+    int sample;
+    Eigen::Vector3d root, orientation;
+  };
+  std::vector<Candidate> candidates;
+  const int samples = static_cast<int>(model_.sample_g.cols());
+  const int sample_step = std::max(1, samples / 60);
+  constexpr int kHeadings = 16;
+  for (int s = 0; s < samples; s += sample_step) {
+    for (int h = 0; h < kHeadings; ++h) {
+      for (double offset : {-300.0, -150.0, 0.0, 150.0, 300.0}) {
+        Eigen::VectorXd p = Eigen::VectorXd::Zero(particles_.rows());
+        p.segment<2>(kRx) = ground->head<2>() + offset * away;
+        p(kRz) = model_.dynamics.pelvis_height;
+        p.segment<2>(kOx) = model_.sample_tilt.col(s);
+        p(kOz) = WrapAngle(2 * std::numbers::pi * h / kHeadings);
+        p.segment(kG, dims()) = model_.sample_g.col(s);
+        const LikelihoodTerms t = likelihood_->Evaluate(JointsOf(p), e);
+        candidates.push_back({t.cost, s, p.segment<3>(kRx), p.segment<3>(kOx)});
+      }
+    }
+  }
+  const int keep =
+      std::max(1, std::min<int>(options_.num_particles / 10,
+                                static_cast<int>(candidates.size())));
+  std::partial_sort(
+      candidates.begin(), candidates.begin() + keep, candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+  const Dynamics& dyn = model_.dynamics;
+  const int d = dims();
+  for (int i = 0; i < options_.num_particles; ++i) {
+    const Candidate& c = candidates[i % keep];
+    auto p = particles_.col(i);
+    p.segment<3>(kRx) =
+        c.root + Eigen::Vector3d(40 * rng_.Normal(), 40 * rng_.Normal(),
+                                 10 * rng_.Normal());
+    p.segment<3>(kOx) =
+        c.orientation + Eigen::Vector3d(0, 0, 0.1 * rng_.Normal());
+    const Eigen::Vector2d forward = RotationFromOrientation(p.segment<3>(kOx))
+                                        .col(1)
+                                        .head<2>()
+                                        .normalized();
+    p(kPrevX) = p(kRx) - dyn.speed * forward.x();
+    p(kPrevY) = p(kRy) - dyn.speed * forward.y();
+    p.segment(kG, d) = model_.sample_g.col(c.sample);
+    for (int k = 0; k < d; ++k)
+      p(kG + d + k) = p(kG + k) - dyn.g_velocity[k] * rng_.Normal();
+  }
+  weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
+  initialised_ = true;
+  return absl::OkStatus();
+}
+
+void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
+  const Dynamics& dyn = model_.dynamics;
+  const double s = options_.diffusion_scale;
+  const int d = dims();
+  for (int axis = 0; axis < 2; ++axis) {
+    const double sigma = axis == 0 ? dyn.sigma_rx : dyn.sigma_ry;
+    const double next =
+        2 * p(kRx + axis) - p(kPrevX + axis) + s * sigma * rng->Normal();
+    p(kPrevX + axis) = p(kRx + axis);
+    p(kRx + axis) = next;
+  }
+  p(kRz) = std::clamp(p(kRz) + s * dyn.sigma_rz * rng->Normal(),
+                      dyn.pelvis_height_min - kPelvisSlack,
+                      dyn.pelvis_height_max + kPelvisSlack);
+  p(kOx) = dyn.mu_ox + s * dyn.sigma_ox * rng->Normal();
+  p(kOy) = dyn.mu_oy + s * dyn.sigma_oy * rng->Normal();
+  p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + s * dyn.sigma_oz * rng->Normal());
+  for (int k = 0; k < d; ++k) {
+    const double next =
+        2 * p(kG + k) - p(kG + d + k) + s * dyn.sigma_g[k] * rng->Normal();
+    p(kG + d + k) = p(kG + k);
+    p(kG + k) = std::clamp(next, -model_.g_bound[k], model_.g_bound[k]);
+  }
+}
+
+std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0) {
+  const int n = static_cast<int>(weights.size());
+  std::vector<int> index(n);
+  const double step = 1.0 / n;
+  double u = u0, cumulative = n > 0 ? weights[0] : 0;
+  int j = 0;
+  for (int i = 0; i < n; ++i) {
+    while (u > cumulative && j < n - 1) cumulative += weights[++j];
+    index[i] = j;
+    u += step;
+  }
+  return index;
+}
+
+void ParticleFilter::Resample() {
+  const int n = options_.num_particles;
+  const std::vector<int> index =
+      SystematicResample(weights_, rng_.Uniform() / n);
+  Eigen::MatrixXd next(particles_.rows(), n);
+  for (int i = 0; i < n; ++i) next.col(i) = particles_.col(index[i]);
+  particles_.swap(next);
+  weights_.setConstant(n, 1.0 / n);
+}
+
+bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
+                                    const ImageEvidence& e,
+                                    Joints* joints) const {
+  *joints = JointsOf(p);
+  if (options_.algorithm != Algorithm::kIcpf) return true;
+  if (!options_.limb_constraint && !options_.joint_constraint) return true;
+  return likelihood_->PassesCriteria(*joints, e, options_.limb_constraint,
+                                     options_.joint_constraint);
+}
+
+void ParticleFilter::RunSwarm(const ImageEvidence& e, Eigen::VectorXd* cost,
+                              Estimate* est) {
+  const int n = options_.num_particles, d = dims();
+  const int moved = 3 + 3 + d;  // r, o and g move; the previous-frame rows stay
+  auto pack = [&](const Eigen::VectorXd& p) {
+    Eigen::VectorXd x(moved);
+    x << p.segment<3>(kRx), p.segment<3>(kOx), p.segment(kG, d);
+    return x;
+  };
+  std::vector<Eigen::VectorXd> x(n), v(n), best(n);
+  for (int i = 0; i < n; ++i) {
+    x[i] = best[i] = pack(particles_.col(i));
+    v[i] = Eigen::VectorXd::Zero(moved);
+  }
+  Eigen::Index g_index;
+  cost->minCoeff(&g_index);
+  const Dynamics& dyn = model_.dynamics;
+  Eigen::VectorXd spread(moved);
+  spread << dyn.sigma_rx + 5, dyn.sigma_ry + 5, dyn.sigma_rz + 2, dyn.sigma_ox,
+      dyn.sigma_oy, dyn.sigma_oz + 0.01, dyn.sigma_g * 2;
+  for (int it = 0; it < options_.pso_iterations; ++it) {
+    const double temperature = std::pow(0.5, it);  // the annealing schedule
+    const Eigen::VectorXd global = best[g_index];
+    for (int i = 0; i < n; ++i) {
+      for (int k = 0; k < moved; ++k) {
+        v[i][k] =
+            options_.pso_inertia * v[i][k] +
+            options_.pso_cognitive * rng_.Uniform() * (best[i][k] - x[i][k]) +
+            options_.pso_social * rng_.Uniform() * (global[k] - x[i][k]) +
+            temperature * spread[k] * rng_.Normal();
+      }
+      x[i] += v[i];
+      for (int k = 0; k < d; ++k)
+        x[i][6 + k] =
+            std::clamp(x[i][6 + k], -model_.g_bound[k], model_.g_bound[k]);
+      Eigen::VectorXd p = particles_.col(i);
+      p.segment<3>(kRx) = x[i].segment<3>(0);
+      p.segment<3>(kOx) = x[i].segment<3>(3);
+      p.segment(kG, d) = x[i].segment(6, d);
+      const double c = likelihood_->Evaluate(JointsOf(p), e).cost;
+      ++est->particles_evaluated;
+      if (c < (*cost)[i]) {
+        (*cost)[i] = c;
+        best[i] = x[i];
+        particles_.col(i) = p;
+      }
+    }
+    cost->minCoeff(&g_index);
+  }
+}
+
+Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
+  Estimate est;
+  if (!initialised_) return est;
+  steps =
+      std::max(0, steps);  // 0: weigh the current particles without predicting
+  const int n = options_.num_particles;
+  Resample();
+  parents_ = particles_;
+  // Each particle draws from its own stream, derived from the seed, the step
+  // and its index, so the team's size cannot change any result.
+  const uint64_t step_seed = Rng::Derive(options_.seed, ++steps_taken_);
+  const int members = active_threads_;
+  team_->ForEach(n, members, [&](int, int i) {
+    particle_rngs_[i] = Rng(Rng::Derive(step_seed, i));
+    for (int k = 0; k < steps; ++k)
+      Predict(particles_.col(i), &particle_rngs_[i]);
+    alive_[i] = PassesCriteria(particles_.col(i), e, &joints_[i]);
+  });
+  int survivors = static_cast<int>(std::count(alive_.begin(), alive_.end(), 1));
+  est.particles_pruned = n - survivors;
+  const int wanted =
+      static_cast<int>(std::ceil(options_.min_survivors_fraction * n));
+  // Re-draws: in each round every pruned particle tries one more prediction
+  // from a random parent.
+  std::vector<int> pruned;  // in index order
+  for (int i = 0; i < n; ++i) {
+    if (!alive_[i]) pruned.push_back(i);
+  }
+  while (survivors < wanted && est.extra_rounds < options_.max_extra_rounds) {
+    ++est.extra_rounds;
+    team_->ForEach(
+        static_cast<int>(pruned.size()), members, [&](int member, int k) {
+          const int i = pruned[k];
+          Eigen::VectorXd& candidate = candidates_[member];
+          Rng& rng = particle_rngs_[i];
+          candidate = parents_.col(static_cast<int>(rng.Next() % n));
+          for (int s = 0; s < steps; ++s) Predict(candidate, &rng);
+          if (PassesCriteria(candidate, e, &joints_[i])) {
+            particles_.col(i) = candidate;
+            alive_[i] = 2;  // survived in this round
+          }
+        });
+    // The survivors join; the rest stay pruned for the next round.
+    std::size_t still_pruned = 0;
+    for (const int i : pruned) {
+      if (alive_[i] == 2) {
+        alive_[i] = 1;
+        ++survivors;
+      } else {
+        pruned[still_pruned++] = i;
+      }
+    }
+    pruned.resize(still_pruned);
+    est.particles_pruned += static_cast<int>(still_pruned);
+  }
+  if (survivors == 0) {  // never let the criteria kill the track
+    est.criteria_fallback = true;
+    std::fill(alive_.begin(), alive_.end(), 1);
+  }
+  Eigen::VectorXd cost =
+      Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  std::vector<int> which;
+  for (int i = 0; i < n; ++i) {
+    if (alive_[i]) which.push_back(i);
+  }
+  EvaluateAll(which, joints_, e, &cost);
+  est.particles_evaluated += static_cast<int>(which.size());
+  if (options_.algorithm == Algorithm::kApsopf) RunSwarm(e, &cost, &est);
+  const double best = cost.minCoeff();
+  for (int i = 0; i < n; ++i)
+    weights_[i] = std::isfinite(cost[i]) ? std::exp(-(cost[i] - best)) : 0.0;
+  weights_ /= weights_.sum();
+  const Estimate summary = CurrentEstimate();
+  est.state = summary.state;
+  est.g = summary.g;
+  est.joints = summary.joints;
+  est.effective_sample_size = summary.effective_sample_size;
+  return est;
+}
+
+void ParticleFilter::EvaluateAll(const std::vector<int>& which,
+                                 const std::vector<Joints>& joints,
+                                 const ImageEvidence& e,
+                                 Eigen::VectorXd* cost) {
+  team_->ForEach(static_cast<int>(which.size()), active_threads_,
+                 [&](int member, int k) {
+                   const int i = which[k];
+                   (*cost)[i] =
+                       likelihood_->Evaluate(joints[i], e, &scratch_[member])
+                           .cost;
+                 });
+}
+
+Estimate ParticleFilter::CurrentEstimate() const {
+  Estimate est;
+  const int d = dims();
+  Eigen::VectorXd mean = particles_ * weights_;
+  double s = 0, c = 0;
+  for (int i = 0; i < options_.num_particles; ++i) {
+    s += weights_[i] * std::sin(particles_(kOz, i));
+    c += weights_[i] * std::cos(particles_(kOz, i));
+  }
+  mean(kOz) = std::atan2(s, c);
+  est.g = mean.segment(kG, d);
+  est.state.root = mean.segment<3>(kRx);
+  est.state.orientation = mean.segment<3>(kOx);
+  est.state.local = model_.Reconstruct(est.g);
+  est.joints = JointsFromState(est.state);
+  est.effective_sample_size = 1.0 / weights_.squaredNorm();
+  return est;
+}
+
+}  // namespace posestream::core

@@ -1,0 +1,161 @@
+#ifndef POSESTREAM_CORE_TRACKING_PARTICLE_FILTER_H_
+#define POSESTREAM_CORE_TRACKING_PARTICLE_FILTER_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/concurrency/thread_team.h"
+#include "core/evidence/image_evidence.h"
+#include "core/geometry/pose.h"
+#include "core/support/random.h"
+#include "core/tracking/likelihood.h"
+#include "core/tracking/motion_model.h"
+
+namespace posestream::core {
+
+enum class Algorithm { kIcpf, kCondensation, kApsopf };
+absl::StatusOr<Algorithm> ParseAlgorithm(
+    const std::string& name);  // icpf|condensation|apsopf
+const char* AlgorithmName(Algorithm a);
+
+// Systematic resampling: for normalised weights and an offset u0 in [0, 1/N),
+// the index of the particle each of the N new particles copies. A particle of
+// weight w is copied floor(N w) or ceil(N w) times.
+std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0);
+
+// One frame's answer (DESIGN §4, Estimate).
+struct Estimate {
+  PoseState state;    // r (world mm), o (rad), p from the mean g (body mm)
+  Eigen::VectorXd g;  // PCA coefficients of the estimate
+  Joints joints;      // world mm
+  double effective_sample_size = 0;
+  int particles_evaluated = 0;  // bottom-layer evaluations
+  int particles_pruned = 0;     // rejected by the criteria
+  int extra_rounds = 0;         // re-draws because too few survived
+  bool criteria_fallback =
+      false;  // no candidate survived: the criteria were skipped this frame
+};
+
+// The part of a filter that changes while it tracks: with the same options,
+// model and camera, a filter restored from it continues exactly as the
+// original would have.
+struct FilterState {
+  bool initialised = false;
+  uint64_t steps_taken = 0;
+  Rng::State rng;
+  Eigen::MatrixXd particles;  // one column per particle
+  Eigen::VectorXd weights;    // normalised
+};
+
+// ICPF, CONDENSATION and APSOPF behind one interface. The particles are one
+// matrix, a column per particle: [r_x r_y r_z, r_x' r_y' (previous frame), o_x
+// o_y o_z, g (d), g' (d)].
+class ParticleFilter {
+ public:
+  struct Options {
+    Algorithm algorithm = Algorithm::kIcpf;
+    int num_particles = 500;
+    uint64_t seed = 1;
+    bool limb_constraint = true;   // criterion I (ICPF only)
+    bool joint_constraint = true;  // criterion II (ICPF only)
+    // Re-drawing from the prediction while the criteria leave fewer than
+    // min_survivors_fraction * N (the paper's closing remark): with few
+    // survivors the posterior collapses and the track drifts (0.1 lost C1 and
+    // C2 of the tuning seed).
+    double min_survivors_fraction = 0.8;
+    int max_extra_rounds = 8;
+    // Multiplies every dynamics sigma. The sigmas learned from smooth motion
+    // capture are the motion's own accelerations; a filter needs more spread
+    // than that to correct its errors (1 lost the track on the tuning seed, 8
+    // did not).
+    double diffusion_scale = 8.0;
+    // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
+    // weights.
+    int pso_iterations = 3;
+    double pso_inertia = 0.5, pso_cognitive = 1.2, pso_social = 1.2;
+    // Threads for the particles of one step (prediction, criteria, re-draws
+    // and the bottom layer). Results do not depend on it: every particle
+    // draws from its own random stream. A server with several sessions leaves
+    // it at 1 and shares its worker pool instead.
+    int threads = 1;
+    Likelihood::Options likelihood;
+    absl::Status Validate() const;
+  };
+
+  static absl::StatusOr<std::unique_ptr<ParticleFilter>> Create(
+      const Options& options, const MotionModel& model, const Camera& camera,
+      double render_scale);
+  ~ParticleFilter();
+
+  // Starts every particle at a known pose (world mm), with the model's typical
+  // velocity along the body's heading.
+  absl::Status InitFromJoints(const Joints& world_joints);
+  // Starts from the first frame's silhouette alone: training poses are tried at
+  // positions under the silhouette and at every heading, and the best ones seed
+  // the particles.
+  absl::Status InitFromEvidence(const ImageEvidence& evidence);
+  bool initialised() const { return initialised_; }
+  // How many of the `threads` the next steps use (clamped to 1..threads); a
+  // server lowers it while other sessions want the cores. Results do not
+  // depend on it.
+  void SetActiveThreads(int threads);
+
+  // Advances `steps` frames (a gap of k frames is k steps; 0 weighs the
+  // particles where they are, for the frame a filter was initialised on) and
+  // weighs against the last frame's evidence.
+  Estimate Step(const ImageEvidence& evidence, int steps = 1);
+
+  FilterState ExportState() const;
+  // Refuses a state of another particle count or state size, or with
+  // non-finite numbers.
+  absl::Status RestoreState(const FilterState& state);
+
+  // The estimate of the current particle set without stepping.
+  Estimate CurrentEstimate() const;
+  const Options& options() const { return options_; }
+  const Likelihood& likelihood() const { return *likelihood_; }
+  // Joints (world mm) of a state vector laid out as one particle column.
+  Joints JointsOf(const Eigen::VectorXd& particle) const;
+
+ private:
+  ParticleFilter(const Options& options, const MotionModel& model,
+                 std::unique_ptr<Likelihood> likelihood);
+  int dims() const { return model_.dims(); }
+  void Predict(Eigen::Ref<Eigen::VectorXd> particle, Rng* rng) const;
+  void Resample();
+  bool PassesCriteria(const Eigen::VectorXd& particle,
+                      const ImageEvidence& evidence, Joints* joints) const;
+  void RunSwarm(const ImageEvidence& evidence, Eigen::VectorXd* cost,
+                Estimate* est);
+  // cost[i] = the bottom layer of joints[i] for every i in `which`, on
+  // options_.threads threads.
+  void EvaluateAll(const std::vector<int>& which,
+                   const std::vector<Joints>& joints, const ImageEvidence& e,
+                   Eigen::VectorXd* cost);
+
+  Options options_;
+  MotionModel model_;
+  std::unique_ptr<Likelihood> likelihood_;
+  Rng rng_;
+  Eigen::MatrixXd particles_;          // rows: 8 + 2d, cols: N
+  Eigen::VectorXd weights_;            // normalised
+  std::vector<RenderedBody> scratch_;  // one per team member
+  std::unique_ptr<ThreadTeam> team_;
+  int active_threads_ = 1;
+  uint64_t steps_taken_ = 0;  // labels the particles' random streams
+  // Per-step working sets, kept so that a step allocates nothing.
+  std::vector<Rng> particle_rngs_;
+  Eigen::MatrixXd parents_;
+  std::vector<Joints> joints_;
+  std::vector<char> alive_;  // 0 pruned, 1 alive, 2 alive since this round
+  std::vector<Eigen::VectorXd> candidates_;  // one per team member
+  bool initialised_ = false;
+};
+
+}  // namespace posestream::core
+
+#endif  // POSESTREAM_CORE_TRACKING_PARTICLE_FILTER_H_

@@ -1,0 +1,205 @@
+#include "core/tracking/tracking_session.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+
+namespace posestream::core {
+namespace {
+
+int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
+    const SessionConfig& config, const std::vector<cv::Mat>& background) {
+  absl::StatusOr<Camera> camera = Camera::Create(config.camera);
+  if (!camera.ok()) return camera.status();
+  absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
+      EvidenceExtractor::LearnBackground(
+          config.evidence, background,
+          cv::Size(camera->width(), camera->height()));
+  if (!model.ok()) return model.status();
+  return Create(config, std::move(*model));
+}
+
+absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
+    const SessionConfig& config, std::unique_ptr<BackgroundModel> background) {
+  absl::StatusOr<Camera> camera = Camera::Create(config.camera);
+  if (!camera.ok()) return camera.status();
+  if (absl::Status s = config.jpeg.Validate(); !s.ok()) return s;
+  if (absl::Status s = config.evidence.Validate(); !s.ok()) return s;
+  const cv::Size frame(camera->width(), camera->height());
+  const cv::Size grid = config.evidence.GridSize(frame);
+  if (grid.width * config.evidence.reduction != frame.width ||
+      grid.height * config.evidence.reduction != frame.height) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the camera's ", frame.width, "x", frame.height,
+        " px do not divide by the evidence reduction ",
+        config.evidence.reduction));
+  }
+  if (background && background->size() != grid) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the background is ", background->size().width, "x",
+        background->size().height, ", the evidence grid of the ", frame.width,
+        "x", frame.height, " camera is ", grid.width, "x", grid.height));
+  }
+  absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
+      EvidenceExtractor::Create(config.evidence, std::move(background));
+  if (!extractor.ok()) return extractor.status();
+  absl::StatusOr<std::unique_ptr<ParticleFilter>> filter =
+      ParticleFilter::Create(config.filter, config.model, *camera,
+                             config.evidence.render_scale);
+  if (!filter.ok()) return filter.status();
+  if (config.initial_pose && !StateFromJoints(*config.initial_pose).ok()) {
+    return absl::InvalidArgumentError(
+        "initial pose is degenerate or not finite");
+  }
+  return std::unique_ptr<TrackingSession>(new TrackingSession(
+      config, *camera, std::move(*extractor), std::move(*filter)));
+}
+
+TrackingSession::TrackingSession(const SessionConfig& config,
+                                 const Camera& camera,
+                                 std::unique_ptr<EvidenceExtractor> extractor,
+                                 std::unique_ptr<ParticleFilter> filter)
+    : config_(config),
+      camera_(camera),
+      decoder_(config.jpeg),
+      extractor_(std::move(extractor)),
+      filter_(std::move(filter)),
+      side_decoder_(config.jpeg) {}
+
+SessionState TrackingSession::ExportState() const {
+  SessionState s;
+  s.filter = filter_->ExportState();
+  s.frames_processed = frames_processed_;
+  s.frames_failed = frames_failed_;
+  s.last_frame_index = last_frame_index_;
+  s.last_silhouette = last_evidence_.bounds;
+  return s;
+}
+
+absl::Status TrackingSession::RestoreState(const SessionState& s) {
+  if (s.frames_processed < 0 || s.frames_failed < 0 || s.last_frame_index < -1)
+    return absl::InvalidArgumentError("session state has negative counts");
+  const cv::Rect frame(0, 0, camera_.width(), camera_.height());
+  if ((s.last_silhouette & frame) != s.last_silhouette)
+    return absl::InvalidArgumentError(
+        "session state's silhouette box is outside the frame");
+  if (absl::Status st = filter_->RestoreState(s.filter); !st.ok()) return st;
+  frames_processed_ = s.frames_processed;
+  frames_failed_ = s.frames_failed;
+  last_frame_index_ = s.last_frame_index;
+  last_evidence_ = ImageEvidence();
+  lookahead_.reset();
+  last_evidence_.bounds = s.last_silhouette;
+  last_evidence_.has_person = s.last_silhouette.area() > 0;
+  return absl::OkStatus();
+}
+
+absl::Status TrackingSession::CheckIndex(int64_t frame_index) const {
+  if (frame_index < 0)
+    return absl::InvalidArgumentError(
+        absl::StrCat("frame index ", frame_index, " is negative"));
+  if (frame_index <= last_frame_index_) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("frame index ", frame_index, " does not follow ",
+                     last_frame_index_, " (indices must increase)"));
+  }
+  return absl::OkStatus();
+}
+
+TrackingSession::PreparedFrame TrackingSession::Prepare(
+    const JpegDecoder& decoder, std::string_view jpeg,
+    const cv::Rect& near) const {
+  PreparedFrame p;
+  const int64_t t0 = NowNs();
+  absl::StatusOr<cv::Mat> bgr =
+      decoder.Decode(jpeg, cv::Size(camera_.width(), camera_.height()),
+                     config_.evidence.reduction);
+  const int64_t t1 = NowNs();
+  p.decode_us = (t1 - t0) / 1000;
+  if (!bgr.ok()) {
+    p.evidence = bgr.status();
+    return p;
+  }
+  p.evidence = extractor_->Extract(*bgr, near);
+  p.evidence_us = (NowNs() - t1) / 1000;
+  return p;
+}
+
+absl::StatusOr<FrameResult> TrackingSession::ProcessJpeg(
+    int64_t frame_index, std::string_view jpeg, std::string_view next_jpeg) {
+  const int64_t start = NowNs();
+  if (absl::Status s = CheckIndex(frame_index); !s.ok()) {
+    ++frames_failed_;
+    return s;
+  }
+  PreparedFrame p;
+  if (lookahead_ && lookahead_near_ == last_evidence_.bounds &&
+      lookahead_jpeg_ == jpeg) {
+    p = std::move(*lookahead_);
+  } else {
+    p = Prepare(decoder_, jpeg, last_evidence_.bounds);
+  }
+  lookahead_.reset();
+  if (!p.evidence.ok()) {
+    ++frames_failed_;
+    return p.evidence.status();
+  }
+  if (!next_jpeg.empty()) {
+    // If this frame is tracked, the next one is searched near its silhouette.
+    lookahead_jpeg_.assign(next_jpeg);
+    lookahead_near_ = p.evidence->bounds;
+    side_.Start([this] {
+      lookahead_ = Prepare(side_decoder_, lookahead_jpeg_, lookahead_near_);
+    });
+  }
+  absl::StatusOr<FrameResult> result =
+      Track(frame_index, std::move(*p.evidence), p, start);
+  side_.Wait();
+  return result;
+}
+
+absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
+                                                   ImageEvidence evidence,
+                                                   const PreparedFrame& costs,
+                                                   int64_t start_ns) {
+  const int64_t t1 = NowNs();
+  int steps = static_cast<int>(
+      std::min<int64_t>(frame_index - last_frame_index_, 100000));
+  if (!filter_->initialised()) {
+    const absl::Status s = config_.initial_pose
+                               ? filter_->InitFromJoints(*config_.initial_pose)
+                               : filter_->InitFromEvidence(evidence);
+    if (!s.ok()) {
+      ++frames_failed_;
+      return s;
+    }
+    steps = 0;  // the filter starts on this frame's pose and still weighs this
+                // frame
+  }
+  FrameResult r;
+  r.frame_index = frame_index;
+  r.estimate = filter_->Step(evidence, steps);
+  const int64_t t2 = NowNs();
+  for (int j = 0; j < kNumJoints; ++j) {
+    r.joints_2d.col(j) = camera_.Project(r.estimate.joints.col(j))
+                             .value_or(Eigen::Vector2d::Zero());
+  }
+  r.decode_us = costs.decode_us;
+  r.evidence_us = costs.evidence_us;
+  r.filter_us = (t2 - t1) / 1000;
+  r.total_us = (NowNs() - start_ns) / 1000;
+  last_frame_index_ = frame_index;
+  last_evidence_ = std::move(evidence);
+  ++frames_processed_;
+  return r;
+}
+
+}  // namespace posestream::core

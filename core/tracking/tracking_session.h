@@ -1,0 +1,124 @@
+#ifndef POSESTREAM_CORE_TRACKING_TRACKING_SESSION_H_
+#define POSESTREAM_CORE_TRACKING_TRACKING_SESSION_H_
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/concurrency/side_task.h"
+#include "core/evidence/image_evidence.h"
+#include "core/formats/jpeg_decoder.h"
+#include "core/geometry/camera.h"
+#include "core/tracking/motion_model.h"
+#include "core/tracking/particle_filter.h"
+
+namespace posestream::core {
+
+// Everything one tracked video needs. The offline `posestream track` and a
+// server session run the same object, so that they give the same answers.
+struct SessionConfig {
+  Calibration camera;
+  MotionModel model;
+  ParticleFilter::Options filter;
+  EvidenceExtractor::Options evidence;
+  JpegDecoder::Options jpeg;
+  std::optional<Joints>
+      initial_pose;  // world mm; without it, auto-initialisation
+};
+
+struct FrameResult {
+  int64_t frame_index = 0;
+  Estimate estimate;
+  Joints2d joints_2d = Joints2d::Zero();  // the estimate projected, px
+  int64_t decode_us = 0, evidence_us = 0, filter_us = 0, total_us = 0;
+};
+
+// What a session has learned from its frames (the rest follows from its
+// SessionConfig and background): enough to continue where it stopped.
+struct SessionState {
+  FilterState filter;
+  int64_t frames_processed = 0, frames_failed = 0, last_frame_index = -1;
+  cv::Rect last_silhouette;  // px; where the next frame's person is looked for
+};
+
+class TrackingSession {
+ public:
+  // `background` are BGR frames of the empty scene, each of the camera's size
+  // (then reduced by ReduceFrame) or already on the evidence grid (the
+  // camera's size / config.evidence.reduction), such as JPEGs decoded
+  // reduced, as the server and `posestream track` decode them.
+  static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(
+      const SessionConfig& config, const std::vector<cv::Mat>& background);
+  // The same with the background already learned on the evidence grid (with
+  // config.evidence.GridBackground()), for a caller that feeds a
+  // BackgroundModel::Builder frame by frame.
+  static absl::StatusOr<std::unique_ptr<TrackingSession>> Create(
+      const SessionConfig& config, std::unique_ptr<BackgroundModel> background);
+
+  // One frame. Frame indices must increase; a gap of k frames is k prediction
+  // steps. A refused frame (bad index, not a JPEG of the session's size,
+  // corrupt) returns an error and leaves the filter exactly as it was.
+  // `next_jpeg`, when given, is the frame the caller will send next: its
+  // decode and evidence then run on a side thread during this frame's filter
+  // step, and the next call with the same bytes uses them. The answers are the
+  // same with or without it; only the time changes.
+  absl::StatusOr<FrameResult> ProcessJpeg(int64_t frame_index,
+                                          std::string_view jpeg,
+                                          std::string_view next_jpeg = {});
+
+  // Threads (at most SessionConfig::filter.threads) the next frames use.
+  void SetActiveThreads(int threads) { filter_->SetActiveThreads(threads); }
+  SessionState ExportState() const;
+  // Continues from an exported state of a session made with the same config
+  // and background.
+  absl::Status RestoreState(const SessionState& state);
+  int64_t frames_processed() const { return frames_processed_; }
+  int64_t frames_failed() const { return frames_failed_; }
+  int64_t last_frame_index() const { return last_frame_index_; }
+  const Camera& camera() const { return camera_; }
+  const ParticleFilter& filter() const { return *filter_; }
+  const EvidenceExtractor& extractor() const { return *extractor_; }
+  // The evidence of the last tracked frame (for checks such as "does the truth
+  // pass the criteria"); empty before the first.
+  const ImageEvidence& last_evidence() const { return last_evidence_; }
+
+ private:
+  TrackingSession(const SessionConfig& config, const Camera& camera,
+                  std::unique_ptr<EvidenceExtractor> extractor,
+                  std::unique_ptr<ParticleFilter> filter);
+  absl::Status CheckIndex(int64_t frame_index) const;
+  // A frame's evidence (or why it has none) and what it cost.
+  struct PreparedFrame {
+    absl::StatusOr<ImageEvidence> evidence =
+        absl::FailedPreconditionError("not prepared");
+    int64_t decode_us = 0, evidence_us = 0;
+  };
+  // The evidence depends only on the bytes and the box searched near.
+  PreparedFrame Prepare(const JpegDecoder& decoder, std::string_view jpeg,
+                        const cv::Rect& near) const;
+  absl::StatusOr<FrameResult> Track(int64_t frame_index, ImageEvidence evidence,
+                                    const PreparedFrame& costs,
+                                    int64_t start_ns);
+
+  SessionConfig config_;
+  Camera camera_;
+  JpegDecoder decoder_;
+  std::unique_ptr<EvidenceExtractor> extractor_;
+  std::unique_ptr<ParticleFilter> filter_;
+  ImageEvidence last_evidence_;
+  int64_t frames_processed_ = 0, frames_failed_ = 0, last_frame_index_ = -1;
+  // The look-ahead: the next frame's evidence, made beside a filter step.
+  JpegDecoder side_decoder_;
+  std::string lookahead_jpeg_;
+  cv::Rect lookahead_near_;
+  std::optional<PreparedFrame> lookahead_;
+  SideTask side_;  // last: its thread stops before the members it reads go
+};
+
+}  // namespace posestream::core
+
+#endif  // POSESTREAM_CORE_TRACKING_TRACKING_SESSION_H_

@@ -1,0 +1,105 @@
+// The `posestream` CLI as a user runs it: exit codes, messages and files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/formats/humaneva.h"
+#include "core/formats/pose_csv.h"
+#include "core/geometry/camera.h"
+
+namespace posestream::core {
+namespace {
+
+const std::string kDataset = POSESTREAM_TEST_DATASET;
+
+struct CliRun {
+  int code;
+  std::string output;
+};
+
+CliRun Cli(const std::string& args) {
+  const std::string cmd = std::string(POSESTREAM_CLI) + " " + args + " 2>&1";
+  CliRun r{-1, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof(buf), p)) r.output += buf;
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+TEST(CliTest, ProjectWritesPixelsThatMatchTheCamera) {
+  const TrialId id{"S1", "Walking", 1, "C1"};
+  const std::string out = testing::TempDir() + "/projected.csv";
+  const CliRun r =
+      Cli("project --calibration " +
+          Quote(CalibrationPath(kDataset, "S1", "C1")) + " --joints " +
+          Quote(GroundTruthPath(kDataset, id)) + " --out " + Quote(out));
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out);
+  std::string header, row;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("frame,pelvis_u,pelvis_v,thorax_u", 0), 0u);
+  std::getline(in, row);
+  const Camera camera =
+      *Camera::Create(*ReadCalFile(CalibrationPath(kDataset, "S1", "C1")));
+  const PoseSequence truth = *ReadPoseCsv(GroundTruthPath(kDataset, id));
+  const Eigen::Vector2d head = *camera.Project(truth.poses[0].col(kHead));
+  std::vector<double> v;
+  std::stringstream ss(row);
+  std::string field;
+  while (std::getline(ss, field, ',')) v.push_back(std::stod(field));
+  ASSERT_EQ(v.size(), 31u);
+  EXPECT_EQ(v[0], 0);
+  EXPECT_NEAR(v[1 + 2 * kHead], head.x(), 1e-9);
+  EXPECT_NEAR(v[2 + 2 * kHead], head.y(), 1e-9);
+  int rows = 1;
+  while (std::getline(in, row)) rows += !row.empty();
+  EXPECT_EQ(rows, 150);
+}
+
+TEST(CliTest, OverlayWritesPngFrames) {
+  const TrialId id{"S1", "Walking", 1, "C2"};
+  const std::string out = testing::TempDir() + "/overlay";
+  std::filesystem::remove_all(out);
+  const CliRun r =
+      Cli("overlay --video " + Quote(VideoPath(kDataset, id)) +
+          " --calibration " + Quote(CalibrationPath(kDataset, "S1", "C2")) +
+          " --poses " + Quote(GroundTruthPath(kDataset, id)) + " --out " +
+          Quote(out) + " --range 10:30 --every 10");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* name :
+       {"frame_000010.png", "frame_000020.png", "frame_000030.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + name)) << name;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/frame_000040.png"));
+}
+
+TEST(CliTest, BadInputGetsAClearErrorAndExitCode) {
+  CliRun r = Cli("");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("commands:"), std::string::npos);
+  r = Cli("fly");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("unknown command 'fly'"), std::string::npos);
+  r = Cli("project --calibration /nonexistent.cal --joints x.csv --out y.csv");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("/nonexistent.cal"), std::string::npos) << r.output;
+  r = Cli("synth");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
+  r =
+      Cli("overlay --video x.avi --calibration y.cal --poses z.csv --out d "
+          "--range 5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--range"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace posestream::core

@@ -1,0 +1,133 @@
+// The client against an in-process server: replay and load, and replay ==
+// track.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+
+#include "client/load_command.h"
+#include "client/replay_command.h"
+#include "client/track_command.h"
+#include "core/formats/humaneva.h"
+#include "server/tracker_server.h"
+
+namespace posestream::client {
+namespace {
+
+const std::string kDataset = POSESTREAM_TEST_DATASET;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+class ClientTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    model_path_ = testing::TempDir() + "/client_walking.model";
+    const core::MotionModel model = *core::TrainMotionModel(
+        {*core::ReadPoseCsv(core::MotionPath(kDataset, "S1", "Walking", 3))});
+    ASSERT_TRUE(core::SaveMotionModel(model_path_, model).ok());
+    server::TrackerServer::Options o;
+    o.address = "127.0.0.1:0";
+    server_ = *server::TrackerServer::Start(o, {{"walking", model}});
+  }
+  ReplaySource Source() const {
+    ReplaySource s;
+    s.server = "127.0.0.1:" + std::to_string(server_->port());
+    s.dataset = kDataset;
+    s.model = "walking";
+    s.tracker.set_num_particles(60);
+    s.tracker.set_seed(5);
+    s.last_frame = 39;
+    return s;
+  }
+  std::string model_path_;
+  std::unique_ptr<server::TrackerServer> server_;
+};
+
+TEST_F(ClientTest, ReplayWritesItsFilesAndEqualsTrack) {
+  ReplayOptions r;
+  r.source = Source();
+  r.out = testing::TempDir() + "/replay";
+  r.progress = false;
+  ASSERT_TRUE(RunReplay(r).ok());
+  const std::string metrics = Slurp(r.out + "/metrics.json");
+  EXPECT_NE(metrics.find("\"frames\": 40"), std::string::npos) << metrics;
+  EXPECT_NE(metrics.find("\"frames_failed\": 0"), std::string::npos);
+  EXPECT_NE(metrics.find("\"p99\""), std::string::npos);
+  const std::string html = Slurp(r.out + "/report.html");
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("data:image/jpeg;base64,"), std::string::npos);
+
+  TrackCommandOptions t;
+  t.dataset = kDataset;
+  t.model = model_path_;
+  t.out = testing::TempDir() + "/track";
+  t.max_frames = 40;
+  t.filter.num_particles = 60;
+  t.filter.seed = 5;
+  ASSERT_TRUE(RunTrack(t).ok());
+  const std::string replayed = Slurp(r.out + "/poses.csv"),
+                    tracked = Slurp(t.out + "/poses.csv");
+  EXPECT_FALSE(replayed.empty());
+  EXPECT_EQ(replayed, tracked);  // same frames, decoder, session code and seed
+}
+
+TEST_F(ClientTest, LoadRunsConcurrentSessions) {
+  LoadOptions l;
+  l.source = Source();
+  l.sessions = 3;
+  l.frames = 15;
+  l.json = testing::TempDir() + "/load.json";
+  l.latency_csv = testing::TempDir() + "/load_latency.csv";
+  ASSERT_TRUE(RunLoad(l).ok());
+  const std::string json = Slurp(l.json);
+  // One row per answer after the header, each with a latency and a send time
+  // within the run.
+  std::istringstream rows(Slurp(l.latency_csv));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "session,frame_index,sent_s,latency_ms");
+  int answers = 0;
+  while (std::getline(rows, line)) {
+    ++answers;
+    const std::vector<std::string> f = absl::StrSplit(line, ',');
+    ASSERT_EQ(f.size(), 4u) << line;
+    double sent = -1, latency = -1;
+    EXPECT_TRUE(absl::SimpleAtod(f[2], &sent) && sent >= 0 && sent < 600)
+        << line;
+    EXPECT_TRUE(absl::SimpleAtod(f[3], &latency) && latency > 0) << line;
+  }
+  EXPECT_EQ(answers, 45);
+  for (const char* key :
+       {"\"sessions\": 3", "\"frames_total\": 45", "\"frames_failed\": 0",
+        "\"frames_per_second\"", "\"latency_ms\"", "\"errors_by_code\"",
+        "\"per_session\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  }
+}
+
+TEST_F(ClientTest, ReplayRefusesBadInput) {
+  ReplayOptions r;
+  r.source = Source();
+  r.source.model = "nonexistent";
+  r.out = testing::TempDir() + "/replay_bad";
+  r.progress = false;
+  const absl::Status s = RunReplay(r);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("unknown motion model"), std::string::npos) << s;
+  r.source = Source();
+  r.source.camera = "C9";
+  EXPECT_EQ(RunReplay(r).code(), absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace posestream::client

@@ -1,0 +1,203 @@
+// The generator, the camera and the CSV agree: background subtraction against
+// the background video gives a silhouette that holds every projected
+// ground-truth joint.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <optional>
+#include <opencv2/imgproc.hpp>
+
+#include "core/evidence/background_model.h"
+#include "core/evidence/image_evidence.h"
+#include "core/formats/humaneva.h"
+
+namespace posestream::core {
+namespace {
+
+// POSESTREAM_DATASET measures another generated dataset (e.g. the full-size
+// one).
+const std::string kDataset = std::getenv("POSESTREAM_DATASET")
+                                 ? std::getenv("POSESTREAM_DATASET")
+                                 : POSESTREAM_TEST_DATASET;
+
+class SilhouetteTest : public testing::TestWithParam<std::string> {};
+
+TEST_P(SilhouetteTest, HoldsEveryProjectedJointInAlmostEveryFrame) {
+  const TrialId id{"S1", "Walking", 1, GetParam()};
+  TrialReadOptions need_truth;
+  need_truth.require_ground_truth = true;
+  absl::StatusOr<TrialData> trial = ReadTrial(kDataset, id, need_truth);
+  ASSERT_TRUE(trial.ok()) << trial.status();
+  const Camera camera = *Camera::Create(trial->calibration);
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      ReadVideoFrames(trial->background_path, -1);
+  ASSERT_TRUE(background.ok());
+  absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
+      BackgroundModel::Create({}, *background);
+  ASSERT_TRUE(model.ok()) << model.status();
+  absl::StatusOr<VideoReader> video = VideoReader::Open(trial->video_path);
+  ASSERT_TRUE(video.ok());
+  const cv::Mat dilate_kernel =
+      cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11});  // 5 px
+  cv::Mat frame, dilated;
+  int frames = 0, holding = 0;
+  for (int64_t f = 0; video->Read(&frame); ++f) {
+    const Joints* truth = trial->ground_truth->Find(f);
+    if (!truth) continue;
+    absl::StatusOr<Silhouette> s = (*model)->Extract(frame);
+    ASSERT_TRUE(s.ok()) << s.status();
+    cv::dilate(s->mask, dilated, dilate_kernel);
+    bool all = true;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const Eigen::Vector2d px = *camera.Project(truth->col(j));
+      const int u = static_cast<int>(std::lround(px.x())),
+                v = static_cast<int>(std::lround(px.y()));
+      all &= u >= 0 && v >= 0 && u < dilated.cols && v < dilated.rows &&
+             dilated.at<uint8_t>(v, u) != 0;
+    }
+    ++frames;
+    holding += all;
+  }
+  ASSERT_EQ(frames, static_cast<int>(trial->ground_truth->size()));
+  const double fraction = static_cast<double>(holding) / frames;
+  RecordProperty("fraction", std::to_string(fraction));
+  std::printf(
+      "%s: all 15 joints inside the 5 px dilated silhouette in %d of %d frames "
+      "(%.1f %%)\n",
+      GetParam().c_str(), holding, frames, 100 * fraction);
+  EXPECT_GE(fraction, 0.95);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cameras, SilhouetteTest,
+                         testing::Values("C1", "C2", "C3"));
+
+TEST(BackgroundModelTest, EmptySceneHasNoPersonAndBadInputIsRefused) {
+  absl::StatusOr<std::vector<cv::Mat>> background =
+      ReadVideoFrames(BackgroundVideoPath(kDataset, "C1"), -1);
+  ASSERT_TRUE(background.ok());
+  std::vector<cv::Mat> learn(background->begin(), background->begin() + 20);
+  absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
+      BackgroundModel::Create({}, learn);
+  ASSERT_TRUE(model.ok());
+  absl::StatusOr<Silhouette> s = (*model)->Extract(background->back());
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->area, 0);
+  EXPECT_TRUE(s->bounds.empty());
+  EXPECT_FALSE((*model)->Extract(cv::Mat(10, 10, CV_8UC3)).ok());
+  EXPECT_FALSE((*model)->Extract(cv::Mat(480, 640, CV_8UC1)).ok());
+  BackgroundModel::Options limited;
+  limited.max_frames = 5;
+  const absl::Status too_many =
+      BackgroundModel::Create(limited, learn).status();
+  EXPECT_EQ(too_many.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(too_many.message().find("limit"), std::string::npos);
+  EXPECT_FALSE(BackgroundModel::Create({}, {}).ok());
+}
+
+// The render-scale silhouette and distances are computed only around the
+// person; they must equal the whole-frame resize and sampling.
+// The C1 background frames and the Walking_1 (C1) video of the test dataset.
+void OpenWalkingC1(std::vector<cv::Mat>* background,
+                   std::optional<VideoReader>* video) {
+  absl::StatusOr<std::vector<cv::Mat>> frames =
+      ReadVideoFrames(BackgroundVideoPath(kDataset, "C1"), -1);
+  ASSERT_TRUE(frames.ok()) << frames.status();
+  *background = std::move(*frames);
+  const TrialId id{"S1", "Walking", 1, "C1"};
+  absl::StatusOr<TrialData> trial = ReadTrial(kDataset, id, {});
+  ASSERT_TRUE(trial.ok()) << trial.status();
+  absl::StatusOr<VideoReader> reader = VideoReader::Open(trial->video_path);
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  video->emplace(std::move(*reader));
+}
+
+TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
+  std::vector<cv::Mat> background;
+  std::optional<VideoReader> video;
+  ASSERT_NO_FATAL_FAILURE(OpenWalkingC1(&background, &video));
+  absl::StatusOr<std::unique_ptr<EvidenceExtractor>> extractor =
+      EvidenceExtractor::Create({}, background);
+  ASSERT_TRUE(extractor.ok()) << extractor.status();
+  cv::Mat frame;
+  int with_person = 0;
+  for (int f = 0; f < 40 && video->Read(&frame); ++f) {
+    absl::StatusOr<ImageEvidence> e = (*extractor)->Extract(frame);
+    ASSERT_TRUE(e.ok()) << e.status();
+    with_person += e->has_person;
+    cv::Mat whole;
+    cv::resize(e->silhouette, whole, e->small_silhouette.size(), 0, 0,
+               cv::INTER_AREA);
+    cv::threshold(whole, whole, 127, 255, cv::THRESH_BINARY);
+    EXPECT_EQ(cv::norm(whole, e->small_silhouette.ToMat(), cv::NORM_INF), 0)
+        << "frame " << f;
+    // The whole evidence grid's distances (frame px).
+    cv::Mat full(e->silhouette.size(), CV_32F, cv::Scalar(e->tau));
+    if (!e->roi.empty()) e->distance.copyTo(full(e->roi));
+    EXPECT_EQ(cv::norm(DistanceAtRenderScale(full, e->scale * e->reduction),
+                       e->small_distance, cv::NORM_INF),
+              0)
+        << "frame " << f;
+  }
+  EXPECT_GT(with_person, 30);
+}
+
+// The evidence grid halves the frame: its box, areas and distances must
+// agree with the full-resolution evidence's to within the coarser grid.
+TEST(EvidenceTest, TheHalfGridAgreesWithTheFullResolution) {
+  std::vector<cv::Mat> background;
+  std::optional<VideoReader> video;
+  ASSERT_NO_FATAL_FAILURE(OpenWalkingC1(&background, &video));
+  EvidenceExtractor::Options full_options, half_options;
+  full_options.reduction = 1;
+  half_options.reduction = 2;
+  const auto full = *EvidenceExtractor::Create(full_options, background);
+  const auto half = *EvidenceExtractor::Create(half_options, background);
+  EXPECT_EQ(half->background().size(), cv::Size(320, 240));
+  cv::Mat frame;
+  int compared = 0;
+  for (int f = 0; f < 40 && video->Read(&frame); ++f) {
+    const ImageEvidence a = *full->Extract(frame);
+    const ImageEvidence b = *half->Extract(frame);
+    ASSERT_EQ(a.has_person, b.has_person) << "frame " << f;
+    if (!a.has_person) continue;
+    ++compared;
+    EXPECT_EQ(b.reduction, 2);
+    EXPECT_EQ(b.silhouette.size(), cv::Size(320, 240));
+    EXPECT_EQ(b.bounds.x % 2 + b.bounds.y % 2 + b.bounds.width % 2 +
+                  b.bounds.height % 2,
+              0);
+    for (const auto& [p, q] : {std::pair{a.bounds.tl(), b.bounds.tl()},
+                              std::pair{a.bounds.br(), b.bounds.br()}}) {
+      EXPECT_LE(std::abs(p.x - q.x), 4) << "frame " << f;
+      EXPECT_LE(std::abs(p.y - q.y), 4) << "frame " << f;
+    }
+    EXPECT_NEAR(b.small_area, a.small_area, 0.08 * a.small_area)
+        << "frame " << f;
+    // Distances stay in frame px: their means over the render grid agree.
+    EXPECT_NEAR(cv::mean(b.small_distance)[0], cv::mean(a.small_distance)[0],
+                1.0)
+        << "frame " << f;
+  }
+  EXPECT_GT(compared, 30);
+}
+
+TEST(EvidenceTest, GridOptionsNeverReachFurtherThanInTheFrame) {
+  EvidenceExtractor::Options o;  // dilation 5, open 3, close 7, margin 64
+  o.reduction = 2;
+  const BackgroundModel::Options grid = o.GridBackground();
+  EXPECT_EQ(grid.open_size, 1);
+  EXPECT_EQ(grid.close_size, 3);
+  EXPECT_EQ(grid.min_area, o.background.min_area / 4);
+  EXPECT_EQ(grid.search_margin_px, 32);
+  EXPECT_EQ(o.GridSize({640, 480}), cv::Size(320, 240));
+  o.reduction = 3;
+  EXPECT_FALSE(o.Validate().ok());
+  o.reduction = 4;
+  o.render_scale = 0.5;  // finer than the grid
+  EXPECT_FALSE(o.Validate().ok());
+  o.render_scale = 0.25;
+  EXPECT_TRUE(o.Validate().ok());
+}
+
+}  // namespace
+}  // namespace posestream::core

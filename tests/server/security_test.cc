@@ -1,0 +1,283 @@
+// TLS, mutual TLS and bearer tokens on a real channel, and sessions owned by
+// the identity that created them.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "client/connection.h"
+#include "client/health_check.h"
+#include "core/support/text_file.h"
+#include "server/token_authenticator.h"
+#include "server/tracker_server.h"
+#include "tests/server/service_test_data.h"
+
+namespace posestream::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(TokenAuthenticatorTest, ParsesIdentitiesAndTokens) {
+  absl::StatusOr<TokenAuthenticator> a = TokenAuthenticator::Parse(
+      "# operators\nalice  0123456789abcdef0123\n\n bob\tfedcba9876543210ffff "
+      "\n",
+      "tokens");
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->size(), 2);
+  const std::string alice = "Bearer 0123456789abcdef0123";
+  const std::string bob = "Bearer fedcba9876543210ffff";
+  EXPECT_EQ(*a->Identify(&alice), "alice");
+  EXPECT_EQ(*a->Identify(&bob), "bob");
+  for (const std::string bad :
+       {"", "Bearer", "Bearer ", "bearer 0123456789abcdef0123",
+        "Basic 0123456789abcdef0123", "Bearer 0123456789abcdef012",
+        "Bearer 0123456789abcdef01234", "Bearer  0123456789abcdef0123"}) {
+    EXPECT_EQ(a->Identify(&bad).status().code(),
+              absl::StatusCode::kUnauthenticated)
+        << "'" << bad << "'";
+  }
+  EXPECT_EQ(a->Identify(nullptr).status().code(),
+            absl::StatusCode::kUnauthenticated);
+}
+
+TEST(TokenAuthenticatorTest, RefusesMalformedFilesNamingTheLine) {
+  const struct {
+    const char* text;
+    const char* message;
+  } cases[] = {
+      {"alice\n", "tokens:1: expected IDENTITY TOKEN"},
+      {"alice a b c\n", "tokens:1: expected IDENTITY TOKEN"},
+      {"# c\nalice short\n", "tokens:2: token must be 16..512"},
+      {"alice 0123456789abcdef\nalice fedcba9876543210\n",
+       "tokens:2: identity 'alice' appears twice"},
+      {"alice 0123456789abcdef\nbob 0123456789abcdef\n",
+       "tokens:2: a token appears twice"},
+      {"# nothing\n\n", "tokens: no tokens"},
+  };
+  for (const auto& c : cases) {
+    const absl::Status s = TokenAuthenticator::Parse(c.text, "tokens").status();
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << c.text;
+    EXPECT_NE(s.message().find(c.message), std::string::npos)
+        << s.message() << " / " << c.message;
+  }
+  EXPECT_FALSE(TokenAuthenticator::FromFile("/nonexistent/tokens").ok());
+}
+
+// A CA, a server certificate for localhost and 127.0.0.1 and a client
+// certificate, made with the openssl command line once per test run.
+class SecurityTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("posestream_security_" + std::to_string(getpid())));
+    fs::create_directories(*dir_);
+    std::ofstream(*dir_ / "san.ext")
+        << "subjectAltName=DNS:localhost,IP:127.0.0.1\n";
+    const std::string d = dir_->string();
+    const std::string key =
+        "-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes";
+    const std::string script =
+        "cd " + d + " && openssl req -x509 " + key +
+        " -keyout ca.key -out ca.pem -days 2 -subj /CN=posestream-test-ca && "
+        "openssl req " +
+        key +
+        " -keyout server.key -out server.csr -subj /CN=localhost && "
+        "openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key "
+        "-CAcreateserial -out server.pem -days 2 -extfile san.ext && "
+        "openssl req " +
+        key +
+        " -keyout client.key -out client.csr -subj /CN=client && "
+        "openssl x509 -req -in client.csr -CA ca.pem -CAkey ca.key "
+        "-CAcreateserial -out client.pem -days 2 && "
+        "printf 'alice 0123456789abcdef0123\\nbob fedcba9876543210ffff\\n' > "
+        "tokens && echo 0123456789abcdef0123 > alice.token && "
+        "echo fedcba9876543210ffff > bob.token && "
+        "echo not-a-valid-token-at-all > wrong.token";
+    ASSERT_EQ(
+        std::system(("(" + script + ") >" + d + "/openssl.log 2>&1").c_str()),
+        0)
+        << "openssl failed; see " << d << "/openssl.log";
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string File(const std::string& name) {
+    return (*dir_ / name).string();
+  }
+
+  void Start(TrackerServer::Options o) {
+    o.address = "127.0.0.1:0";
+    absl::StatusOr<std::unique_ptr<TrackerServer>> s =
+        TrackerServer::Start(o, {{"walking", TestData().model}});
+    ASSERT_TRUE(s.ok()) << s.status();
+    server_ = std::move(*s);
+  }
+  std::string Address() const {
+    return "127.0.0.1:" + std::to_string(server_->port());
+  }
+  std::unique_ptr<client::Connection> Connect(client::ClientSecurity s) {
+    return std::move(*client::Connection::Open(Address(), s));
+  }
+  static grpc::Status ListModels(client::Connection& c) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() +
+                     std::chrono::seconds(5));
+    c.Prepare(&ctx);
+    v1::ListMotionModelsResponse r;
+    return c.tracker()->ListMotionModels(&ctx, {}, &r);
+  }
+  static client::ClientSecurity Token(const std::string& name) {
+    client::ClientSecurity s;
+    s.auth_token_file = File(name);
+    return s;
+  }
+
+  static fs::path* dir_;
+  std::unique_ptr<TrackerServer> server_;
+};
+fs::path* SecurityTest::dir_ = nullptr;
+
+TEST_F(SecurityTest, TokensAreRequiredAndSessionsBelongToTheirCreator) {
+  TrackerServer::Options o;
+  o.auth_token_file = File("tokens");
+  Start(o);
+  auto anonymous = Connect({});
+  auto wrong = Connect(Token("wrong.token"));
+  auto alice = Connect(Token("alice.token"));
+  auto bob = Connect(Token("bob.token"));
+  EXPECT_EQ(ListModels(*anonymous).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(ListModels(*wrong).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_TRUE(ListModels(*alice).ok());
+  // Probes need no token.
+  EXPECT_TRUE(*client::CheckServing(Address(), {}, std::chrono::seconds(5)));
+
+  const v1::CreateSessionRequest request = Request("alices");
+  {
+    grpc::ClientContext ctx;
+    anonymous->Prepare(&ctx, "alices");
+    v1::Session s;
+    EXPECT_EQ(
+        anonymous->tracker()->CreateSession(&ctx, request, &s).error_code(),
+        grpc::StatusCode::UNAUTHENTICATED);
+  }
+  {
+    grpc::ClientContext ctx;
+    alice->Prepare(&ctx, "alices");
+    v1::Session s;
+    const grpc::Status st = alice->tracker()->CreateSession(&ctx, request, &s);
+    ASSERT_TRUE(st.ok()) << st.error_message();
+  }
+  // Bob cannot see, stream to or close Alice's session, nor take its id.
+  auto get = [&](client::Connection& c) {
+    grpc::ClientContext ctx;
+    c.Prepare(&ctx, "alices");
+    v1::GetSessionRequest r;
+    r.set_session_id("alices");
+    v1::Session s;
+    return c.tracker()->GetSession(&ctx, r, &s).error_code();
+  };
+  EXPECT_EQ(get(*bob), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(get(*alice), grpc::StatusCode::OK);
+  {
+    grpc::ClientContext ctx;
+    bob->Prepare(&ctx, "alices");
+    auto rw = bob->tracker()->Track(&ctx);
+    v1::Frame f;
+    f.set_frame_index(0);
+    f.set_jpeg(TestData().frames[0]);
+    rw->Write(f);
+    rw->WritesDone();
+    EXPECT_EQ(rw->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    grpc::ClientContext ctx;
+    bob->Prepare(&ctx, "alices");
+    v1::CloseSessionRequest r;
+    r.set_session_id("alices");
+    v1::Session s;
+    EXPECT_EQ(bob->tracker()->CloseSession(&ctx, r, &s).error_code(),
+              grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    grpc::ClientContext ctx;
+    bob->Prepare(&ctx, "alices");
+    v1::Session s;
+    EXPECT_EQ(bob->tracker()->CreateSession(&ctx, request, &s).error_code(),
+              grpc::StatusCode::ALREADY_EXISTS);
+  }
+  {  // Alice's stream works.
+    grpc::ClientContext ctx;
+    alice->Prepare(&ctx, "alices");
+    auto rw = alice->tracker()->Track(&ctx);
+    v1::Frame f;
+    f.set_frame_index(0);
+    f.set_jpeg(TestData().frames[0]);
+    ASSERT_TRUE(rw->Write(f));
+    v1::PoseEstimate e;
+    ASSERT_TRUE(rw->Read(&e));
+    EXPECT_FALSE(e.has_error()) << e.error().message();
+    rw->WritesDone();
+    EXPECT_TRUE(rw->Finish().ok());
+  }
+  EXPECT_NE(server_->metrics().Text().find(
+                "posestream_unauthenticated_calls_total 3"),
+            std::string::npos)
+      << server_->metrics().Text();
+}
+
+TEST_F(SecurityTest, TlsServesOnlyClientsThatVerifyIt) {
+  TrackerServer::Options o;
+  o.tls_cert_file = File("server.pem");
+  o.tls_key_file = File("server.key");
+  Start(o);
+  client::ClientSecurity verified;
+  verified.tls_ca_file = File("ca.pem");
+  EXPECT_TRUE(ListModels(*Connect(verified)).ok());
+  EXPECT_TRUE(
+      *client::CheckServing(Address(), verified, std::chrono::seconds(5)));
+  EXPECT_FALSE(ListModels(*Connect({})).ok());  // plaintext to a TLS port
+  client::ClientSecurity untrusted;  // the system's roots do not know our CA
+  untrusted.tls_ca_file = File("client.pem");
+  EXPECT_FALSE(ListModels(*Connect(untrusted)).ok());
+}
+
+TEST_F(SecurityTest, MutualTlsRequiresAClientCertificate) {
+  TrackerServer::Options o;
+  o.tls_cert_file = File("server.pem");
+  o.tls_key_file = File("server.key");
+  o.tls_client_ca_file = File("ca.pem");
+  Start(o);
+  client::ClientSecurity no_cert;
+  no_cert.tls_ca_file = File("ca.pem");
+  EXPECT_FALSE(ListModels(*Connect(no_cert)).ok());
+  client::ClientSecurity with_cert = no_cert;
+  with_cert.tls_cert_file = File("client.pem");
+  with_cert.tls_key_file = File("client.key");
+  EXPECT_TRUE(ListModels(*Connect(with_cert)).ok());
+}
+
+TEST_F(SecurityTest, BadSecurityOptionsAreRefusedAtStart) {
+  TrackerServer::Options o;
+  o.address = "127.0.0.1:0";
+  o.tls_cert_file = File("server.pem");  // no key
+  EXPECT_EQ(TrackerServer::Start(o, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  o.tls_key_file = File("missing.key");
+  EXPECT_FALSE(TrackerServer::Start(o, {}).ok());
+  TrackerServer::Options a;
+  a.address = "127.0.0.1:0";
+  a.auth_token_file = File("alice.token");  // one field per line
+  const absl::Status s = TrackerServer::Start(a, {}).status();
+  EXPECT_NE(s.message().find("expected IDENTITY TOKEN"), std::string::npos)
+      << s;
+  client::ClientSecurity half;
+  half.tls_cert_file = File("client.pem");
+  EXPECT_FALSE(client::Connection::Open("127.0.0.1:1", half).ok());
+}
+
+}  // namespace
+}  // namespace posestream::server

@@ -1,0 +1,518 @@
+// The service on a real channel: an in-process server on 127.0.0.1 and a client
+// stub.
+#include <arpa/inet.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "client/health_check.h"
+#include "core/formats/humaneva.h"
+#include "core/tracking/tracking_session.h"
+#include "posestream/v1/tracker.grpc.pb.h"
+#include "proto/proto_conversion.h"
+#include "server/tracker_server.h"
+#include "tests/server/service_test_data.h"
+
+namespace posestream::server {
+namespace {
+
+using std::chrono::milliseconds;
+
+// GET http://127.0.0.1:port/path over a plain socket, with a receive timeout.
+std::string HttpGet(int port, const std::string& path) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  timeval tv{5, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string out;
+  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0) {
+    const std::string req =
+        "GET " + path + " HTTP/1.0\r\nHost: localhost\r\n\r\n";
+    if (write(fd, req.data(), req.size()) == static_cast<ssize_t>(req.size())) {
+      char buf[4096];
+      ssize_t n;
+      while ((n = read(fd, buf, sizeof(buf))) > 0) out.append(buf, n);
+    }
+  }
+  close(fd);
+  return out;
+}
+
+class ServerTest : public LocalServiceTest {
+ protected:
+  void SetUp() override { StartLocalService(); }
+
+  std::string Create(const std::string& id, int particles = 60) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
+    v1::Session s;
+    const grpc::Status st =
+        stub_->CreateSession(&ctx, Request(id, particles), &s);
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return s.session_id();
+  }
+
+  struct Stream {
+    std::unique_ptr<grpc::ClientContext> ctx;
+    std::unique_ptr<grpc::ClientReaderWriter<v1::Frame, v1::PoseEstimate>> rw;
+  };
+  Stream Open(const std::string& id) {
+    Stream s;
+    s.ctx = std::make_unique<grpc::ClientContext>();
+    s.ctx->AddMetadata("x-session-id", id);
+    s.ctx->set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+    s.rw = stub_->Track(s.ctx.get());
+    return s;
+  }
+  static v1::PoseEstimate Send(Stream& s, int64_t index,
+                               const std::string& jpeg) {
+    v1::Frame f;
+    f.set_frame_index(index);
+    f.set_jpeg(jpeg);
+    EXPECT_TRUE(s.rw->Write(f));
+    v1::PoseEstimate e;
+    EXPECT_TRUE(s.rw->Read(&e));
+    return e;
+  }
+  static grpc::Status Close(Stream& s) {
+    s.rw->WritesDone();
+    return s.rw->Finish();
+  }
+  // grpc.health.v1 for the whole server: true SERVING, false NOT_SERVING.
+  bool Health() {
+    absl::StatusOr<bool> serving = client::CheckServing(
+        "127.0.0.1:" + std::to_string(server_->port()),
+        client::ClientSecurity{}, std::chrono::milliseconds(5000));
+    EXPECT_TRUE(serving.ok()) << serving.status();
+    return serving.value_or(false);
+  }
+};
+
+TEST_F(ServerTest, HundredFramesInOrderEqualToOffline) {
+  const std::string id = Create("hundred");
+  auto offline = Offline();
+  Stream s = Open(id);
+  for (int f = 0; f < 100; ++f) {
+    const v1::PoseEstimate e = Send(s, f, TestData().frames[f]);
+    ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
+    EXPECT_GT(e.stats().particles_evaluated(), 0);
+  }
+  EXPECT_TRUE(Close(s).ok());
+  grpc::ClientContext ctx;
+  v1::GetSessionRequest get;
+  get.set_session_id(id);
+  v1::Session info;
+  ASSERT_TRUE(stub_->GetSession(&ctx, get, &info).ok());
+  EXPECT_EQ(info.frames_processed(), 100);
+  EXPECT_EQ(info.last_frame_index(), 99);
+}
+
+// A client that writes all its frames before reading: the stream reads ahead
+// and each session makes the next frame's evidence beside the filter step. The
+// answers are the offline tracker's, in order.
+TEST_F(ServerTest, FramesWrittenAheadGetTheOfflineAnswersInOrder) {
+  const std::string id = Create("ahead");
+  auto offline = Offline();
+  Stream s = Open(id);
+  const int n = 30;
+  std::thread writer([&] {
+    for (int f = 0; f < n; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg(TestData().frames[f]);
+      EXPECT_TRUE(s.rw->Write(frame));
+    }
+    s.rw->WritesDone();
+  });
+  for (int f = 0; f < n; ++f) {
+    v1::PoseEstimate e;
+    ASSERT_TRUE(s.rw->Read(&e));
+    ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
+  }
+  writer.join();
+  EXPECT_TRUE(s.rw->Finish().ok());
+}
+
+// The look-ahead is only a cache: a right, a wrong or a broken next frame
+// leaves every answer as a session without look-ahead gives it.
+TEST(TrackingSessionTest, LookAheadNeverChangesAnAnswer) {
+  const auto& frames = TestData().frames;
+  auto plain = Offline(), right = Offline(), wrong = Offline(),
+       broken = Offline();
+  for (int f = 0; f < 12; ++f) {
+    const core::FrameResult expected = *plain->ProcessJpeg(f, frames[f]);
+    const std::pair<core::TrackingSession*, std::string> runs[] = {
+        {right.get(), frames[f + 1]},
+        {wrong.get(), frames[f + 7]},
+        {broken.get(), "not a JPEG"}};
+    for (const auto& [session, next] : runs) {
+      absl::StatusOr<core::FrameResult> r =
+          session->ProcessJpeg(f, frames[f], next);
+      ASSERT_TRUE(r.ok()) << r.status();
+      EXPECT_EQ(r->estimate.joints, expected.estimate.joints) << "frame " << f;
+    }
+  }
+  // A frame refused at decode is refused the same way when it was looked at
+  // ahead, and leaves the session as it was.
+  absl::StatusOr<core::FrameResult> refused =
+      broken->ProcessJpeg(12, "not a JPEG");
+  EXPECT_EQ(refused.status(), plain->ProcessJpeg(12, "not a JPEG").status());
+}
+
+TEST_F(ServerTest, BadFramesGetErrorsAndLeaveTheFilterAsItWas) {
+  const std::string id = Create("bad");
+  const auto& frames = TestData().frames;
+  cv::Mat small;
+  cv::resize(*core::JpegDecoder({}).Decode(frames[2]), small, {320, 240});
+  std::vector<uint8_t> png;
+  cv::imencode(".png", small, png);
+  // A tiny JPEG whose header declares 16000x16000 (the SOF0 height and width
+  // bytes patched).
+  std::string huge = Jpeg(cv::Mat(8, 8, CV_8UC3, cv::Scalar(50, 60, 70)));
+  const std::size_t sof = huge.find("\xff\xc0");
+  ASSERT_NE(sof, std::string::npos);
+  huge[sof + 5] = huge[sof + 7] = static_cast<char>(0x3e);
+  huge[sof + 6] = huge[sof + 8] = static_cast<char>(0x80);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"corrupt", frames[2].substr(0, frames[2].size() / 3)},
+      {"empty", ""},
+      {"not a JPEG", "hello, world"},
+      {"PNG", std::string(png.begin(), png.end())},
+      {"wrong size", Jpeg(small)},
+      {"16000x16000", huge},
+  };
+  auto offline = Offline();
+  Stream s = Open(id);
+  for (int f = 0; f < 2; ++f)
+    ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+  for (const auto& [what, bytes] : bad) {
+    const v1::PoseEstimate e = Send(s, 2, bytes);
+    EXPECT_TRUE(e.has_error()) << what;
+    EXPECT_EQ(e.error().code(), grpc::StatusCode::INVALID_ARGUMENT) << what;
+    EXPECT_FALSE(e.error().message().empty()) << what;
+  }
+  const v1::PoseEstimate repeated =
+      Send(s, 1, frames[2]);  // an index that does not increase
+  EXPECT_TRUE(repeated.has_error());
+  EXPECT_NE(repeated.error().message().find("does not follow"),
+            std::string::npos);
+  // The last frame again, the same bytes: a retry after a lost answer gets
+  // that answer again, and the filter does not step.
+  const v1::PoseEstimate first = Send(s, 0, frames[0]);
+  EXPECT_TRUE(first.has_error());  // not the last frame: no retry
+  const v1::PoseEstimate retried = Send(s, 1, frames[1]);
+  ASSERT_FALSE(retried.has_error()) << retried.error().message();
+  EXPECT_EQ(retried.frame_index(), 1);
+  for (int f = 2; f < 5; ++f)
+    ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+  EXPECT_TRUE(Close(s).ok());
+}
+
+TEST_F(ServerTest, StreamLevelFailures) {
+  Stream unknown = Open("nobody");
+  v1::Frame f;
+  unknown.rw->Write(f);
+  EXPECT_EQ(Close(unknown).error_code(), grpc::StatusCode::NOT_FOUND);
+
+  const std::string id = Create("busy");
+  Stream first = Open(id);
+  Send(first, 0, TestData().frames[0]);
+  Stream second = Open(id);
+  second.rw->Write(f);
+  EXPECT_EQ(Close(second).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_TRUE(Close(first).ok());
+
+  grpc::ClientContext ctx;
+  v1::Session s;
+  v1::CreateSessionRequest other = Request("busy");
+  other.mutable_tracker()->set_num_particles(61);
+  EXPECT_EQ(stub_->CreateSession(&ctx, other, &s).error_code(),
+            grpc::StatusCode::ALREADY_EXISTS);
+  grpc::ClientContext ctx2;
+  EXPECT_TRUE(stub_->CreateSession(&ctx2, Request("busy"), &s)
+                  .ok());  // identical: idempotent
+  EXPECT_EQ(s.session_id(), "busy");
+}
+
+TEST_F(ServerTest, SessionLimitGivesResourceExhausted) {
+  TrackerServer::Options o;
+  o.sessions.max_sessions = 2;
+  server_.reset();
+  StartLocalService(o);
+  Create("a");
+  Create("b");
+  grpc::ClientContext ctx;
+  v1::Session s;
+  EXPECT_EQ(stub_->CreateSession(&ctx, Request("c"), &s).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  grpc::ClientContext close_ctx;
+  v1::CloseSessionRequest close;
+  close.set_session_id("a");
+  ASSERT_TRUE(stub_->CloseSession(&close_ctx, close, &s).ok());
+  Create("c");
+}
+
+TEST_F(ServerTest, CreationsBeyondThePendingLimitAreRefusedAndTheRestServed) {
+  TrackerServer::Options o;
+  o.max_pending_creates = 1;
+  server_.reset();
+  StartLocalService(o);
+  // A slow creation (120 background frames to learn) holds the one place...
+  v1::CreateSessionRequest slow = Request("slow");
+  while (slow.background_jpeg_size() < 120)
+    slow.add_background_jpeg(TestData().background[slow.background_jpeg_size() %
+                                                   TestData().background.size()]);
+  grpc::ClientContext slow_ctx;
+  slow_ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+  v1::Session slow_session;
+  std::mutex mu;
+  std::condition_variable cv;
+  std::optional<grpc::Status> slow_status;
+  stub_->async()->CreateSession(&slow_ctx, &slow, &slow_session,
+                                [&](grpc::Status st) {
+                                  std::lock_guard<std::mutex> lock(mu);
+                                  slow_status = std::move(st);
+                                  cv.notify_all();
+                                });
+  const auto give_up = std::chrono::steady_clock::now() + TestDeadline(30);
+  while (server_->pending_creates() == 0 && !slow_status &&
+         std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_EQ(server_->pending_creates(), 1) << "the slow creation never started";
+  // ...so that one more is refused at once, naming the limit.
+  grpc::ClientContext ctx;
+  v1::Session s;
+  const grpc::Status refused =
+      stub_->CreateSession(&ctx, Request("refused"), &s);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
+      << refused.error_message();
+  EXPECT_NE(refused.error_message().find("being created"), std::string::npos)
+      << refused.error_message();
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [&] { return slow_status.has_value(); });
+  }
+  EXPECT_TRUE(slow_status->ok()) << slow_status->error_message();
+  EXPECT_EQ(slow_session.session_id(), "slow");
+  EXPECT_EQ(server_->pending_creates(), 0);
+  Create("after");  // the place is free again
+  EXPECT_EQ(server_->sessions().active_sessions(), 2);
+}
+
+TEST_F(ServerTest, BadCreationOptionsAreRefusedAtStart) {
+  for (const auto& [nice, pending] : {std::pair{-1, 8}, std::pair{20, 8},
+                                      std::pair{10, 0}}) {
+    TrackerServer::Options o;
+    o.create_nice = nice;
+    o.max_pending_creates = pending;
+    o.address = "127.0.0.1:0";
+    const absl::StatusOr<std::unique_ptr<TrackerServer>> s =
+        TrackerServer::Start(o, {{"walking", TestData().model}});
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument)
+        << nice << " " << pending;
+  }
+}
+
+TEST_F(ServerTest, ReconnectingContinuesTheSession) {
+  const std::string id = Create("again");
+  auto offline = Offline();
+  const auto& frames = TestData().frames;
+  {
+    Stream s = Open(id);
+    for (int f = 0; f < 5; ++f)
+      ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
+    s.ctx->TryCancel();  // the client goes away mid-stream
+    s.rw->Finish();
+  }
+  // The cancelled stream's end reaches the server asynchronously: until then
+  // the session is still busy (FAILED_PRECONDITION), so retry for a bounded
+  // time.
+  v1::Frame f;
+  f.set_frame_index(5);
+  f.set_jpeg(frames[5]);
+  v1::PoseEstimate e;
+  Stream s = Open(id);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    if (s.rw->Write(f) && s.rw->Read(&e)) break;
+    const grpc::Status st = s.rw->Finish();
+    ASSERT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
+        << st.error_message();
+    std::this_thread::sleep_for(milliseconds(20));
+    s = Open(id);
+  }
+  ExpectSame(e, *offline->ProcessJpeg(5, frames[5]));
+  for (int k = 6; k < 10; ++k)
+    ExpectSame(Send(s, k, frames[k]), *offline->ProcessJpeg(k, frames[k]));
+  EXPECT_TRUE(Close(s).ok());
+}
+
+TEST_F(ServerTest, IdleSessionIsReaped) {
+  TrackerServer::Options o;
+  o.sessions.session_ttl = milliseconds(200);
+  o.reap_interval = milliseconds(50);
+  server_.reset();
+  StartLocalService(o);
+  const std::string id = Create("idle");
+  v1::GetSessionRequest get;
+  get.set_session_id(id);
+  v1::Session s;
+  grpc::Status st;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  do {
+    std::this_thread::sleep_for(milliseconds(50));
+    grpc::ClientContext ctx;
+    st = stub_->GetSession(&ctx, get, &s);
+  } while (st.ok() && std::chrono::steady_clock::now() < until);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(ServerTest, EightConcurrentStreams) {
+  std::vector<std::string> ids;
+  for (int i = 0; i < 8; ++i)
+    ids.push_back(Create("many" + std::to_string(i), 30));
+  std::vector<std::thread> clients;
+  std::atomic<int> answered{0}, failed{0};
+  for (const std::string& id : ids) {
+    clients.emplace_back([&, id] {
+      Stream s = Open(id);
+      for (int f = 0; f < 20; ++f) {
+        const v1::PoseEstimate e = Send(s, f, TestData().frames[f]);
+        (e.has_error() ? failed : answered)++;
+      }
+      if (!Close(s).ok()) failed++;
+    });
+  }
+  for (std::thread& t : clients) t.join();
+  EXPECT_EQ(answered, 160);
+  EXPECT_EQ(failed, 0);
+}
+
+TEST_F(ServerTest, MetricsAreServedAsPrometheusText) {
+  TrackerServer::Options o;
+  o.metrics_address = "127.0.0.1:0";
+  server_.reset();
+  StartLocalService(o);
+  const std::string id = Create("metered");
+  Stream s = Open(id);
+  Send(s, 0, TestData().frames[0]);
+  Send(s, 1, "not a jpeg");
+  Send(s, 1, TestData().frames[1]);
+  EXPECT_TRUE(Close(s).ok());
+  const std::string text = server_->metrics().Text();
+  EXPECT_NE(text.find("posestream_frames_total 2"), std::string::npos) << text;
+  EXPECT_NE(
+      text.find("posestream_frame_errors_total{reason=\"INVALID_ARGUMENT\"} 1"),
+      std::string::npos)
+      << text;
+  EXPECT_NE(text.find("posestream_active_sessions 1"), std::string::npos);
+  EXPECT_NE(
+      text.find("posestream_stage_latency_seconds_bucket{stage=\"filter\""),
+      std::string::npos);
+  const int port = server_->metrics_port();
+  ASSERT_GT(port, 0);
+  const std::string http = HttpGet(port, "/metrics");
+  EXPECT_NE(http.find("200 OK"), std::string::npos) << http.substr(0, 200);
+  EXPECT_NE(http.find("posestream_particles_evaluated_total"),
+            std::string::npos);
+}
+
+TEST_F(ServerTest, RefusesOversizedMessagesAndTooManyBackgroundFrames) {
+  TrackerServer::Options o;
+  o.max_message_bytes = 64 * 1024;
+  o.sessions.max_background_frames = 5;
+  server_.reset();
+  StartLocalService(o);
+  grpc::ClientContext ctx;
+  v1::Session s;
+  // 20 background frames of ~30 KB: over the message limit.
+  EXPECT_EQ(stub_->CreateSession(&ctx, Request("big"), &s).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  v1::CreateSessionRequest six = Request("six");
+  six.mutable_background_jpeg()->DeleteSubrange(1,
+                                                six.background_jpeg_size() - 1);
+  for (int i = 0; i < 5; ++i)
+    six.add_background_jpeg(six.background_jpeg(0).substr(0, 10));
+  grpc::ClientContext ctx2;
+  const grpc::Status st = stub_->CreateSession(&ctx2, six, &s);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("background JPEGs"), std::string::npos)
+      << st.error_message();
+}
+
+TEST_F(ServerTest, KeepalivePingFloodsAreCutOff) {
+  TrackerServer::Options o;
+  o.min_ping_interval = std::chrono::milliseconds(5000);
+  server_.reset();
+  StartLocalService(o);
+  const std::string id = Create("pinger");
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 100);
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 1000);
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  auto channel =
+      grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(server_->port()),
+                                grpc::InsecureChannelCredentials(), args);
+  auto stub = v1::PoseTracker::NewStub(channel);
+  grpc::ClientContext ctx;
+  ctx.AddMetadata("x-session-id", id);
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+  auto rw = stub->Track(&ctx);
+  // An idle stream with a ping every 100 ms: the server answers with GOAWAY.
+  v1::PoseEstimate e;
+  EXPECT_FALSE(rw->Read(&e));
+  EXPECT_EQ(rw->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+}
+
+TEST_F(ServerTest, ListsModels) {
+  grpc::ClientContext ctx;
+  v1::ListMotionModelsResponse r;
+  ASSERT_TRUE(stub_->ListMotionModels(&ctx, {}, &r).ok());
+  ASSERT_EQ(r.names_size(), 1);
+  EXPECT_EQ(r.names(0), "walking");
+}
+
+TEST_F(ServerTest, ShutdownDrainsOpenStreamsWithinItsGrace) {
+  EXPECT_EQ(Health(), true);  // SERVING
+  const std::string id = Create("drain");
+  Stream s = Open(id);
+  Send(s, 0, TestData().frames[0]);
+  const auto start = std::chrono::steady_clock::now();
+  server_->BeginDrain();
+  EXPECT_EQ(Health(), false);  // NOT_SERVING while draining
+  v1::PoseEstimate e;
+  EXPECT_FALSE(s.rw->Read(&e));  // the open stream ends
+  EXPECT_EQ(s.rw->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+  Stream late = Open(id);
+  v1::Frame f;
+  late.rw->Write(f);
+  EXPECT_EQ(Close(late).error_code(), grpc::StatusCode::UNAVAILABLE);
+  // A stream still open when the server stops: Shutdown returns within its
+  // grace.
+  Stream stuck = Open("nobody-but-open");
+  std::thread stopper(
+      [this] { server_->Shutdown(std::chrono::milliseconds(2000)); });
+  stopper.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(4));
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  v1::Session info;
+  EXPECT_FALSE(stub_->CreateSession(&ctx, Request("late"), &info).ok());
+}
+
+}  // namespace
+}  // namespace posestream::server

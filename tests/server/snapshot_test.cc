@@ -1,0 +1,210 @@
+// Sessions carried across a server restart by snapshots (--snapshot_dir):
+// the continued session answers exactly as an uninterrupted one, and damaged
+// snapshots are refused without stopping the server.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/support/text_file.h"
+#include "core/tracking/tracking_session.h"
+#include "server/session_snapshot.h"
+#include "server/tracker_server.h"
+#include "tests/server/service_test_data.h"
+
+namespace posestream::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+class SnapshotTest : public LocalServiceTest {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("posestream_snapshots_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override {
+    server_.reset();
+    fs::remove_all(dir_);
+  }
+
+  void Start(int every_frames = 0, bool restore_on_start = true) {
+    TrackerServer::Options o;
+    o.sessions.snapshot_dir = dir_.string();
+    o.sessions.snapshot_every_frames = every_frames;
+    o.sessions.restore_on_start = restore_on_start;
+    StartLocalService(o);
+  }
+  void Create(const std::string& id) {
+    grpc::ClientContext ctx;
+    v1::Session s;
+    const grpc::Status st = stub_->CreateSession(&ctx, Request(id), &s);
+    ASSERT_TRUE(st.ok()) << st.error_message();
+  }
+  grpc::StatusCode Get(const std::string& id, v1::Session* s) {
+    grpc::ClientContext ctx;
+    v1::GetSessionRequest r;
+    r.set_session_id(id);
+    return stub_->GetSession(&ctx, r, s).error_code();
+  }
+  // Streams frames [from, to) of the test video and returns the answers.
+  std::vector<v1::PoseEstimate> Stream(const std::string& id, int from,
+                                       int to) {
+    grpc::ClientContext ctx;
+    ctx.AddMetadata("x-session-id", id);
+    auto rw = stub_->Track(&ctx);
+    std::vector<v1::PoseEstimate> answers;
+    for (int f = from; f < to; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg(TestData().frames[f]);
+      v1::PoseEstimate e;
+      if (!rw->Write(frame) || !rw->Read(&e)) break;
+      answers.push_back(e);
+    }
+    rw->WritesDone();
+    EXPECT_TRUE(rw->Finish().ok());
+    return answers;
+  }
+  static std::vector<core::FrameResult> Uninterrupted(int to) {
+    auto session = Offline();
+    std::vector<core::FrameResult> out;
+    for (int f = 0; f < to; ++f)
+      out.push_back(*session->ProcessJpeg(f, TestData().frames[f]));
+    return out;
+  }
+  fs::path dir_;
+};
+
+TEST_F(SnapshotTest, ARestartedServerContinuesTheSessionExactly) {
+  const std::vector<core::FrameResult> expected = Uninterrupted(60);
+  Start();
+  Create("persist");
+  const std::vector<v1::PoseEstimate> before = Stream("persist", 0, 30);
+  ASSERT_EQ(before.size(), 30u);
+  for (int f = 0; f < 30; ++f) ExpectSame(before[f], expected[f]);
+  server_->Shutdown(std::chrono::milliseconds(2000));  // SIGTERM's path
+  EXPECT_TRUE(fs::exists(dir_ / "persist.snapshot"));
+  server_.reset();
+
+  Start();
+  EXPECT_FALSE(fs::exists(dir_ / "persist.snapshot"));  // taken in
+  v1::Session s;
+  ASSERT_EQ(Get("persist", &s), grpc::StatusCode::OK);
+  EXPECT_EQ(s.frames_processed(), 30);
+  EXPECT_EQ(s.last_frame_index(), 29);
+  // The client resends its last frame (the answer may have been lost), then
+  // goes on: every answer equals the uninterrupted run's.
+  const std::vector<v1::PoseEstimate> after = Stream("persist", 29, 60);
+  ASSERT_EQ(after.size(), 31u);
+  for (int f = 29; f < 60; ++f) ExpectSame(after[f - 29], expected[f]);
+}
+
+TEST_F(SnapshotTest, ASharedStoreHandsASessionOverOnFirstUse) {
+  const std::vector<core::FrameResult> expected = Uninterrupted(40);
+  Start(0, /*restore_on_start=*/false);
+  Create("handed");
+  ASSERT_EQ(Stream("handed", 0, 20).size(), 20u);
+  server_->Shutdown(std::chrono::milliseconds(1000));  // the replica drains
+  server_.reset();
+  Start(0, /*restore_on_start=*/false);  // the replica the ring picks next
+  EXPECT_TRUE(fs::exists(dir_ / "handed.snapshot"));  // not taken at start
+  const std::vector<v1::PoseEstimate> after = Stream("handed", 20, 40);
+  ASSERT_EQ(after.size(), 20u);
+  for (int f = 20; f < 40; ++f) ExpectSame(after[f - 20], expected[f]);
+  EXPECT_FALSE(fs::exists(dir_ / "handed.snapshot"));  // taken on first use
+}
+
+TEST_F(SnapshotTest, PeriodicSnapshotsBoundWhatACrashLoses) {
+  Start(/*every_frames=*/10);
+  Create("periodic");
+  ASSERT_EQ(Stream("periodic", 0, 25).size(), 25u);
+  // A crash leaves the last periodic snapshot (after frame 19) behind.
+  const fs::path file = dir_ / "periodic.snapshot";
+  ASSERT_TRUE(fs::exists(file));
+  const std::string crashed = *core::ReadTextFile(file.string(), 1 << 28);
+  server_.reset();
+  ASSERT_TRUE(core::WriteTextFile(file.string(), crashed).ok());
+  Start(/*every_frames=*/10);
+  v1::Session s;
+  ASSERT_EQ(Get("periodic", &s), grpc::StatusCode::OK);
+  EXPECT_EQ(s.last_frame_index(), 19);
+  const std::vector<core::FrameResult> expected = Uninterrupted(30);
+  const std::vector<v1::PoseEstimate> after = Stream("periodic", 20, 30);
+  ASSERT_EQ(after.size(), 10u);
+  for (int f = 20; f < 30; ++f) ExpectSame(after[f - 20], expected[f]);
+  // A closed session's snapshot goes with it.
+  ASSERT_TRUE(fs::exists(file));  // frame 29 was the 30th: a periodic one
+  grpc::ClientContext ctx;
+  v1::CloseSessionRequest close;
+  close.set_session_id("periodic");
+  ASSERT_TRUE(stub_->CloseSession(&ctx, close, &s).ok());
+  EXPECT_FALSE(fs::exists(file));
+}
+
+TEST_F(SnapshotTest, DamagedSnapshotsAreRefusedAndTheOthersRestored) {
+  Start();
+  Create("good");
+  Create("victim");
+  ASSERT_EQ(Stream("good", 0, 3).size(), 3u);
+  ASSERT_EQ(Stream("victim", 0, 3).size(), 3u);
+  server_->Shutdown(std::chrono::milliseconds(1000));
+  server_.reset();
+  const std::string victim =
+      *core::ReadTextFile((dir_ / "victim.snapshot").string(), 1 << 28);
+  struct Damage {
+    std::string name, bytes;
+  };
+  std::string flipped = victim;
+  flipped[flipped.size() / 2] ^= 0x40;
+  std::string other_version = victim;
+  other_version.replace(0, std::string("posestream-snapshot 1").size(),
+                        "posestream-snapshot 9");
+  const std::vector<Damage> damages = {
+      {"truncated", victim.substr(0, victim.size() / 2)},
+      {"flipped", flipped},
+      {"version", other_version},
+      {"garbage", "not a snapshot at all"},
+      {"empty", ""},
+  };
+  fs::remove(dir_ / "victim.snapshot");
+  for (const Damage& d : damages)
+    ASSERT_TRUE(
+        core::WriteTextFile((dir_ / (d.name + ".snapshot")).string(), d.bytes)
+            .ok());
+  Start();
+  v1::Session s;
+  EXPECT_EQ(Get("good", &s), grpc::StatusCode::OK);
+  EXPECT_EQ(s.frames_processed(), 3);
+  for (const Damage& d : damages) {
+    EXPECT_TRUE(fs::exists(dir_ / (d.name + ".snapshot.refused"))) << d.name;
+  }
+  EXPECT_EQ(Get("victim", &s), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST(SnapshotFileTest, DecodeNamesWhatIsWrong) {
+  snapshot::v1::SessionSnapshot s;
+  s.set_session_id("x");
+  const std::string file = EncodeSnapshotFile(s);
+  ASSERT_TRUE(DecodeSnapshotFile(file).ok());
+  EXPECT_NE(DecodeSnapshotFile(file.substr(0, file.size() - 1))
+                .status()
+                .message()
+                .find("truncated"),
+            std::string::npos);
+  std::string bad = file;
+  bad.back() ^= 1;
+  EXPECT_NE(DecodeSnapshotFile(bad).status().message().find("checksum"),
+            std::string::npos);
+  EXPECT_EQ(
+      DecodeSnapshotFile("posestream-snapshot 2 00000000 0\n").status().code(),
+      absl::StatusCode::kFailedPrecondition);
+  EXPECT_FALSE(DecodeSnapshotFile("").ok());
+}
+
+}  // namespace
+}  // namespace posestream::server

@@ -1,0 +1,126 @@
+#include "core/tracking/motion_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/support/random.h"
+#include "core/synth/synth_motion.h"
+
+namespace posestream::core {
+namespace {
+
+// A walk whose pelvis and heading follow known processes: constant velocity
+// with Gaussian acceleration noise, and a heading turning at a known rate with
+// noise.
+PoseSequence KnownMotion(int frames, double sigma_acc, double mu_turn,
+                         double sigma_turn, uint64_t seed) {
+  WalkOptions w;
+  w.frames = frames;
+  w.seed = seed;
+  const auto walk = *GenerateWalk(w, SynthBody{});
+  Rng rng(seed + 100);
+  PoseSequence seq;
+  Eigen::Vector2d pos(0, 0), vel(12, -7);
+  double heading = 0.3;
+  for (int f = 0; f < frames; ++f) {
+    PoseState s = *StateFromJoints(walk[f].joints);
+    vel += sigma_acc * Eigen::Vector2d(rng.Normal(), rng.Normal());
+    pos += vel;
+    heading += mu_turn + sigma_turn * rng.Normal();
+    s.root.head<2>() = pos;
+    s.orientation.z() = heading;
+    seq.Append(f, JointsFromState(s));
+  }
+  return seq;
+}
+
+TEST(MotionModelTest, LearnsTheDynamicsOfKnownMotion) {
+  const PoseSequence seq = KnownMotion(3000, 2.0, 0.012, 0.003, 4);
+  absl::StatusOr<MotionModel> m = TrainMotionModel({seq});
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_NEAR(m->dynamics.sigma_rx, 2.0, 0.1);
+  EXPECT_NEAR(m->dynamics.sigma_ry, 2.0, 0.1);
+  EXPECT_NEAR(m->dynamics.mu_oz, 0.012, 0.0003);
+  EXPECT_NEAR(m->dynamics.sigma_oz, 0.003, 0.0003);
+  // PCA: the 95 % rule, orthonormal basis, bounds at 3 sigma.
+  EXPECT_GE(m->explained_variance, 0.95);
+  EXPECT_TRUE((m->basis.transpose() * m->basis).isIdentity(1e-9));
+  EXPECT_NEAR(m->g_bound[0], 3 * std::sqrt(m->eigenvalues[0]), 1e-9);
+  EXPECT_GE(m->dims(), 1);
+}
+
+TEST(MotionModelTest, GapsSplitTheRunsOfTheDynamics) {
+  // Two runs far apart: a jump across the gap must not count as an
+  // acceleration.
+  PoseSequence a = KnownMotion(400, 1.0, 0.01, 0.001, 5);
+  PoseSequence gapped;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    Joints j = a.poses[i];
+    if (i >= 200) j.row(0).array() += 5000;  // teleport after the gap
+    gapped.Append(a.frames[i] + (i >= 200 ? 50 : 0), j);
+  }
+  const MotionModel m = *TrainMotionModel({gapped});
+  EXPECT_LT(m.dynamics.sigma_rx, 1.2);
+}
+
+TEST(MotionModelTest, ReconstructsTrainingPoses) {
+  const PoseSequence seq = KnownMotion(600, 1.0, 0.01, 0.001, 6);
+  const MotionModel m = *TrainMotionModel({seq});
+  double worst = 0, sum = 0;
+  for (const Joints& j : seq.poses) {
+    const PoseState s = *StateFromJoints(j);
+    Eigen::VectorXd g = m.Coefficients(s.local);
+    const LocalJoints diff = m.Reconstruct(g) - s.local;
+    const Eigen::RowVectorXd err = diff.colwise().norm();
+    worst = std::max(worst, err.maxCoeff());
+    sum += err.mean();
+  }
+  // mm: keeping 95 % of the variance leaves about a centimetre on average.
+  EXPECT_LT(sum / seq.size(), 20);
+  EXPECT_LT(worst, 120);
+}
+
+TEST(MotionModelTest, FileRoundTripsAndRefusesDamage) {
+  const MotionModel m =
+      *TrainMotionModel({KnownMotion(300, 1.0, 0.01, 0.001, 7)});
+  const std::string text = SerializeMotionModel(m);
+  absl::StatusOr<MotionModel> back = ParseMotionModel(text);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->mean, m.mean);
+  EXPECT_EQ(back->basis, m.basis);
+  EXPECT_EQ(back->dynamics.sigma_g, m.dynamics.sigma_g);
+  EXPECT_EQ(back->sample_g, m.sample_g);
+  EXPECT_EQ(SerializeMotionModel(*back), text);
+
+  auto message = [](const std::string& t) {
+    return std::string(ParseMotionModel(t).status().message());
+  };
+  EXPECT_NE(message("hello").find("not a motion model"), std::string::npos);
+  EXPECT_NE(message(text.substr(0, text.size() / 2)).find("truncated"),
+            std::string::npos);
+  std::string flipped = text;
+  flipped[text.find("mean ") + 10] ^= 1;
+  EXPECT_NE(message(flipped).find("checksum mismatch"), std::string::npos);
+  std::string v2 = text;
+  v2.replace(v2.find(" 1\n"), 3, " 2\n");
+  EXPECT_FALSE(ParseMotionModel(v2).ok());
+  EXPECT_EQ(LoadMotionModel("/nonexistent.model").status().code(),
+            absl::StatusCode::kNotFound);
+  const std::string path = testing::TempDir() + "/m.model";
+  ASSERT_TRUE(SaveMotionModel(path, m).ok());
+  EXPECT_TRUE(LoadMotionModel(path).ok());
+  EXPECT_FALSE(LoadMotionModel(path, 100).ok());  // over the size limit
+}
+
+TEST(MotionModelTest, RefusesTooLittleData) {
+  PoseSequence tiny = KnownMotion(5, 1.0, 0.01, 0.001, 8);
+  EXPECT_FALSE(TrainMotionModel({tiny}).ok());
+  TrainOptions bad;
+  bad.variance_to_keep = 2;
+  EXPECT_FALSE(
+      TrainMotionModel({KnownMotion(100, 1.0, 0.01, 0.001, 8)}, bad).ok());
+}
+
+}  // namespace
+}  // namespace posestream::core

@@ -1,0 +1,189 @@
+#include "core/tracking/particle_filter.h"
+
+#include <gtest/gtest.h>
+
+#include "core/formats/humaneva.h"
+#include "core/synth/synth_motion.h"
+#include "core/tracking/metrics.h"
+
+namespace posestream::core {
+namespace {
+
+const std::string kDataset = POSESTREAM_TEST_DATASET;
+
+struct Fixture {
+  MotionModel model;
+  std::optional<Camera> camera;
+  std::vector<cv::Mat> frames;
+  PoseSequence truth;
+  std::unique_ptr<EvidenceExtractor> extractor;
+};
+
+// The generated test dataset's C1 video and a model trained on its Walking_3
+// motion.
+const Fixture& Data() {
+  static const Fixture* data = [] {
+    auto* f = new Fixture;
+    f->model = *TrainMotionModel(
+        {*ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3))});
+    f->model.shape = BodyShape::ForHeight(1750);
+    for (PartShape& p :
+         f->model.shape.parts) {  // the training command's fitted width for
+                                  // this generator
+      p.proximal_width *= 1.2;
+      p.distal_width *= 1.2;
+      p.proximal_depth *= 1.2;
+      p.distal_depth *= 1.2;
+    }
+    const TrialData trial =
+        *ReadTrial(kDataset, TrialId{"S1", "Walking", 1, "C1"});
+    f->camera = *Camera::Create(trial.calibration);
+    f->frames = *ReadVideoFrames(trial.video_path, -1);
+    f->truth = *trial.ground_truth;
+    f->extractor = *EvidenceExtractor::Create(
+        {}, *ReadVideoFrames(trial.background_path, -1));
+    return f;
+  }();
+  return *data;
+}
+
+std::vector<Estimate> RunFilter(ParticleFilter::Options o, int frames) {
+  const Fixture& d = Data();
+  auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+  std::vector<Estimate> out;
+  for (int f = 0; f < frames; ++f) {
+    const ImageEvidence e = *d.extractor->Extract(d.frames[f]);
+    if (f == 0) {
+      EXPECT_TRUE(filter->InitFromJoints(d.truth.poses[0]).ok());
+    }
+    out.push_back(filter->Step(e, f == 0 ? 0 : 1));
+  }
+  return out;
+}
+
+TEST(ParticleFilterTest, SameSeedSameEstimatesOtherSeedOthers) {
+  ParticleFilter::Options o;
+  o.num_particles = 100;
+  const auto a = RunFilter(o, 12), b = RunFilter(o, 12);
+  o.seed = 2;
+  const auto c = RunFilter(o, 12);
+  for (std::size_t f = 0; f < a.size(); ++f)
+    EXPECT_TRUE(a[f].joints == b[f].joints) << f;
+  EXPECT_FALSE(a.back().joints == c.back().joints);
+}
+
+TEST(ParticleFilterTest, ThreadsDoNotChangeTheEstimates) {
+  ParticleFilter::Options one;
+  one.num_particles = 120;
+  ParticleFilter::Options two = one;
+  two.threads = 2;
+  const auto a = RunFilter(one, 10), b = RunFilter(two, 10);
+  for (std::size_t f = 0; f < a.size(); ++f) {
+    EXPECT_TRUE(a[f].joints == b[f].joints) << f;
+  }
+}
+
+TEST(ParticleFilterTest, CondensationIsIcpfWithoutTheCriteria) {
+  ParticleFilter::Options icpf;
+  icpf.num_particles = 100;
+  icpf.limb_constraint = icpf.joint_constraint = false;
+  ParticleFilter::Options condensation = icpf;
+  condensation.algorithm = Algorithm::kCondensation;
+  const auto a = RunFilter(icpf, 10), b = RunFilter(condensation, 10);
+  for (std::size_t f = 0; f < a.size(); ++f) {
+    EXPECT_TRUE(a[f].joints == b[f].joints) << f;
+    EXPECT_EQ(a[f].particles_pruned, 0);
+  }
+}
+
+TEST(ParticleFilterTest, CriteriaPruneAndReportRedraws) {
+  ParticleFilter::Options o;
+  o.num_particles = 200;
+  const auto est = RunFilter(o, 20);
+  int pruned = 0;
+  for (const Estimate& e : est) {
+    pruned += e.particles_pruned;
+    EXPECT_LE(e.effective_sample_size, 200.0 + 1e-9);
+    EXPECT_GE(e.effective_sample_size, 1.0 - 1e-9);
+    EXPECT_LE(e.extra_rounds, o.max_extra_rounds);
+  }
+  EXPECT_GT(pruned, 0);
+  EXPECT_EQ(est[0].particles_evaluated,
+            200);  // frame 0: every particle sits on the true pose
+}
+
+TEST(ParticleFilterTest, TracksTheGeneratedWalkWithinABound) {
+  ParticleFilter::Options o;
+  o.num_particles = 300;
+  const Fixture& d = Data();
+  const auto est = RunFilter(o, 150);
+  MetricsAccumulator m;
+  for (std::size_t f = 0; f < est.size(); ++f)
+    m.Add(MeasureFrame(est[f].joints, d.truth.poses[f]));
+  std::printf(
+      "ICPF, 300 particles, 150 frames of C1: joint error %.1f mm, position "
+      "error %.1f mm\n",
+      m.JointError().mean, m.PositionError().mean);
+  // A guard against a broken tracker, not the accuracy bars (those are measured
+  // on the full videos in docs/RESULTS.md): a lost track is metres off; this
+  // run measured 45.5 mm and 448 mm.
+  EXPECT_LT(m.JointError().mean, 60);
+  EXPECT_LT(m.PositionError().mean, 600);
+  EXPECT_LE(m.LongestRunAbove(150), 30);
+}
+
+TEST(ParticleFilterTest, AutoInitialisationStartsNearTheTruth) {
+  const Fixture& d = Data();
+  ParticleFilter::Options o;
+  o.num_particles = 300;
+  auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+  const ImageEvidence e = *d.extractor->Extract(d.frames[0]);
+  ASSERT_TRUE(filter->InitFromEvidence(e).ok());
+  const Estimate first = filter->Step(e, 0);
+  const FrameMeasures m = MeasureFrame(first.joints, d.truth.poses[0]);
+  std::printf(
+      "auto-initialisation: MPJPE %.1f mm, position %.1f mm, heading %.1f "
+      "deg\n",
+      m.mpjpe, m.position_error, m.rotation_error_deg[2]);
+  EXPECT_LT(m.position_error, 400);
+  ImageEvidence empty = e;
+  empty.has_person = false;
+  EXPECT_FALSE(filter->InitFromEvidence(empty).ok());
+}
+
+TEST(ParticleFilterTest, SystematicResamplingCopiesInProportionToWeight) {
+  Eigen::VectorXd w(5);
+  w << 0.5, 0.0, 0.25, 0.2, 0.05;
+  for (double u0 : {0.0, 0.05, 0.13, 0.1999}) {
+    const std::vector<int> idx = SystematicResample(w, u0);
+    ASSERT_EQ(idx.size(), 5u);
+    std::array<int, 5> copies{};
+    for (int i : idx) ++copies[i];
+    for (int k = 0; k < 5; ++k) {
+      EXPECT_GE(copies[k], std::floor(5 * w[k] - 1e-9)) << k << " at u0 " << u0;
+      EXPECT_LE(copies[k], std::ceil(5 * w[k] + 1e-9)) << k << " at u0 " << u0;
+    }
+    EXPECT_EQ(copies[1], 0);  // a zero weight is never copied
+    EXPECT_TRUE(std::is_sorted(idx.begin(), idx.end()));
+  }
+  // Uniform weights copy every particle once.
+  const std::vector<int> same =
+      SystematicResample(Eigen::VectorXd::Constant(4, 0.25), 0.1);
+  EXPECT_EQ(same, (std::vector<int>{0, 1, 2, 3}));
+}
+
+TEST(ParticleFilterTest, RefusesBadOptions) {
+  ParticleFilter::Options o;
+  o.num_particles = 0;
+  EXPECT_FALSE(
+      ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
+  o = {};
+  o.diffusion_scale = -1;
+  EXPECT_FALSE(
+      ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
+  EXPECT_FALSE(ParseAlgorithm("kalman").ok());
+  EXPECT_EQ(*ParseAlgorithm("apsopf"), Algorithm::kApsopf);
+}
+
+}  // namespace
+}  // namespace posestream::core
