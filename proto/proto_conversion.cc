@@ -137,6 +137,21 @@ void FillEstimate(const core::FrameResult& r, v1::PoseEstimate* out) {
   s->set_evidence_us(r.evidence_us);
   s->set_filter_us(r.filter_us);
   s->set_total_us(r.total_us);
+  s->set_particles_reseeded(r.estimate.particles_reseeded);
+  out->set_confidence(r.quality.confidence);
+  out->set_track_state(TrackStateToProto(r.quality.state));
+}
+
+v1::TrackState TrackStateToProto(core::TrackState state) {
+  switch (state) {
+    case core::TrackState::kTracking:
+      return v1::TRACKING;
+    case core::TrackState::kLost:
+      return v1::LOST;
+    case core::TrackState::kReacquiring:
+      return v1::REACQUIRING;
+  }
+  return v1::TRACK_STATE_UNSPECIFIED;
 }
 
 }  // namespace posestream::wire

@@ -20,6 +20,7 @@ absl::StatusOr<core::ParticleFilter::Options> FilterOptionsFromProto(
     const v1::TrackerConfig& config, int max_particles);
 v1::Algorithm AlgorithmToProto(core::Algorithm a);
 void FillEstimate(const core::FrameResult& result, v1::PoseEstimate* out);
+v1::TrackState TrackStateToProto(core::TrackState state);
 
 }  // namespace posestream::wire
 

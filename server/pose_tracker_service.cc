@@ -239,7 +239,13 @@ class TrackReactor final
       wire::FillEstimate(*result, answer);
       answer->SerializeToString(&entry_->last_answer);
       entry_->last_frame_crc = Crc32(frame.jpeg());
+      const int before = entry_->track_state.exchange(
+          static_cast<int>(result->quality.state), std::memory_order_relaxed);
       service_->metrics_->RecordFrame(*result);
+      if (before != static_cast<int>(result->quality.state)) {
+        service_->metrics_->SetSessionsByTrackState(
+            service_->sessions_->sessions_by_track_state());
+      }
       service_->sessions_->AfterFrame(*entry_);
     } else {
       answer->set_frame_index(frame.frame_index());
@@ -350,6 +356,7 @@ grpc::Status PoseTrackerService::CreateNow(
                        core::AlgorithmName((*entry)->algorithm), ", model ",
                        request.motion_model(), ")"));
   metrics_->SetActiveSessions(sessions_->active_sessions());
+  metrics_->SetSessionsByTrackState(sessions_->sessions_by_track_state());
   return grpc::Status::OK;
 }
 
@@ -396,6 +403,7 @@ grpc::ServerUnaryReactor* PoseTrackerService::CloseSession(
   entry->reset();  // the last reference unless a stream still ends
   ReleaseFreedMemory();
   metrics_->SetActiveSessions(sessions_->active_sessions());
+  metrics_->SetSessionsByTrackState(sessions_->sessions_by_track_state());
   LogLine(absl::StrCat("session ", response->session_id(), " closed after ",
                        response->frames_processed(), " frames (",
                        response->frames_failed(), " refused)"));

@@ -53,6 +53,32 @@ ServerMetrics::ServerMetrics()
                  .Help("Particles rejected by the image criteria")
                  .Register(*registry_)
                  .Add({});
+  reseeded_ = &prometheus::BuildCounter()
+                   .Name("posestream_particles_reseeded_total")
+                   .Help("Particles replaced by silhouette hypotheses while "
+                         "a track was lost")
+                   .Register(*registry_)
+                   .Add({});
+  reacquisitions_ = &prometheus::BuildCounter()
+                         .Name("posestream_reacquisitions_total")
+                         .Help("Lost tracks found again (REACQUIRING -> "
+                               "TRACKING)")
+                         .Register(*registry_)
+                         .Add({});
+  frames_by_state_ = &prometheus::BuildCounter()
+                          .Name("posestream_frames_by_track_state_total")
+                          .Help("Frames answered, by the answer's track state")
+                          .Register(*registry_);
+  auto& by_state = prometheus::BuildGauge()
+                       .Name("posestream_sessions_by_track_state")
+                       .Help("Sessions by the track state of their last answer")
+                       .Register(*registry_);
+  for (const core::TrackState state :
+       {core::TrackState::kTracking, core::TrackState::kLost,
+        core::TrackState::kReacquiring}) {
+    sessions_by_state_[static_cast<int>(state)] =
+        &by_state.Add({{"state", core::TrackStateName(state)}});
+  }
   auto& latency = prometheus::BuildHistogram()
                       .Name("posestream_stage_latency_seconds")
                       .Help("Time per frame in each stage")
@@ -82,6 +108,10 @@ void ServerMetrics::RecordFrame(const core::FrameResult& r) {
   frames_->Increment();
   evaluated_->Increment(r.estimate.particles_evaluated);
   pruned_->Increment(r.estimate.particles_pruned);
+  reseeded_->Increment(r.estimate.particles_reseeded);
+  if (r.quality.reacquired) reacquisitions_->Increment();
+  frames_by_state_->Add({{"state", core::TrackStateName(r.quality.state)}})
+      .Increment();
   decode_->Observe(1e-6 * r.decode_us);
   evidence_->Observe(1e-6 * r.evidence_us);
   filter_->Observe(1e-6 * r.filter_us);
@@ -93,6 +123,9 @@ void ServerMetrics::RecordFrameError(const std::string& reason) {
 }
 void ServerMetrics::RecordUnauthenticated() { unauthenticated_->Increment(); }
 void ServerMetrics::SetActiveSessions(int n) { sessions_->Set(n); }
+void ServerMetrics::SetSessionsByTrackState(const std::array<int, 3>& count) {
+  for (int i = 0; i < 3; ++i) sessions_by_state_[i]->Set(count[i]);
+}
 void ServerMetrics::SetOpenStreams(int n) { streams_->Set(n); }
 
 int ServerMetrics::port() const {

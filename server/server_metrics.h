@@ -7,6 +7,7 @@
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 
+#include <array>
 #include <memory>
 #include <string>
 
@@ -29,6 +30,9 @@ class ServerMetrics {
   void RecordFrameError(const std::string& reason);
   void RecordUnauthenticated();
   void SetActiveSessions(int n);
+  // Sessions by the track state of their last answer (core::TrackState
+  // order: tracking, lost, reacquiring).
+  void SetSessionsByTrackState(const std::array<int, 3>& count);
   void SetOpenStreams(int n);
   // The port /metrics is served on, or 0.
   int port() const;
@@ -46,6 +50,10 @@ class ServerMetrics {
   prometheus::Gauge* streams_;
   prometheus::Counter* evaluated_;
   prometheus::Counter* pruned_;
+  prometheus::Counter* reseeded_;
+  prometheus::Counter* reacquisitions_;
+  prometheus::Family<prometheus::Counter>* frames_by_state_;
+  std::array<prometheus::Gauge*, 3> sessions_by_state_{};
   prometheus::Histogram* decode_;
   prometheus::Histogram* evidence_;
   prometheus::Histogram* filter_;

@@ -278,6 +278,16 @@ int SessionManager::active_sessions() const {
   return static_cast<int>(sessions_.size());
 }
 
+std::array<int, 3> SessionManager::sessions_by_track_state() const {
+  std::array<int, 3> count{};
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const auto& [id, entry] : sessions_) {
+    const int state = entry->track_state.load(std::memory_order_relaxed);
+    if (state >= 0 && state < 3) ++count[state];
+  }
+  return count;
+}
+
 absl::Status SessionManager::WriteSnapshot(const SessionEntry& entry) const {
   snapshot::v1::SessionSnapshot s;
   v1::CreateSessionRequest request;
@@ -398,6 +408,7 @@ absl::Status SessionManager::RestoreSnapshot(const std::string& path) {
   entry->request_fingerprint = s->create_request();
   entry->last_answer = s->last_answer();
   entry->last_frame_crc = s->last_frame_crc32();
+  entry->track_state = static_cast<int>((*tracker)->monitor_state().state);
   entry->algorithm = algorithm;
   entry->tracker = std::move(*tracker);
   entry->last_used = std::chrono::steady_clock::now();
@@ -418,6 +429,10 @@ void DescribeSession(SessionEntry& entry, v1::Session* out) {
   out->set_frames_processed(entry.tracker->frames_processed());
   out->set_frames_failed(entry.tracker->frames_failed());
   out->set_last_frame_index(entry.tracker->last_frame_index());
+  const core::TrackMonitorState& m = entry.tracker->monitor_state();
+  out->set_track_state(wire::TrackStateToProto(m.state));
+  out->set_reacquisitions(m.reacquisitions);
+  out->set_frames_lost(m.frames_lost);
 }
 
 }  // namespace posestream::server

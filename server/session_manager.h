@@ -1,6 +1,8 @@
 #ifndef POSESTREAM_SERVER_SESSION_MANAGER_H_
 #define POSESTREAM_SERVER_SESSION_MANAGER_H_
 
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -30,6 +32,9 @@ struct SessionEntry {
   std::unique_ptr<core::TrackingSession> tracker;
   bool streaming = false;
   std::chrono::steady_clock::time_point last_used;
+  // The track state of the last answer (a core::TrackState), readable
+  // without the session's lock, for the sessions-by-state gauge.
+  std::atomic<int> track_state{0};
 };
 
 class SessionManager {
@@ -98,6 +103,9 @@ class SessionManager {
   // Returns how many sessions were restored.
   int RestoreSnapshots();
   int active_sessions() const;
+  // Sessions by the track state of their last answer, indexed by
+  // core::TrackState.
+  std::array<int, 3> sessions_by_track_state() const;
   const Options& options() const { return options_; }
 
  private:

@@ -79,6 +79,12 @@ void FillSnapshotState(const core::SessionState& state,
   box->set_y(state.last_silhouette.y);
   box->set_width(state.last_silhouette.width);
   box->set_height(state.last_silhouette.height);
+  snapshot::v1::TrackMonitor* m = out->mutable_monitor();
+  m->set_state(static_cast<int>(state.monitor.state));
+  m->set_bad_streak(state.monitor.bad_streak);
+  m->set_good_streak(state.monitor.good_streak);
+  m->set_reacquisitions(state.monitor.reacquisitions);
+  m->set_frames_lost(state.monitor.frames_lost);
   snapshot::v1::FilterState* f = out->mutable_filter();
   const core::FilterState& fs = state.filter;
   f->set_initialised(fs.initialised);
@@ -109,6 +115,14 @@ absl::StatusOr<core::SessionState> SessionStateOf(
   state.last_silhouette =
       cv::Rect(s.last_silhouette().x(), s.last_silhouette().y(),
                s.last_silhouette().width(), s.last_silhouette().height());
+  const snapshot::v1::TrackMonitor& m = s.monitor();
+  if (m.state() < 0 || m.state() > 2)
+    return absl::DataLossError("snapshot: unknown track state");
+  state.monitor.state = static_cast<core::TrackState>(m.state());
+  state.monitor.bad_streak = m.bad_streak();
+  state.monitor.good_streak = m.good_streak();
+  state.monitor.reacquisitions = m.reacquisitions();
+  state.monitor.frames_lost = m.frames_lost();
   core::FilterState& fs = state.filter;
   fs.initialised = f.initialised();
   fs.steps_taken = f.steps_taken();

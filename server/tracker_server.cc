@@ -156,6 +156,7 @@ void TrackerServer::ReapLoop(std::chrono::milliseconds interval) {
     }
     ReleasePendingMemory();
     metrics_->SetActiveSessions(sessions_->active_sessions());
+    metrics_->SetSessionsByTrackState(sessions_->sessions_by_track_state());
     lock.lock();
   }
 }

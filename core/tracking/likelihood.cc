@@ -193,6 +193,8 @@ LikelihoodTerms Likelihood::Evaluate(const Joints& world,
     const double a = options_.alpha;
     t.e_sil = (B + Y > 0 ? (1 - a) * B / (B + Y) : (1 - a)) +
               (R + Y > 0 ? a * R / (R + Y) : 0.0);
+    t.model_on_silhouette = B + Y > 0 ? Y / (B + Y) : 0.0;
+    t.silhouette_covered = R + Y > 0 ? Y / (R + Y) : 0.0;
     t.e_edge = outline_points > 0 ? edge_sum / outline_points : e.tau;
   }
   t.cost = options_.a * t.e_sil + options_.b * t.e_edge;

@@ -20,6 +20,11 @@ struct LikelihoodTerms {
   double e_sil = 1;   // Eq. 5, in [0, 1]
   double e_edge = 0;  // Eq. 8, mean truncated distance, px
   double cost = 0;    // a E_sil + b E_edge; the weight is exp(-cost)
+  // Y / (B + Y): the share of the rendered body that lies on the silhouette,
+  // and Y / (R + Y): the share of the silhouette the body covers (0 when there
+  // is nothing to compare). The track's confidence is built from them.
+  double model_on_silhouette = 0;
+  double silhouette_covered = 0;
 };
 
 class Likelihood {

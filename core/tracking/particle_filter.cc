@@ -55,6 +55,13 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("threads must be in 1..64");
   if (pso_iterations < 0 || pso_iterations > 20)
     return absl::InvalidArgumentError("pso_iterations must be in 0..20");
+  if (!(ground_slack_mm >= 0 && ground_slack_mm <= 10000))
+    return absl::InvalidArgumentError("ground_slack_mm must be in 0..10000");
+  if (reseed_samples < 1 || reseed_samples > 1000 || reseed_headings < 1 ||
+      reseed_headings > 64) {
+    return absl::InvalidArgumentError(
+        "reseed_samples must be in 1..1000 and reseed_headings in 1..64");
+  }
   return likelihood.Validate();
 }
 
@@ -160,74 +167,145 @@ absl::Status ParticleFilter::InitFromJoints(const Joints& world_joints) {
   return absl::OkStatus();
 }
 
-absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
-  if (!e.has_person)
-    return absl::FailedPreconditionError(
-        "auto-initialisation needs a silhouette in the first frame");
+std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
+    const ImageEvidence& e, int sample_step, int headings,
+    bool prune_by_criteria) const {
+  std::vector<Hypothesis> found;
+  if (!e.has_person) return found;
   const Camera& camera = likelihood_->camera();
   const Eigen::Vector2d foot(e.bounds.x + 0.5 * e.bounds.width,
                              e.bounds.y + e.bounds.height - 1);
   const std::optional<Eigen::Vector3d> ground =
       camera.IntersectGround(foot, 0.0);
-  if (!ground)
-    return absl::FailedPreconditionError(
-        "the silhouette's foot point does not meet the floor");
+  if (!ground) return found;
   // The feet are in front of the pelvis as seen from the camera; try positions
   // along the view.
   Eigen::Vector2d away = (ground->head<2>() - camera.centre().head<2>());
   away.normalize();
-  struct Candidate {
-    double cost;
-    int sample;
-    Eigen::Vector3d root, orientation;
-  };
-  std::vector<Candidate> candidates;
   const int samples = static_cast<int>(model_.sample_g.cols());
-  const int sample_step = std::max(1, samples / 60);
-  constexpr int kHeadings = 16;
+  Joints joints;
   for (int s = 0; s < samples; s += sample_step) {
-    for (int h = 0; h < kHeadings; ++h) {
+    for (int h = 0; h < headings; ++h) {
       for (double offset : {-300.0, -150.0, 0.0, 150.0, 300.0}) {
         Eigen::VectorXd p = Eigen::VectorXd::Zero(particles_.rows());
         p.segment<2>(kRx) = ground->head<2>() + offset * away;
         p(kRz) = model_.dynamics.pelvis_height;
         p.segment<2>(kOx) = model_.sample_tilt.col(s);
-        p(kOz) = WrapAngle(2 * std::numbers::pi * h / kHeadings);
+        p(kOz) = WrapAngle(2 * std::numbers::pi * h / headings);
         p.segment(kG, dims()) = model_.sample_g.col(s);
+        if (prune_by_criteria && !PassesCriteria(p, e, &joints)) continue;
         const LikelihoodTerms t = likelihood_->Evaluate(JointsOf(p), e);
-        candidates.push_back({t.cost, s, p.segment<3>(kRx), p.segment<3>(kOx)});
+        found.push_back({t.cost, s, p.segment<3>(kRx), p.segment<3>(kOx)});
       }
     }
   }
+  std::stable_sort(
+      found.begin(), found.end(),
+      [](const Hypothesis& a, const Hypothesis& b) { return a.cost < b.cost; });
+  return found;
+}
+
+void ParticleFilter::SeedParticle(const Hypothesis& h, double jitter_mm,
+                                  double jitter_rad,
+                                  Eigen::Ref<Eigen::VectorXd> p) {
+  const Dynamics& dyn = model_.dynamics;
+  const int d = dims();
+  p.segment<3>(kRx) =
+      h.root + Eigen::Vector3d(jitter_mm * rng_.Normal(),
+                               jitter_mm * rng_.Normal(), 10 * rng_.Normal());
+  p.segment<3>(kOx) =
+      h.orientation + Eigen::Vector3d(0, 0, jitter_rad * rng_.Normal());
+  const Eigen::Vector2d forward = RotationFromOrientation(p.segment<3>(kOx))
+                                      .col(1)
+                                      .head<2>()
+                                      .normalized();
+  p(kPrevX) = p(kRx) - dyn.speed * forward.x();
+  p(kPrevY) = p(kRy) - dyn.speed * forward.y();
+  p.segment(kG, d) = model_.sample_g.col(h.sample);
+  for (int k = 0; k < d; ++k)
+    p(kG + d + k) = p(kG + k) - dyn.g_velocity[k] * rng_.Normal();
+}
+
+absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
+  if (!e.has_person)
+    return absl::FailedPreconditionError(
+        "auto-initialisation needs a silhouette in the first frame");
+  const int samples = static_cast<int>(model_.sample_g.cols());
+  std::vector<Hypothesis> candidates =
+      SearchSilhouette(e, std::max(1, samples / 60), 16,
+                       /*prune_by_criteria=*/false);
+  if (candidates.empty())
+    return absl::FailedPreconditionError(
+        "the silhouette's foot point does not meet the floor");
+  // Several hypotheses are kept (the tenth of the particle count that the
+  // silhouette explains best), so that a heading or depth the first frame
+  // cannot tell apart is decided by the frames that follow.
   const int keep =
       std::max(1, std::min<int>(options_.num_particles / 10,
                                 static_cast<int>(candidates.size())));
-  std::partial_sort(
-      candidates.begin(), candidates.begin() + keep, candidates.end(),
-      [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
-  const Dynamics& dyn = model_.dynamics;
-  const int d = dims();
-  for (int i = 0; i < options_.num_particles; ++i) {
-    const Candidate& c = candidates[i % keep];
-    auto p = particles_.col(i);
-    p.segment<3>(kRx) =
-        c.root + Eigen::Vector3d(40 * rng_.Normal(), 40 * rng_.Normal(),
-                                 10 * rng_.Normal());
-    p.segment<3>(kOx) =
-        c.orientation + Eigen::Vector3d(0, 0, 0.1 * rng_.Normal());
-    const Eigen::Vector2d forward = RotationFromOrientation(p.segment<3>(kOx))
-                                        .col(1)
-                                        .head<2>()
-                                        .normalized();
-    p(kPrevX) = p(kRx) - dyn.speed * forward.x();
-    p(kPrevY) = p(kRy) - dyn.speed * forward.y();
-    p.segment(kG, d) = model_.sample_g.col(c.sample);
-    for (int k = 0; k < d; ++k)
-      p(kG + d + k) = p(kG + k) - dyn.g_velocity[k] * rng_.Normal();
-  }
+  for (int i = 0; i < options_.num_particles; ++i)
+    SeedParticle(candidates[i % keep], 40, 0.1, particles_.col(i));
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
   initialised_ = true;
   return absl::OkStatus();
+}
+
+void ParticleFilter::RequestReseed(double fraction) {
+  reseed_fraction_ = std::clamp(fraction, 0.0, 1.0);
+}
+
+int ParticleFilter::Reseed(const ImageEvidence& e, Eigen::VectorXd* cost) {
+  const int n = options_.num_particles;
+  const int count = static_cast<int>(std::lround(reseed_fraction_ * n));
+  if (count == 0 || !e.has_person) return 0;
+  const int samples = static_cast<int>(model_.sample_g.cols());
+  const std::vector<Hypothesis> found = SearchSilhouette(
+      e, std::max(1, samples / options_.reseed_samples),
+      options_.reseed_headings,
+      /*prune_by_criteria=*/options_.algorithm == Algorithm::kIcpf);
+  if (found.empty()) return 0;
+  // The particles the frame explains worst make room (pruned ones first).
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return (*cost)[a] > (*cost)[b];
+  });
+  const int keep = std::min<int>(static_cast<int>(found.size()),
+                                 std::max(1, count / 4));
+  for (int k = 0; k < count; ++k) {
+    const int i = order[k];
+    const Hypothesis& h = found[k % keep];
+    // The hypothesis itself once, then jittered copies around it: their
+    // weights are their own likelihoods, so the frames that follow decide.
+    SeedParticle(h, k < keep ? 0 : 40, k < keep ? 0 : 0.1, particles_.col(i));
+    joints_[i] = JointsOf(particles_.col(i));
+    (*cost)[i] = k < keep ? h.cost
+                          : likelihood_->Evaluate(joints_[i], e).cost;
+  }
+  return count;
+}
+
+void ParticleFilter::SetGroundLimit(const ImageEvidence& e) {
+  ground_limit_mm_ = std::numeric_limits<double>::infinity();
+  if (options_.algorithm != Algorithm::kIcpf || !options_.ground_constraint ||
+      !e.has_person)
+    return;
+  const Camera& camera = likelihood_->camera();
+  // A box cut by the frame's bottom edge does not show the feet.
+  if (e.bounds.y + e.bounds.height >= camera.height() - 1) return;
+  const Eigen::Vector2d foot(e.bounds.x + 0.5 * e.bounds.width,
+                             e.bounds.y + e.bounds.height - 1);
+  const std::optional<Eigen::Vector3d> ground =
+      camera.IntersectGround(foot, 0.0);
+  if (!ground) return;
+  camera_xy_ = camera.centre().head<2>();
+  ground_limit_mm_ =
+      (ground->head<2>() - camera_xy_).norm() + options_.ground_slack_mm;
+}
+
+bool ParticleFilter::WithinGroundLimit(const Eigen::VectorXd& p) const {
+  return (p.segment<2>(kRx) - camera_xy_).squaredNorm() <=
+         ground_limit_mm_ * ground_limit_mm_;
 }
 
 void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
@@ -282,6 +360,9 @@ void ParticleFilter::Resample() {
 bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
                                     const ImageEvidence& e,
                                     Joints* joints) const {
+  if (options_.algorithm == Algorithm::kIcpf && !WithinGroundLimit(p)) {
+    return false;  // decided before the skeleton is built
+  }
   *joints = JointsOf(p);
   if (options_.algorithm != Algorithm::kIcpf) return true;
   if (!options_.limb_constraint && !options_.joint_constraint) return true;
@@ -346,6 +427,7 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   steps =
       std::max(0, steps);  // 0: weigh the current particles without predicting
   const int n = options_.num_particles;
+  SetGroundLimit(e);
   Resample();
   parents_ = particles_;
   // Each particle draws from its own stream, derived from the seed, the step
@@ -397,7 +479,18 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   }
   if (survivors == 0) {  // never let the criteria kill the track
     est.criteria_fallback = true;
-    std::fill(alive_.begin(), alive_.end(), 1);
+    // The ground bound alone still holds where any particle meets it: the
+    // true pose may fail criterion I (camouflage, occlusion), but it never
+    // stands beyond the silhouette's foot point.
+    int within = 0;
+    for (int i = 0; i < n; ++i) {
+      alive_[i] = WithinGroundLimit(particles_.col(i));
+      within += alive_[i];
+    }
+    if (within == 0) std::fill(alive_.begin(), alive_.end(), 1);
+    for (int i = 0; i < n; ++i) {
+      if (alive_[i]) joints_[i] = JointsOf(particles_.col(i));
+    }
   }
   Eigen::VectorXd cost =
       Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
@@ -408,6 +501,8 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   EvaluateAll(which, joints_, e, &cost);
   est.particles_evaluated += static_cast<int>(which.size());
   if (options_.algorithm == Algorithm::kApsopf) RunSwarm(e, &cost, &est);
+  est.particles_reseeded = Reseed(e, &cost);
+  reseed_fraction_ = 0;
   const double best = cost.minCoeff();
   for (int i = 0; i < n; ++i)
     weights_[i] = std::isfinite(cost[i]) ? std::exp(-(cost[i] - best)) : 0.0;

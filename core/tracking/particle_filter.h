@@ -38,6 +38,7 @@ struct Estimate {
   int extra_rounds = 0;         // re-draws because too few survived
   bool criteria_fallback =
       false;  // no candidate survived: the criteria were skipped this frame
+  int particles_reseeded = 0;  // replaced by silhouette-driven hypotheses
 };
 
 // The part of a filter that changes while it tracks: with the same options,
@@ -62,6 +63,14 @@ class ParticleFilter {
     uint64_t seed = 1;
     bool limb_constraint = true;   // criterion I (ICPF only)
     bool joint_constraint = true;  // criterion II (ICPF only)
+    // The silhouette's foot point on the floor bounds how far from the camera
+    // the pelvis may be (ICPF only): at most the foot point's distance plus
+    // ground_slack_mm, horizontally. Without it a pose that fails the other
+    // criteria (camouflage, occlusion) lets the position run away along the
+    // camera ray. Only an upper bound: a hidden lower body raises the box's
+    // bottom and moves the foot point away, never nearer.
+    bool ground_constraint = true;
+    double ground_slack_mm = 500;
     // Re-drawing from the prediction while the criteria leave fewer than
     // min_survivors_fraction * N (the paper's closing remark): with few
     // survivors the posterior collapses and the track drifts (0.1 lost C1 and
@@ -76,6 +85,10 @@ class ParticleFilter {
     // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
     // weights.
     int pso_iterations = 3;
+    // Re-seeding after a loss (RequestReseed): the silhouette search tries
+    // reseed_samples training poses at reseed_headings headings and 3 depths.
+    int reseed_samples = 20;
+    int reseed_headings = 8;
     double pso_inertia = 0.5, pso_cognitive = 1.2, pso_social = 1.2;
     // Threads for the particles of one step (prediction, criteria, re-draws
     // and the bottom layer). Results do not depend on it: every particle
@@ -99,6 +112,12 @@ class ParticleFilter {
   // the particles.
   absl::Status InitFromEvidence(const ImageEvidence& evidence);
   bool initialised() const { return initialised_; }
+  // Sensor resetting: the next Step replaces `fraction` (0..1) of the
+  // particles, those the frame explains worst, by the best hypotheses of a
+  // search under the silhouette (as InitFromEvidence searches), so that a
+  // filter whose cloud sits on a wrong mode can find the person again. 0
+  // (the default after every Step) replaces none.
+  void RequestReseed(double fraction);
   // How many of the `threads` the next steps use (clamped to 1..threads); a
   // server lowers it while other sessions want the cores. Results do not
   // depend on it.
@@ -129,6 +148,26 @@ class ParticleFilter {
   void Resample();
   bool PassesCriteria(const Eigen::VectorXd& particle,
                       const ImageEvidence& evidence, Joints* joints) const;
+  // The ground constraint's limit for this frame's evidence (sets
+  // ground_limit_mm_; infinite when the foot point is unknown).
+  void SetGroundLimit(const ImageEvidence& evidence);
+  bool WithinGroundLimit(const Eigen::VectorXd& particle) const;
+  // Pose hypotheses under the silhouette, best (lowest cost) first.
+  struct Hypothesis {
+    double cost;
+    int sample;  // column of the model's sample_g
+    Eigen::Vector3d root, orientation;
+  };
+  std::vector<Hypothesis> SearchSilhouette(const ImageEvidence& evidence,
+                                           int sample_step, int headings,
+                                           bool prune_by_criteria) const;
+  // Writes a hypothesis (with the model's typical velocity along its heading)
+  // into a particle column, jittered by the filter's random stream.
+  void SeedParticle(const Hypothesis& h, double jitter_mm, double jitter_rad,
+                    Eigen::Ref<Eigen::VectorXd> particle);
+  // Replaces the worst-explained particles by search hypotheses (cost[i]
+  // follows).
+  int Reseed(const ImageEvidence& evidence, Eigen::VectorXd* cost);
   void RunSwarm(const ImageEvidence& evidence, Eigen::VectorXd* cost,
                 Estimate* est);
   // cost[i] = the bottom layer of joints[i] for every i in `which`, on
@@ -154,6 +193,9 @@ class ParticleFilter {
   std::vector<char> alive_;  // 0 pruned, 1 alive, 2 alive since this round
   std::vector<Eigen::VectorXd> candidates_;  // one per team member
   bool initialised_ = false;
+  double reseed_fraction_ = 0;
+  double ground_limit_mm_ = 0;  // of the pelvis's horizontal camera distance
+  Eigen::Vector2d camera_xy_ = Eigen::Vector2d::Zero();  // world mm
 };
 
 }  // namespace posestream::core

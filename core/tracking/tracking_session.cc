@@ -55,6 +55,9 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
       ParticleFilter::Create(config.filter, config.model, *camera,
                              config.evidence.render_scale);
   if (!filter.ok()) return filter.status();
+  if (absl::Status s = config.monitor.Validate(); !s.ok()) return s;
+  if (!(config.reseed_fraction >= 0 && config.reseed_fraction <= 1))
+    return absl::InvalidArgumentError("reseed_fraction must be in [0, 1]");
   if (config.initial_pose && !StateFromJoints(*config.initial_pose).ok()) {
     return absl::InvalidArgumentError(
         "initial pose is degenerate or not finite");
@@ -72,6 +75,7 @@ TrackingSession::TrackingSession(const SessionConfig& config,
       decoder_(config.jpeg),
       extractor_(std::move(extractor)),
       filter_(std::move(filter)),
+      monitor_(config.monitor),
       side_decoder_(config.jpeg) {}
 
 SessionState TrackingSession::ExportState() const {
@@ -81,6 +85,7 @@ SessionState TrackingSession::ExportState() const {
   s.frames_failed = frames_failed_;
   s.last_frame_index = last_frame_index_;
   s.last_silhouette = last_evidence_.bounds;
+  s.monitor = monitor_.state();
   return s;
 }
 
@@ -91,7 +96,11 @@ absl::Status TrackingSession::RestoreState(const SessionState& s) {
   if ((s.last_silhouette & frame) != s.last_silhouette)
     return absl::InvalidArgumentError(
         "session state's silhouette box is outside the frame");
+  if (s.monitor.bad_streak < 0 || s.monitor.good_streak < 0 ||
+      s.monitor.reacquisitions < 0 || s.monitor.frames_lost < 0)
+    return absl::InvalidArgumentError("session state has negative counts");
   if (absl::Status st = filter_->RestoreState(s.filter); !st.ok()) return st;
+  monitor_.Restore(s.monitor);
   frames_processed_ = s.frames_processed;
   frames_failed_ = s.frames_failed;
   last_frame_index_ = s.last_frame_index;
@@ -186,7 +195,15 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   }
   FrameResult r;
   r.frame_index = frame_index;
+  if (monitor_.state().state == TrackState::kLost)
+    filter_->RequestReseed(config_.reseed_fraction);
   r.estimate = filter_->Step(evidence, steps);
+  // How well the answer explains this frame's silhouette: one more render.
+  const LikelihoodTerms fit =
+      filter_->likelihood().Evaluate(r.estimate.joints, evidence);
+  r.quality = monitor_.Update(evidence.has_person, fit.model_on_silhouette,
+                              fit.silhouette_covered,
+                              r.estimate.criteria_fallback);
   const int64_t t2 = NowNs();
   for (int j = 0; j < kNumJoints; ++j) {
     r.joints_2d.col(j) = camera_.Project(r.estimate.joints.col(j))

@@ -15,6 +15,7 @@
 #include "core/geometry/camera.h"
 #include "core/tracking/motion_model.h"
 #include "core/tracking/particle_filter.h"
+#include "core/tracking/track_quality.h"
 
 namespace posestream::core {
 
@@ -28,12 +29,17 @@ struct SessionConfig {
   JpegDecoder::Options jpeg;
   std::optional<Joints>
       initial_pose;  // world mm; without it, auto-initialisation
+  TrackMonitor::Options monitor;
+  // The share of the particles re-seeded from the silhouette in every frame
+  // the track is LOST (sensor resetting; 0 turns re-acquisition off).
+  double reseed_fraction = 0.3;
 };
 
 struct FrameResult {
   int64_t frame_index = 0;
   Estimate estimate;
   Joints2d joints_2d = Joints2d::Zero();  // the estimate projected, px
+  TrackQuality quality;
   int64_t decode_us = 0, evidence_us = 0, filter_us = 0, total_us = 0;
 };
 
@@ -43,6 +49,7 @@ struct SessionState {
   FilterState filter;
   int64_t frames_processed = 0, frames_failed = 0, last_frame_index = -1;
   cv::Rect last_silhouette;  // px; where the next frame's person is looked for
+  TrackMonitorState monitor;
 };
 
 class TrackingSession {
@@ -85,6 +92,7 @@ class TrackingSession {
   // The evidence of the last tracked frame (for checks such as "does the truth
   // pass the criteria"); empty before the first.
   const ImageEvidence& last_evidence() const { return last_evidence_; }
+  const TrackMonitorState& monitor_state() const { return monitor_.state(); }
 
  private:
   TrackingSession(const SessionConfig& config, const Camera& camera,
@@ -109,6 +117,7 @@ class TrackingSession {
   JpegDecoder decoder_;
   std::unique_ptr<EvidenceExtractor> extractor_;
   std::unique_ptr<ParticleFilter> filter_;
+  TrackMonitor monitor_;
   ImageEvidence last_evidence_;
   int64_t frames_processed_ = 0, frames_failed_ = 0, last_frame_index_ = -1;
   // The look-ahead: the next frame's evidence, made beside a filter step.

@@ -1,0 +1,71 @@
+#ifndef POSESTREAM_CORE_TRACKING_TRACK_QUALITY_H_
+#define POSESTREAM_CORE_TRACKING_TRACK_QUALITY_H_
+
+#include <cstdint>
+
+#include "absl/status/status.h"
+
+namespace posestream::core {
+
+// Whether the answers can be trusted, judged from the image alone (no ground
+// truth): a live client needs to know when the tracker has lost the person.
+enum class TrackState {
+  kTracking = 0,     // the estimate explains the silhouette
+  kLost = 1,         // it has not for a while; the filter is re-seeded from
+                     // the silhouette every frame
+  kReacquiring = 2,  // it explains the silhouette again, not yet for long
+};
+const char* TrackStateName(TrackState state);  // tracking|lost|reacquiring
+
+// One frame's verdict.
+struct TrackQuality {
+  // In [0, 1]: sqrt(model_on_silhouette * silhouette_covered) of the
+  // estimate's rendered body, halved when the criteria found no candidate; 0
+  // when the frame has no silhouette.
+  double confidence = 0;
+  TrackState state = TrackState::kTracking;
+  bool reacquired = false;  // this frame ended a loss (REACQUIRING -> TRACKING)
+};
+
+// What the monitor carries from frame to frame (kept in session snapshots).
+struct TrackMonitorState {
+  TrackState state = TrackState::kTracking;
+  int bad_streak = 0;   // consecutive frames under Options::lost_below
+  int good_streak = 0;  // consecutive frames at or above Options::good_above
+  int64_t reacquisitions = 0;
+  int64_t frames_lost = 0;  // frames answered in state LOST
+};
+
+// A state machine with hysteresis over the per-frame confidence: a few bad
+// frames in a row lose the track; a run of good ones is needed to trust it
+// again, so that one lucky frame is not reported as a recovery.
+class TrackMonitor {
+ public:
+  struct Options {
+    double lost_below = 0.45;  // a frame under this confidence is bad
+    double good_above = 0.6;   // a frame at or above it is good
+    int frames_to_lose = 4;    // bad frames in a row: TRACKING -> LOST
+    int frames_to_trust = 8;   // good frames in a row: REACQUIRING -> TRACKING
+    absl::Status Validate() const;
+  };
+
+  explicit TrackMonitor(const Options& options) : options_(options) {}
+
+  // `model_on_silhouette` and `silhouette_covered` as in LikelihoodTerms, of
+  // the frame's estimate; `has_person`: the frame has a silhouette;
+  // `criteria_fallback`: no candidate passed the criteria.
+  TrackQuality Update(bool has_person, double model_on_silhouette,
+                      double silhouette_covered, bool criteria_fallback);
+
+  const TrackMonitorState& state() const { return state_; }
+  void Restore(const TrackMonitorState& state) { state_ = state; }
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+  TrackMonitorState state_;
+};
+
+}  // namespace posestream::core
+
+#endif  // POSESTREAM_CORE_TRACKING_TRACK_QUALITY_H_
