@@ -67,7 +67,9 @@ ABSL_FLAG(std::string, algorithm, "icpf",
 ABSL_FLAG(int, particles, 500, "track: number of particles");
 ABSL_FLAG(std::string, constraints, "both",
           "track: ICPF's criteria: both, limb, joint or none");
-ABSL_FLAG(std::string, init, "ground_truth", "track: ground_truth or auto");
+ABSL_FLAG(std::string, init, "auto",
+          "track, replay: auto (from the first silhouette) or ground_truth "
+          "(the first frame's true pose, for evaluation)");
 ABSL_FLAG(int, max_frames, -1,
           "track: stop after this many video frames (all when < 0)");
 ABSL_FLAG(double, diffusion_scale, 8.0,
@@ -268,9 +270,7 @@ absl::Status ReadSource(posestream::client::ReplaySource* s) {
   s->camera = absl::GetFlag(FLAGS_camera);
   s->model = absl::GetFlag(FLAGS_model);
   s->window = absl::GetFlag(FLAGS_window);
-  s->init = absl::GetFlag(FLAGS_init) == "ground_truth"
-                ? ""
-                : absl::GetFlag(FLAGS_init);
+  s->init = absl::GetFlag(FLAGS_init);
   const std::string rate = absl::GetFlag(FLAGS_rate);
   if (rate != "max" &&
       (!absl::SimpleAtod(rate, &s->rate_fps) || s->rate_fps <= 0)) {

@@ -8,6 +8,7 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/frame_streamer.h"
@@ -92,7 +93,10 @@ absl::Status RunReplay(const ReplayOptions& o) {
   std::map<int, int> errors_by_code;
   std::string per_frame =
       "frame,joint_error_mm,max_joint_error_mm,position_error_mm,mpjpe_mm,"
-      "latency_ms,error_code\n";
+      "latency_ms,error_code,confidence,track_state\n";
+  // Answers by the track state the server gave them (a refused frame has
+  // none).
+  std::map<std::string, int> frames_by_state;
   for (const FrameOutcome& f : streamed->frames) {
     latencies.push_back(f.latency_ms);
     xs.push_back(static_cast<double>(f.frame_index));
@@ -100,24 +104,29 @@ absl::Status RunReplay(const ReplayOptions& o) {
     if (f.estimate.has_error()) {
       ++errors_by_code[f.estimate.error().code()];
       joint_err.push_back(NAN);
-      absl::StrAppendFormat(&per_frame, "%d,,,,,%.3f,%d\n", f.frame_index,
+      absl::StrAppendFormat(&per_frame, "%d,,,,,%.3f,%d,,\n", f.frame_index,
                             f.latency_ms, f.estimate.error().code());
       continue;
     }
     const core::Joints est = JointsOf(f.estimate);
+    std::string state = v1::TrackState_Name(f.estimate.track_state());
+    absl::AsciiStrToLower(&state);
+    ++frames_by_state[state];
+    const std::string quality =
+        absl::StrFormat("%.4f,%s", f.estimate.confidence(), state);
     poses.Append(f.frame_index, est);
     const core::Joints* t = truth ? truth->Find(f.frame_index) : nullptr;
     if (t) {
       const core::FrameMeasures m = core::MeasureFrame(est, *t);
       metrics.Add(m);
       joint_err.push_back(m.joint_error);
-      absl::StrAppendFormat(&per_frame, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,0\n",
+      absl::StrAppendFormat(&per_frame, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,0,%s\n",
                             f.frame_index, m.joint_error, m.max_joint_error,
-                            m.position_error, m.mpjpe, f.latency_ms);
+                            m.position_error, m.mpjpe, f.latency_ms, quality);
     } else {
       joint_err.push_back(NAN);
-      absl::StrAppendFormat(&per_frame, "%d,,,,,%.3f,0\n", f.frame_index,
-                            f.latency_ms);
+      absl::StrAppendFormat(&per_frame, "%d,,,,,%.3f,0,%s\n", f.frame_index,
+                            f.latency_ms, quality);
     }
   }
   if (absl::Status s = core::WritePoseCsv(o.out + "/poses.csv", poses); !s.ok())
@@ -135,6 +144,11 @@ absl::Status RunReplay(const ReplayOptions& o) {
                           errors_json.empty() ? "" : ", ", code, n);
   }
   const double fps = total / streamed->seconds;
+  std::string states_json;
+  for (const auto& [state, n] : frames_by_state) {
+    absl::StrAppendFormat(&states_json, "%s\"%s\": %d",
+                          states_json.empty() ? "" : ", ", state, n);
+  }
   const auto rot = metrics.RotationErrorDeg();
   const std::string json = absl::StrFormat(
       "{\n  \"video\": \"%s\",\n  \"server\": \"%s\",\n  \"frames\": %d,\n  "
@@ -144,13 +158,14 @@ absl::Status RunReplay(const ReplayOptions& o) {
       "  \"position_error_mm\": %s,\n  \"rotation_error_deg\": {\"x\": %s, "
       "\"y\": %s, \"z\": %s},\n"
       "  \"mpjpe_mm\": %s,\n  \"latency_ms\": %s,\n  \"frames_per_second\": "
-      "%.2f,\n  \"errors_by_code\": {%s}\n}\n",
+      "%.2f,\n  \"errors_by_code\": {%s},\n  \"track_states\": {%s}\n}\n",
       prepared->trial.id.Stem(), o.source.server, total, failed,
       metrics.count(), core::MeanStdJson(metrics.JointError()),
       core::MeanStdJson(metrics.MaxJointError()),
       core::MeanStdJson(metrics.PositionError()), core::MeanStdJson(rot[0]),
       core::MeanStdJson(rot[1]), core::MeanStdJson(rot[2]),
-      core::MeanStdJson(metrics.Mpjpe()), lat.Json(), fps, errors_json);
+      core::MeanStdJson(metrics.Mpjpe()), lat.Json(), fps, errors_json,
+      states_json);
   if (absl::Status s = core::WriteTextFile(o.out + "/metrics.json", json);
       !s.ok())
     return s;

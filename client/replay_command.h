@@ -24,7 +24,7 @@ struct ReplaySource {
   double rate_fps = 0;        // 0: as fast as the server answers
   int64_t first_frame = 0, last_frame = -1;
   std::string
-      init;  // ground_truth|auto; empty: ground_truth when the dataset has it
+      init;  // auto|ground_truth; empty: auto
   int window = 4;
   int background_frames = 60;
 };

@@ -17,8 +17,9 @@ absl::StatusOr<PreparedReplay> PrepareReplay(const ReplaySource& s) {
   p.trial = std::move(*trial);
   const bool has_truth =
       p.trial.ground_truth && p.trial.ground_truth->size() > 0;
-  const std::string init =
-      s.init.empty() ? (has_truth ? "ground_truth" : "auto") : s.init;
+  // Live use has no ground truth, so auto is the default; ground_truth is
+  // the HumanEva protocol's start, for evaluation.
+  const std::string init = s.init.empty() ? "auto" : s.init;
   if (init != "ground_truth" && init != "auto") {
     return absl::InvalidArgumentError(
         absl::StrCat("--init must be ground_truth or auto, got '", init, "'"));

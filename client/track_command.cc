@@ -28,7 +28,8 @@ absl::Status ApplyConstraints(const std::string& c,
     f->limb_constraint = false;
     f->joint_constraint = true;
   } else if (c == "none") {
-    f->limb_constraint = f->joint_constraint = false;
+    // The paper's "no criteria": the ground bound goes too.
+    f->limb_constraint = f->joint_constraint = f->ground_constraint = false;
   } else {
     return absl::InvalidArgumentError(absl::StrCat(
         "track: --constraints must be both, limb, joint or none, got '", c,
@@ -102,10 +103,14 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "y_deg,rot_z_deg,mpjpe_mm,"
       "effective_sample_size,particles_evaluated,particles_pruned,extra_rounds,"
       "criteria_fallback,"
-      "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms\n";
+      "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms,confidence,"
+      "track_state\n";
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0,
           evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
+  // The state against the truth: is a bad answer flagged, a good one not?
+  int64_t frames_by_state[3] = {0, 0, 0}, above_300 = 0, above_300_flagged = 0,
+          below_100 = 0, below_100_tracking = 0;
   // frames/s is by the wall clock over the whole loop (decode included): with
   // a look-ahead, evidence and filter overlap and their times do not add up.
   const auto loop_start = std::chrono::steady_clock::now();
@@ -134,9 +139,18 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
     const core::Joints* truth =
         trial->ground_truth ? trial->ground_truth->Find(f) : nullptr;
     bool limb_ok = false, joint_ok = false;
+    const core::TrackState state = result->quality.state;
+    ++frames_by_state[static_cast<int>(state)];
     if (truth) {
       const core::FrameMeasures m = core::MeasureFrame(est.joints, *truth);
       metrics.Add(m);
+      if (m.mpjpe > 300) {
+        ++above_300;
+        above_300_flagged += state != core::TrackState::kTracking;
+      } else if (m.mpjpe < 100) {
+        ++below_100;
+        below_100_tracking += state == core::TrackState::kTracking;
+      }
       core::Joints2d px;
       if (lik.ProjectJoints(*truth, &px)) {
         limb_ok = lik.LimbsInside(px, (*session)->last_evidence());
@@ -154,10 +168,12 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       row += ",,,,,,,";
     }
     absl::StrAppendFormat(
-        &row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f\n", est.effective_sample_size,
-        est.particles_evaluated, est.particles_pruned, est.extra_rounds,
-        est.criteria_fallback, truth ? limb_ok : 0, truth ? joint_ok : 0,
-        1e-3 * result->evidence_us, 1e-3 * result->filter_us);
+        &row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f,%.4f,%s\n",
+        est.effective_sample_size, est.particles_evaluated,
+        est.particles_pruned, est.extra_rounds, est.criteria_fallback,
+        truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result->evidence_us,
+        1e-3 * result->filter_us, result->quality.confidence,
+        core::TrackStateName(state));
     per_frame += row;
   }
   const double loop_s = std::chrono::duration<double>(
@@ -197,7 +213,12 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "  \"particles_evaluated_per_frame\": %.1f,\n  "
       "\"particles_pruned_per_frame\": %.1f,\n"
       "  \"frames_per_second\": %.2f,\n  \"evidence_ms_per_frame\": %.3f,\n  "
-      "\"filter_ms_per_frame\": %.3f\n}\n",
+      "\"filter_ms_per_frame\": %.3f,\n"
+      "  \"track_states\": {\"tracking\": %d, \"lost\": %d, "
+      "\"reacquiring\": %d},\n  \"reacquisitions\": %d,\n"
+      "  \"state_vs_truth\": {\"frames_mpjpe_above_300mm\": %d, "
+      "\"flagged_above_300mm\": %.4f, \"frames_mpjpe_below_100mm\": %d, "
+      "\"tracking_below_100mm\": %.4f}\n}\n",
       id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints,
       o.init, filter_options.num_particles, filter_options.seed, poses.size(),
       metrics.count(), core::MeanStdJson(metrics.JointError()),
@@ -207,7 +228,12 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       core::MeanStdJson(metrics.Mpjpe()), joints_json,
       metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint),
       fraction(truth_both), evaluated / frames, pruned / frames,
-      frames / loop_s, 1e3 * evidence_s / frames, 1e3 * filter_s / frames);
+      frames / loop_s, 1e3 * evidence_s / frames, 1e3 * filter_s / frames,
+      frames_by_state[0], frames_by_state[1], frames_by_state[2],
+      (*session)->monitor_state().reacquisitions, above_300,
+      above_300 ? static_cast<double>(above_300_flagged) / above_300 : 1.0,
+      below_100,
+      below_100 ? static_cast<double>(below_100_tracking) / below_100 : 1.0);
   if (absl::Status s = core::WriteTextFile(dir + "/metrics.json", json);
       !s.ok())
     return s;

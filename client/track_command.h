@@ -19,7 +19,7 @@ struct TrackCommandOptions {
   std::string camera = "C1";
   std::string model;
   std::string constraints = "both";   // both|limb|joint|none (ICPF)
-  std::string init = "ground_truth";  // ground_truth|auto
+  std::string init = "auto";  // auto|ground_truth
   std::string out;
   int max_frames = -1;  // all when < 0
   core::ParticleFilter::Options filter;

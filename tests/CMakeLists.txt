@@ -44,6 +44,7 @@ posestream_test(tracking/motion_model_test posestream_core_tracking posestream_c
 posestream_test(tracking/likelihood_test posestream_core_tracking posestream_core_synth)
 posestream_test(tracking/particle_filter_test posestream_core_tracking posestream_core_synth)
 posestream_test(tracking/metrics_test posestream_core_tracking posestream_core_synth)
+posestream_test(tracking/track_quality_test posestream_core_tracking)
 posestream_test(synth/synth_motion_test posestream_core_synth)
 posestream_test(synth/synth_test posestream_core_synth)
 posestream_test(proto/proto_test posestream_proto)

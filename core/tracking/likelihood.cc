@@ -149,6 +149,18 @@ bool Likelihood::HeadAndFootInBounds(const Joints2d& px,
          foot >= bounds_.foot_min && foot <= bounds_.foot_max;
 }
 
+double Likelihood::HeadAndFootAgreement(const Joints2d& px,
+                                        const ImageEvidence& e,
+                                        double margin) const {
+  if (!e.has_person) return 0;
+  double head, foot;
+  NormalisedHeadFoot(px, e.bounds, &head, &foot);
+  const double outside =
+      std::max({0.0, bounds_.head_min - head, head - bounds_.head_max,
+                bounds_.foot_min - foot, foot - bounds_.foot_max});
+  return std::clamp(1 - outside / margin, 0.0, 1.0);
+}
+
 LikelihoodTerms Likelihood::Evaluate(const Joints& world,
                                      const ImageEvidence& e) const {
   return Evaluate(world, e, &scratch_);

@@ -59,6 +59,14 @@ class Likelihood {
   // silhouette's box lie within the learned bounds.
   bool HeadAndFootInBounds(const Joints2d& pixels,
                            const ImageEvidence& evidence) const;
+  // Criterion II made soft, for judging an answer: 1 when the head and the
+  // lower ankle lie within the learned bounds of the silhouette's box, falling
+  // linearly to 0 at `margin` (box heights) outside. Depth errors along the
+  // camera ray barely change the overlap but move the feet in the box; 0
+  // without a silhouette.
+  double HeadAndFootAgreement(const Joints2d& pixels,
+                              const ImageEvidence& evidence,
+                              double margin = 0.1) const;
   // The bottom layer for a pose (world mm), drawing into the Likelihood's own
   // scratch image (not for concurrent calls).
   LikelihoodTerms Evaluate(const Joints& world,

@@ -20,8 +20,9 @@ const char* TrackStateName(TrackState state);  // tracking|lost|reacquiring
 // One frame's verdict.
 struct TrackQuality {
   // In [0, 1]: sqrt(model_on_silhouette * silhouette_covered) of the
-  // estimate's rendered body, halved when the criteria found no candidate; 0
-  // when the frame has no silhouette.
+  // estimate's rendered body, times its head-and-foot agreement with the
+  // silhouette's box, halved when the criteria found no candidate; 0 when the
+  // frame has no silhouette.
   double confidence = 0;
   TrackState state = TrackState::kTracking;
   bool reacquired = false;  // this frame ended a loss (REACQUIRING -> TRACKING)
@@ -52,10 +53,12 @@ class TrackMonitor {
   explicit TrackMonitor(const Options& options) : options_(options) {}
 
   // `model_on_silhouette` and `silhouette_covered` as in LikelihoodTerms, of
-  // the frame's estimate; `has_person`: the frame has a silhouette;
-  // `criteria_fallback`: no candidate passed the criteria.
+  // the frame's estimate, `head_foot_agreement` as
+  // Likelihood::HeadAndFootAgreement; `has_person`: the frame has a
+  // silhouette; `criteria_fallback`: no candidate passed the criteria.
   TrackQuality Update(bool has_person, double model_on_silhouette,
-                      double silhouette_covered, bool criteria_fallback);
+                      double silhouette_covered, double head_foot_agreement,
+                      bool criteria_fallback);
 
   const TrackMonitorState& state() const { return state_; }
   void Restore(const TrackMonitorState& state) { state_ = state; }

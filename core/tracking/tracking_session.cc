@@ -201,14 +201,15 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   // How well the answer explains this frame's silhouette: one more render.
   const LikelihoodTerms fit =
       filter_->likelihood().Evaluate(r.estimate.joints, evidence);
-  r.quality = monitor_.Update(evidence.has_person, fit.model_on_silhouette,
-                              fit.silhouette_covered,
-                              r.estimate.criteria_fallback);
   const int64_t t2 = NowNs();
   for (int j = 0; j < kNumJoints; ++j) {
     r.joints_2d.col(j) = camera_.Project(r.estimate.joints.col(j))
                              .value_or(Eigen::Vector2d::Zero());
   }
+  r.quality = monitor_.Update(
+      evidence.has_person, fit.model_on_silhouette, fit.silhouette_covered,
+      filter_->likelihood().HeadAndFootAgreement(r.joints_2d, evidence),
+      r.estimate.criteria_fallback);
   r.decode_us = costs.decode_us;
   r.evidence_us = costs.evidence_us;
   r.filter_us = (t2 - t1) / 1000;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 
 #include "client/load_command.h"
@@ -26,6 +27,17 @@ const std::string kDataset = POSESTREAM_TEST_DATASET;
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// "confidence,state" of every row of a per_frame.csv (its last two columns).
+std::vector<std::string> QualityColumns(const std::string& csv) {
+  std::vector<std::string> out;
+  for (absl::string_view line : absl::StrSplit(csv, '\n', absl::SkipEmpty())) {
+    const std::vector<absl::string_view> f = absl::StrSplit(line, ',');
+    if (f.size() < 2) continue;
+    out.push_back(absl::StrCat(f[f.size() - 2], ",", f[f.size() - 1]));
+  }
+  return out;
 }
 
 class ClientTest : public testing::Test {
@@ -78,6 +90,10 @@ TEST_F(ClientTest, ReplayWritesItsFilesAndEqualsTrack) {
   const std::string replayed = Slurp(r.out + "/poses.csv"),
                     tracked = Slurp(t.out + "/poses.csv");
   EXPECT_FALSE(replayed.empty());
+  // The track quality the server sends is the one `track` computes: the last
+  // two columns (confidence, state) of both per_frame.csv files agree.
+  EXPECT_EQ(QualityColumns(Slurp(r.out + "/per_frame.csv")),
+            QualityColumns(Slurp(t.out + "/per_frame.csv")));
   EXPECT_EQ(replayed, tracked);  // same frames, decoder, session code and seed
 }
 
