@@ -76,6 +76,15 @@ ABSL_FLAG(double, diffusion_scale, 8.0,
           "track: multiplies every dynamics sigma");
 ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
 ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
+ABSL_FLAG(double, limb_outside_share, 0,
+          "track: share of criterion I's limb points that may miss the "
+          "silhouette (0: all must be inside, as in the paper)");
+ABSL_FLAG(double, reseed_fraction, 0.3,
+          "track: share of the particles re-seeded from the silhouette in "
+          "each frame the track is LOST (0: no re-acquisition)");
+ABSL_FLAG(double, ground_slack_mm, 500,
+          "track: how far (mm) beyond the silhouette's foot point on the "
+          "floor the pelvis may be (ICPF's ground bound)");
 ABSL_FLAG(
     double, min_survivors, 0.8,
     "track: ICPF re-draws while fewer than this fraction of particles pass");
@@ -245,6 +254,10 @@ int RunTrackCommand() {
   o.filter.threads = absl::GetFlag(FLAGS_threads);
   o.filter.likelihood.a = absl::GetFlag(FLAGS_likelihood_a);
   o.filter.likelihood.b = absl::GetFlag(FLAGS_likelihood_b);
+  o.filter.likelihood.limb_outside_share =
+      absl::GetFlag(FLAGS_limb_outside_share);
+  o.filter.ground_slack_mm = absl::GetFlag(FLAGS_ground_slack_mm);
+  o.reseed_fraction = absl::GetFlag(FLAGS_reseed_fraction);
   o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);
   if (absl::Status s = posestream::client::RunTrack(o); !s.ok()) return Fail(s);
   return 0;

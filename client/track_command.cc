@@ -76,6 +76,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   config.model = *model;
   config.filter = filter_options;
   config.evidence = o.evidence;
+  config.reseed_fraction = o.reseed_fraction;
   if (o.init == "ground_truth")
     config.initial_pose = trial->ground_truth->poses.front();
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> session =

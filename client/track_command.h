@@ -20,6 +20,7 @@ struct TrackCommandOptions {
   std::string model;
   std::string constraints = "both";   // both|limb|joint|none (ICPF)
   std::string init = "auto";  // auto|ground_truth
+  double reseed_fraction = 0.3;  // core::SessionConfig::reseed_fraction
   std::string out;
   int max_frames = -1;  // all when < 0
   core::ParticleFilter::Options filter;

@@ -41,6 +41,8 @@ absl::Status Likelihood::Options::Validate() const {
     return absl::InvalidArgumentError("alpha must be in [0, 1]");
   if (limb_samples < 2 || limb_samples > 50)
     return absl::InvalidArgumentError("limb_samples must be in 2..50");
+  if (!(limb_outside_share >= 0 && limb_outside_share <= 1))
+    return absl::InvalidArgumentError("limb_outside_share must be in [0, 1]");
   if (ring_points < 4 || ring_points > 64)
     return absl::InvalidArgumentError("ring_points must be in 4..64");
   return absl::OkStatus();
@@ -75,6 +77,8 @@ Likelihood::Likelihood(const Options& options, const Camera& camera,
   const int n = options_.limb_samples;
   for (int i = 0; i < n; ++i)
     limb_fractions_.push_back(static_cast<double>(i) / (n - 1));
+  allowed_outside_ = static_cast<int>(
+      std::floor(options_.limb_outside_share * std::size(kLimbs) * n));
 }
 
 bool Likelihood::ProjectJoint(const Joints& world, int j,
@@ -115,19 +119,24 @@ bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {
   const int n = options_.limb_samples;
   // The reduction is 1, 2 or 4: a shift, not a division, per point.
   const int shift = std::countr_zero(static_cast<unsigned>(e.reduction));
+  int outside_left = allowed_outside_;
   for (const auto& limb : kLimbs) {
     const Eigen::Vector2d a = px.col(limb[0]), b = px.col(limb[1]);
     for (int i = n - 1; i >= 0; --i) {
       const Eigen::Vector2d p = a + (b - a) * limb_fractions_[i];
       int u, v;
       if (!RoundToPixel(p.x(), &u) || !RoundToPixel(p.y(), &v) || u < 0 ||
-          v < 0)
-        return false;
+          v < 0) {
+        if (--outside_left < 0) return false;
+        continue;
+      }
       // The frame pixel's grid pixel (u, v >= 0).
       u >>= shift;
       v >>= shift;
-      if (u >= e.dilated.cols || v >= e.dilated.rows) return false;
-      if (!e.dilated.at<uint8_t>(v, u)) return false;
+      if (u >= e.dilated.cols || v >= e.dilated.rows ||
+          !e.dilated.at<uint8_t>(v, u)) {
+        if (--outside_left < 0) return false;
+      }
     }
   }
   return true;

@@ -34,6 +34,11 @@ class Likelihood {
     double b = 0.5;        // weight of E_edge, per px
     double alpha = 0.5;    // Eq. 5's balance of model-only and image-only area
     int limb_samples = 5;  // points per limb segment for criterion I
+    // Criterion I's tolerance: the share of its 8 * limb_samples points that
+    // may lie outside the dilated silhouette (the paper: 0). Where clothes
+    // match the background or something hides a limb, the true pose fails
+    // the strict test.
+    double limb_outside_share = 0;
     int ring_points = 8;   // renderer cross-section points
     absl::Status Validate() const;
   };
@@ -52,8 +57,8 @@ class Likelihood {
   // behind the camera) followed by the enabled criteria.
   bool PassesCriteria(const Joints& world, const ImageEvidence& evidence,
                       bool limbs_inside, bool head_and_foot) const;
-  // Criterion I: points along the projected upper and lower arms and legs all
-  // lie inside the dilated silhouette.
+  // Criterion I: points along the projected upper and lower arms and legs lie
+  // inside the dilated silhouette (all but limb_outside_share of them).
   bool LimbsInside(const Joints2d& pixels, const ImageEvidence& evidence) const;
   // Criterion II: the head's and the lower ankle's normalised y in the
   // silhouette's box lie within the learned bounds.
@@ -97,6 +102,7 @@ class Likelihood {
   // Criterion I's positions along a segment, i / (limb_samples - 1): made
   // once, not divided out for every point of every candidate.
   std::vector<double> limb_fractions_;
+  int allowed_outside_ = 0;  // criterion I's points that may miss
   std::unique_ptr<BodyRenderer> renderer_;
   mutable RenderedBody scratch_;  // for the single-threaded Evaluate
 };

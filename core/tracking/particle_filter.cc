@@ -193,8 +193,12 @@ std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
         p.segment<2>(kOx) = model_.sample_tilt.col(s);
         p(kOz) = WrapAngle(2 * std::numbers::pi * h / headings);
         p.segment(kG, dims()) = model_.sample_g.col(s);
-        if (prune_by_criteria && !PassesCriteria(p, e, &joints)) continue;
-        const LikelihoodTerms t = likelihood_->Evaluate(JointsOf(p), e);
+        joints = JointsOf(p);
+        if (prune_by_criteria &&
+            !likelihood_->PassesCriteria(joints, e, /*limbs_inside=*/false,
+                                         /*head_and_foot=*/true))
+          continue;
+        const LikelihoodTerms t = likelihood_->Evaluate(joints, e);
         found.push_back({t.cost, s, p.segment<3>(kRx), p.segment<3>(kOx)});
       }
     }

@@ -152,7 +152,10 @@ class ParticleFilter {
   // ground_limit_mm_; infinite when the foot point is unknown).
   void SetGroundLimit(const ImageEvidence& evidence);
   bool WithinGroundLimit(const Eigen::VectorXd& particle) const;
-  // Pose hypotheses under the silhouette, best (lowest cost) first.
+  // Pose hypotheses under the silhouette, best (lowest cost) first; with
+  // `prune_by_criteria`, only those whose head and feet pass criterion II are
+  // rendered (a training pose in a guessed heading rarely has every limb
+  // inside the silhouette, so criterion I would leave none).
   struct Hypothesis {
     double cost;
     int sample;  // column of the model's sample_g

@@ -151,6 +151,61 @@ TEST(ParticleFilterTest, AutoInitialisationStartsNearTheTruth) {
   EXPECT_FALSE(filter->InitFromEvidence(empty).ok());
 }
 
+// A filter started 1.5 m away from the person (as after a cut) does not find
+// them by its dynamics; re-seeded from the silhouette it does.
+TEST(ParticleFilterTest, ReseedingFindsThePersonFromAWrongStart) {
+  const Fixture& d = Data();
+  auto run = [&](bool reseed) {
+    ParticleFilter::Options o;
+    o.num_particles = 150;
+    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+    Joints wrong = d.truth.poses[0];
+    wrong.row(0).array() += 1500;  // world mm along x
+    EXPECT_TRUE(filter->InitFromJoints(wrong).ok());
+    double error = 0;
+    int reseeded = 0;
+    for (int f = 0; f < 12; ++f) {
+      if (reseed) filter->RequestReseed(0.3);
+      const Estimate est =
+          filter->Step(*d.extractor->Extract(d.frames[f]), f == 0 ? 0 : 1);
+      reseeded += est.particles_reseeded;
+      error = MeasureFrame(est.joints, d.truth.poses[f]).position_error;
+    }
+    return std::make_pair(error, reseeded);
+  };
+  const auto [stuck, none] = run(false);
+  const auto [found, reseeded] = run(true);
+  EXPECT_EQ(none, 0);
+  EXPECT_EQ(reseeded, 12 * 45);
+  EXPECT_GT(stuck, 800) << "the dynamics alone found the person";
+  EXPECT_LT(found, 300) << "re-seeding did not find the person";
+}
+
+// The silhouette's foot point bounds the pelvis's distance from the camera:
+// particles beyond it are pruned, and none of the survivors stands there.
+TEST(ParticleFilterTest, GroundBoundPrunesPositionsBehindTheFootPoint) {
+  const Fixture& d = Data();
+  const ImageEvidence e = *d.extractor->Extract(d.frames[0]);
+  ASSERT_TRUE(e.has_person);
+  auto pruned = [&](bool ground) {
+    ParticleFilter::Options o;
+    o.num_particles = 100;
+    o.max_extra_rounds = 0;
+    o.ground_constraint = ground;
+    o.limb_constraint = o.joint_constraint = false;  // the bound alone
+    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+    Joints far = d.truth.poses[0];
+    // 2 m further from the camera, along the view.
+    Eigen::Vector2d away = far.col(0).head<2>() - d.camera->centre().head<2>();
+    away = 2000 * away.normalized();
+    for (int j = 0; j < kNumJoints; ++j) far.col(j).head<2>() += away;
+    EXPECT_TRUE(filter->InitFromJoints(far).ok());
+    return filter->Step(e, 0).particles_pruned;
+  };
+  EXPECT_EQ(pruned(false), 0);
+  EXPECT_EQ(pruned(true), 100);
+}
+
 TEST(ParticleFilterTest, SystematicResamplingCopiesInProportionToWeight) {
   Eigen::VectorXd w(5);
   w << 0.5, 0.0, 0.25, 0.2, 0.05;
