@@ -20,6 +20,7 @@
 #include "client/train_command.h"
 #include "core/concurrency/library_threads.h"
 #include "core/synth/synth.h"
+#include "core/synth/synth_hard.h"
 #include "proto/proto_conversion.h"
 
 // synth
@@ -38,6 +39,16 @@ ABSL_FLAG(std::string, cameras, "C1,C2,C3",
           "synth: comma-separated cameras (C1, C2, C3)");
 ABSL_FLAG(bool, training_videos, true,
           "synth: also render the Walking_3 videos");
+ABSL_FLAG(std::string, suite, "standard",
+          "synth: standard (the HumanEva-like dataset) or hard (cuts, "
+          "camouflage, occluder, exit, a varied walk and a CMU walk; "
+          "docs/DATASET.md), written to its own --out");
+ABSL_FLAG(std::string, cmu_asf, "",
+          "synth --suite hard: CMU skeleton of subject S2's test walk (default: "
+          "the repository's tests/data/cmu_mocap_35/35.asf; 'none': no S2)");
+ABSL_FLAG(std::string, cmu_amc, "",
+          "synth --suite hard: CMU motion (AMC, 120 Hz) of S2's test walk "
+          "(default: tests/data/cmu_mocap_35/35_01.amc)");
 // project / overlay
 ABSL_FLAG(std::string, calibration, "",
           "project, overlay: a HumanEva .cal file");
@@ -115,6 +126,8 @@ constexpr char kUsage[] =
     "commands:\n"
     "  synth    --out DIR [--seed N] [--frames N] [--cameras C1,C2,C3]   write "
     "a HumanEva-style dataset\n"
+    "           [--suite standard|hard]  hard: cuts, camouflage, occluder, "
+    "exit, varied and CMU walks\n"
     "  project  --calibration CAL --joints CSV --out CSV2D               "
     "project poses to pixels\n"
     "  overlay  --video AVI --calibration CAL --poses CSV[,CSV] --out "
@@ -140,7 +153,49 @@ int Fail(const absl::Status& status) {
   return status.code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
 }
 
+int RunHardSynth() {
+  int frames = 400;
+  if (!absl::GetFlag(FLAGS_frames).empty() &&
+      !absl::SimpleAtoi(absl::GetFlag(FLAGS_frames), &frames)) {
+    return Fail(absl::InvalidArgumentError("synth: --frames must be a number"));
+  }
+  posestream::core::HardSuiteOptions o =
+      posestream::core::HardSuiteOptions::ForFrames(frames);
+  o.out_dir = absl::GetFlag(FLAGS_out);
+  o.seed = absl::GetFlag(FLAGS_seed);
+  o.train_frames = absl::GetFlag(FLAGS_train_frames);
+  o.background_frames = absl::GetFlag(FLAGS_background_frames);
+  o.cameras =
+      absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
+  o.training_videos = absl::GetFlag(FLAGS_training_videos);
+  o.cmu_asf = absl::GetFlag(FLAGS_cmu_asf);
+  o.cmu_amc = absl::GetFlag(FLAGS_cmu_amc);
+  if (o.cmu_asf == "none") {
+    o.cmu_asf.clear();
+    o.cmu_amc.clear();
+  } else {
+    if (o.cmu_asf.empty()) o.cmu_asf = posestream::core::DefaultCmuAsf();
+    if (o.cmu_amc.empty()) o.cmu_amc = posestream::core::DefaultCmuAmc();
+  }
+  const absl::Time start = absl::Now();
+  const absl::Status s =
+      posestream::core::GenerateHardDataset(o, [&](const std::string& path) {
+        std::fprintf(stderr, "[%6.1f s] wrote %s\n",
+                     absl::ToDoubleSeconds(absl::Now() - start), path.c_str());
+      });
+  if (!s.ok()) return Fail(s);
+  std::printf("hard suite written to %s in %.1f s\n", o.out_dir.c_str(),
+              absl::ToDoubleSeconds(absl::Now() - start));
+  return 0;
+}
+
 int RunSynth() {
+  const std::string suite = absl::GetFlag(FLAGS_suite);
+  if (suite == "hard") return RunHardSynth();
+  if (suite != "standard") {
+    return Fail(absl::InvalidArgumentError(absl::StrCat(
+        "synth: --suite must be standard or hard, got '", suite, "'")));
+  }
   posestream::core::SynthOptions o;
   o.out_dir = absl::GetFlag(FLAGS_out);
   o.seed = absl::GetFlag(FLAGS_seed);

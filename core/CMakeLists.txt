@@ -52,7 +52,7 @@ posestream_core_library(geometry
   LIBS Eigen3::Eigen)
 
 posestream_core_library(formats
-  SOURCES formats/humaneva.cc formats/jpeg_decoder.cc formats/pose_csv.cc formats/video_writer.cc
+  SOURCES formats/acclaim_mocap.cc formats/humaneva.cc formats/jpeg_decoder.cc formats/pose_csv.cc formats/video_writer.cc
   USES geometry support
   LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio PkgConfig::TURBOJPEG)
 
@@ -69,9 +69,14 @@ posestream_core_library(tracking
 
 # The dataset generator stands apart: nothing in the tracker may use it.
 posestream_core_library(synth
-  SOURCES synth/synth.cc synth/synth_motion.cc synth/synth_scene.cc
+  SOURCES synth/synth.cc synth/synth_cmu_walk.cc synth/synth_hard.cc synth/synth_motion.cc
+          synth/synth_occluder.cc synth/synth_person.cc synth/synth_scene.cc
+          synth/synth_visibility.cc synth/synth_writing.cc
   USES formats geometry support
   LIBS opencv_imgproc opencv_videoio)
+# The hard suite's default CMU walk: the repository's copy, never ../shared.
+target_compile_definitions(posestream_core_synth PRIVATE
+  POSESTREAM_CMU_MOCAP_DIR="${PROJECT_SOURCE_DIR}/tests/data/cmu_mocap_35")
 
 # What the service and the tools build on: the whole tracker, without the generator.
 add_library(posestream_core INTERFACE)

@@ -73,3 +73,5 @@ set_tests_properties(layering_check_test PROPERTIES
   TIMEOUT 60)
 
 add_subdirectory(fuzz)
+
+posestream_test(formats/acclaim_mocap_test posestream_core_formats)

@@ -26,8 +26,20 @@ struct SynthBody {
   static SynthBody ForHeight(double height_mm);
 };
 
-// A walk around an ellipse centred on the world origin, counter-clockwise seen
-// from above, in world mm at `fps` frames per second.
+// Where the walker goes (world frame, seen from above).
+enum class WalkPath {
+  // Counter-clockwise round an ellipse centred on the world origin: the
+  // standard dataset's walk.
+  kEllipse,
+  // Steering from waypoint to waypoint with a limited turn rate and a random
+  // wander of the heading: the hard suite's path, which never repeats.
+  kWander,
+};
+
+// A walk in world mm at `fps` frames per second. The defaults are the
+// standard dataset's walk; the kWander fields and `step_variation` are off
+// (and draw no random numbers) unless set, so that standard datasets stay
+// byte-identical.
 struct WalkOptions {
   uint64_t seed = 1;
   int frames = 600;
@@ -39,6 +51,22 @@ struct WalkOptions {
   double stride_length = 1450;  // mean length of a full gait cycle, mm
   // Cycle-to-cycle variation (relative spread of amplitudes, speed and stride).
   double variation = 0.08;
+
+  WalkPath path = WalkPath::kEllipse;
+  // kWander: the waypoints to visit in order (world mm); after the last, more
+  // are drawn from the seed inside the ellipse_a x ellipse_b ellipse. Empty:
+  // all drawn.
+  std::vector<Eigen::Vector2d> waypoints;
+  Eigen::Vector2d start_position = Eigen::Vector2d::Zero();  // kWander, mm
+  double start_heading = 0;      // kWander, rad (0 = world +x)
+  double min_turn_radius = 900;  // kWander: tightest turn, mm
+  double heading_wander = 0;     // kWander: spread of the random turn rate, rad/s
+  double waypoint_reach = 450;   // kWander: a waypoint counts as reached, mm
+  // Relative spread of changes drawn per step (half gait cycle), on top of
+  // `variation`: speed, stride, leg and (left and right apart) arm swing,
+  // elbow bend, arm abduction, step width, trunk lean forward and sideways,
+  // chest twist, shoulder shrug and head pitch. 0: none (the standard walk).
+  double step_variation = 0;
   absl::Status Validate() const;
 };
 
@@ -50,6 +78,7 @@ struct WalkFrame {
   Eigen::Matrix3d pelvis_rotation;  // pelvis segment frame -> world
   Eigen::Matrix3d chest_rotation;   // chest segment frame -> world
   double gait_phase = 0;            // rad, 0 at right heel strike
+  double heading = 0;  // direction of travel, world rad (0 = world +x)
 };
 
 // A procedural walk: hip and knee flexion curves, counter-phase arm swing,

@@ -6,10 +6,10 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "core/synth/synth_person.h"
+
 namespace posestream::core {
 namespace {
-
-using Vec3 = Eigen::Vector3d;
 
 constexpr double kRoomHalf = 7000;    // walls at x, y = ±kRoomHalf (mm)
 constexpr double kRoomHeight = 3200;  // ceiling (mm)
@@ -118,87 +118,6 @@ cv::Vec3f RoomColour(const Vec3& p, int surface, uint64_t seed) {
     }
   }
   return base * static_cast<float>(k);
-}
-
-struct Ellipsoid {
-  Vec3 centre;
-  Eigen::Matrix3d axes;  // columns: the semi-axes' directions (world)
-  Vec3 semi;             // mm
-  int material;
-};
-struct Capsule {
-  Vec3 a, b;
-  double radius;
-  int material;
-};
-enum Material { kShirt = 0, kTrousers, kSkin, kHair, kShoes, kNumMaterials };
-
-struct Hit {
-  double t = std::numeric_limits<double>::infinity();
-  Vec3 normal;
-  int material = -1;
-};
-
-bool IntersectCapsule(const Capsule& c, const Vec3& o, const Vec3& d, double* t,
-                      Vec3* n) {
-  const Vec3 ba = c.b - c.a, oa = o - c.a;
-  const double baba = ba.dot(ba), bard = ba.dot(d), baoa = ba.dot(oa),
-               rdoa = d.dot(oa), oaoa = oa.dot(oa);
-  const double r2 = c.radius * c.radius;
-  const double qa = baba - bard * bard;
-  const double qb = baba * rdoa - baoa * bard;
-  const double qc = baba * oaoa - baoa * baoa - r2 * baba;
-  double h = qb * qb - qa * qc;
-  double hit = -1;
-  if (h >= 0 && qa > 1e-12) {
-    const double tt = (-qb - std::sqrt(h)) / qa;
-    const double y = baoa + tt * bard;
-    if (y > 0 && y < baba) hit = tt;
-  }
-  if (hit < 0) {
-    // End spheres: the nearer of the two that the ray meets.
-    for (const Vec3* centre : {&c.a, &c.b}) {
-      const Vec3 oc = o - *centre;
-      const double b = d.dot(oc), cc = oc.dot(oc) - r2;
-      h = b * b - cc;
-      if (h > 0) {
-        const double tt = -b - std::sqrt(h);
-        if (tt > 0 && (hit < 0 || tt < hit)) hit = tt;
-      }
-    }
-  }
-  if (hit <= 0) return false;
-  *t = hit;
-  const Vec3 p = o + hit * d, pa = p - c.a;
-  const double k = std::clamp(pa.dot(ba) / baba, 0.0, 1.0);
-  *n = (pa - k * ba).normalized();
-  return true;
-}
-
-bool IntersectEllipsoid(const Ellipsoid& e, const Vec3& o, const Vec3& d,
-                        double* t, Vec3* n) {
-  const Vec3 ol = (e.axes.transpose() * (o - e.centre)).cwiseQuotient(e.semi);
-  const Vec3 dl = (e.axes.transpose() * d).cwiseQuotient(e.semi);
-  const double a = dl.dot(dl), b = ol.dot(dl), c = ol.dot(ol) - 1;
-  const double h = b * b - a * c;
-  if (h < 0) return false;
-  const double tt = (-b - std::sqrt(h)) / a;
-  if (tt <= 0) return false;
-  *t = tt;
-  const Vec3 pl = ol + tt * dl;
-  *n = (e.axes * pl.cwiseQuotient(e.semi)).normalized();
-  return true;
-}
-
-Eigen::Matrix3d FrameFromForward(const Vec3& forward) {
-  const Vec3 y = forward.normalized();
-  Vec3 z = Vec3::UnitZ() - y.z() * y;
-  z = z.norm() > 1e-6 ? Vec3(z.normalized()) : Vec3::UnitX();
-  Eigen::Matrix3d r;
-  r.col(0) = y.cross(z);
-  r.col(1) = y;
-  r.col(2) = z;
-  return r;
 }
 
 double SegmentDistance2d(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
@@ -321,45 +240,49 @@ cv::Mat SceneRenderer::RenderEmpty(SynthRng& rng) const {
   return frame;
 }
 
+void SceneRenderer::DrawPanel(const Panel& panel, const cv::Rect& person_roi,
+                              const std::vector<Hit>& person_hits,
+                              cv::Mat* frame) const {
+  const Vec3 o = camera_.centre();
+  const Vec3 middle(panel.centre.x(), panel.centre.y(), panel.height / 2);
+  const cv::Rect box =
+      ScreenBounds(camera_, middle, 0.5 * std::hypot(panel.width, panel.height));
+  const Vec3 light = Vec3(-0.35, -0.25, 1.0).normalized();
+  const int w = camera_.width();
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    cv::Vec3b* row = frame->ptr<cv::Vec3b>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      const Vec3 d = rays_[static_cast<std::size_t>(y) * w + x].cast<double>();
+      double t;
+      Vec3 n;
+      if (!IntersectPanel(panel, o, d, &t, &n)) continue;
+      if (person_roi.contains(cv::Point(x, y))) {
+        const Hit& hit =
+            person_hits[static_cast<std::size_t>(y - person_roi.y) *
+                            person_roi.width +
+                        (x - person_roi.x)];
+        if (hit.material >= 0 && hit.t < t) continue;  // the person is nearer
+      }
+      // Flat board with a faint vertical grain, lit like the person.
+      const Vec3 p = o + t * d;
+      const double grain =
+          0.9 + 0.2 * Fbm2((p.x() + p.y()) / 40.0, p.z() / 600.0, 4242);
+      const double k = (0.55 + 0.35 * std::abs(n.dot(light))) * grain;
+      for (int c = 0; c < 3; ++c)
+        row[x][c] = cv::saturate_cast<uint8_t>(panel.colour[c] * k);
+    }
+  }
+}
+
 cv::Mat SceneRenderer::RenderPerson(const WalkFrame& pose,
                                     const SynthBody& body,
-                                    const SynthAppearance& look,
-                                    SynthRng& rng) const {
+                                    const SynthAppearance& look, SynthRng& rng,
+                                    const Panel* occluder) const {
   const double s = body.height / 1750.0;
   const auto& j = pose.joints;
-  std::vector<Ellipsoid> ellipsoids;
-  std::vector<Capsule> capsules;
-  const Eigen::Matrix3d& pr = pose.pelvis_rotation;
-  const Eigen::Matrix3d& cr = pose.chest_rotation;
-  ellipsoids.push_back({j.col(kPelvis) + pr * Vec3(0, -5, 15 * s), pr,
-                        Vec3(160, 112, 150) * s, kTrousers});
-  ellipsoids.push_back({j.col(kPelvis) + cr * Vec3(0, 0, 0.56 * body.spine), cr,
-                        Vec3(168, 108, 255) * s, kShirt});
-  capsules.push_back({j.col(kThorax),
-                      j.col(kThorax) + 0.45 * (j.col(kHead) - j.col(kThorax)),
-                      48 * s, kSkin});
-  ellipsoids.push_back({j.col(kHead), cr, Vec3(78, 92, 112) * s, kSkin});
-  ellipsoids.push_back({j.col(kHead) + cr * Vec3(0, -14, 24) * s, cr,
-                        Vec3(83, 90, 100) * s, kHair});
-  const int arms[2][3] = {{kLShoulder, kLElbow, kLWrist},
-                          {kRShoulder, kRElbow, kRWrist}};
-  const int legs[2][3] = {{kLHip, kLKnee, kLAnkle}, {kRHip, kRKnee, kRAnkle}};
-  for (int side = 0; side < 2; ++side) {
-    capsules.push_back(
-        {j.col(arms[side][0]), j.col(arms[side][1]), 47 * s, kShirt});
-    capsules.push_back(
-        {j.col(arms[side][1]), j.col(arms[side][2]), 36 * s, kSkin});
-    ellipsoids.push_back({pose.hand[side], cr, Vec3(32, 45, 55) * s, kSkin});
-    capsules.push_back(
-        {j.col(legs[side][0]), j.col(legs[side][1]), 74 * s, kTrousers});
-    capsules.push_back(
-        {j.col(legs[side][1]), j.col(legs[side][2]), 55 * s, kTrousers});
-    const Vec3 toe = pose.toe[side], heel = pose.heel[side];
-    const Eigen::Matrix3d foot = FrameFromForward(toe - heel);
-    ellipsoids.push_back(
-        {0.5 * (toe + heel) + foot * Vec3(0, 0, 38 * s), foot,
-         Vec3(50 * s, 0.5 * (toe - heel).norm() + 12 * s, 40 * s), kShoes});
-  }
+  const PersonSolids solids = BuildPersonSolids(pose, body);
+  const std::vector<Ellipsoid>& ellipsoids = solids.ellipsoids;
+  const std::vector<Capsule>& capsules = solids.capsules;
 
   cv::Mat frame = background_.clone();
   const int w = camera_.width();
@@ -425,8 +348,9 @@ cv::Mat SceneRenderer::RenderPerson(const WalkFrame& pose,
   }
   roi = cv::Rect(roi.x - 2, roi.y - 2, roi.width + 4, roi.height + 4) &
         cv::Rect(0, 0, w, camera_.height());
+  std::vector<Hit> hits;  // the person's nearest solid per roi pixel
   if (roi.area() > 0) {
-    std::vector<Hit> hits(static_cast<std::size_t>(roi.area()));
+    hits.resize(static_cast<std::size_t>(roi.area()));
     auto trace = [&](const cv::Rect& r, auto&& intersect, int material) {
       for (int y = r.y; y < r.y + r.height; ++y) {
         for (int x = r.x; x < r.x + r.width; ++x) {
@@ -501,6 +425,7 @@ cv::Mat SceneRenderer::RenderPerson(const WalkFrame& pose,
       }
     }
   }
+  if (occluder != nullptr) DrawPanel(*occluder, roi, hits, &frame);
   AddNoise(&frame, rng);
   return frame;
 }

@@ -8,6 +8,8 @@
 
 #include "core/geometry/camera.h"
 #include "core/synth/synth_motion.h"
+#include "core/synth/synth_occluder.h"
+#include "core/synth/synth_person.h"
 #include "core/synth/synth_random.h"
 
 namespace posestream::core {
@@ -31,11 +33,16 @@ class SceneRenderer {
   const cv::Mat& background() const { return background_; }
   // An empty-scene frame with sensor noise.
   cv::Mat RenderEmpty(SynthRng& rng) const;
-  // A frame with the person at `pose`.
+  // A frame with the person at `pose`, and `occluder` (optional) wherever it
+  // is nearer the camera than the person.
   cv::Mat RenderPerson(const WalkFrame& pose, const SynthBody& body,
-                       const SynthAppearance& look, SynthRng& rng) const;
+                       const SynthAppearance& look, SynthRng& rng,
+                       const Panel* occluder = nullptr) const;
+  const Camera& camera() const { return camera_; }
 
  private:
+  void DrawPanel(const Panel& panel, const cv::Rect& person_roi,
+                 const std::vector<Hit>& person_hits, cv::Mat* frame) const;
   void AddNoise(cv::Mat* frame, SynthRng& rng) const;
 
   Camera camera_;

@@ -1,0 +1,42 @@
+#include "core/synth/synth_writing.h"
+
+#include <filesystem>
+#include <opencv2/videoio.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "core/formats/video_writer.h"
+
+namespace posestream::core::internal {
+namespace fs = std::filesystem;
+
+// Streams `count` frames made by `make(f)` into an MJPG AVI, one at a time.
+absl::Status WriteVideo(const std::string& path, int count, cv::Size size,
+                        double fps, int quality,
+                        const std::function<cv::Mat(int)>& make) {
+  absl::StatusOr<std::unique_ptr<cv::VideoWriter>> writer =
+      OpenMjpegWriter(path, fps, size, quality);
+  if (!writer.ok()) return writer.status();
+  try {
+    for (int f = 0; f < count; ++f) (*writer)->write(make(f));
+    (*writer)->release();
+  } catch (const cv::Exception& e) {
+    return absl::InternalError(absl::StrCat(path, ": ", e.what()));
+  }
+  return absl::OkStatus();
+}
+
+PoseSequence ToSequence(const std::vector<WalkFrame>& walk) {
+  PoseSequence seq;
+  for (std::size_t f = 0; f < walk.size(); ++f)
+    seq.Append(static_cast<int64_t>(f), walk[f].joints);
+  return seq;
+}
+
+absl::Status MakeDirs(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return absl::UnavailableError(absl::StrCat(dir, ": ", ec.message()));
+  return absl::OkStatus();
+}
+
+}  // namespace posestream::core::internal
