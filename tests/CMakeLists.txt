@@ -75,3 +75,4 @@ set_tests_properties(layering_check_test PROPERTIES
 add_subdirectory(fuzz)
 
 posestream_test(formats/acclaim_mocap_test posestream_core_formats)
+posestream_test(synth/synth_hard_test posestream_core_synth posestream_core_tracking)

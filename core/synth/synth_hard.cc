@@ -60,28 +60,6 @@ Shot PlainShot(const std::vector<WalkFrame>& walk, const SynthAppearance& look) 
   return s;
 }
 
-// The varied walk (e): waypoints inside the area every camera sees, a
-// wandering heading, per-step changes of gait.
-WalkOptions VariedWalk(const HardSuiteOptions& o, uint64_t seed, int frames) {
-  SynthRng rng(Rng::Derive(seed, 1));
-  WalkOptions w;
-  w.seed = seed;
-  w.frames = frames;
-  w.fps = o.fps;
-  w.speed = rng.Uniform(1200, 1450);
-  w.stride_length = rng.Uniform(1350, 1500);
-  w.variation = 0.12;
-  w.path = WalkPath::kWander;
-  w.ellipse_a = 1300;
-  w.ellipse_b = 950;
-  w.step_variation = o.step_variation;
-  w.heading_wander = o.heading_wander;
-  const double a = rng.Uniform(0, 2 * kPi);
-  w.start_position = Eigen::Vector2d(700 * std::cos(a), 500 * std::sin(a));
-  w.start_heading = rng.Uniform(0, 2 * kPi);
-  return w;
-}
-
 // Per camera: the mean background colour behind each piece of clothing of
 // `pose`, divided by the clothing's mean shading, as BGR albedo.
 struct Camouflage {
@@ -127,10 +105,11 @@ Camouflage CamouflageColours(const SceneRenderer& scene, const WalkFrame& pose,
       *out[k] = cv::Vec3f(120, 115, 105);
       continue;
     }
+    // Clothes cannot be brighter than white: behind a bright wall the cloth
+    // stays a little darker than the wall.
     const cv::Vec3d albedo = sum[k] / shade[k];
-    *out[k] = cv::Vec3f(static_cast<float>(albedo[0]),
-                        static_cast<float>(albedo[1]),
-                        static_cast<float>(albedo[2]));
+    for (int c = 0; c < 3; ++c)
+      (*out[k])[c] = static_cast<float>(std::min(albedo[c], 255.0));
   }
   return c;
 }
@@ -204,6 +183,8 @@ absl::Status ExitCase::Validate(int video_frames) const {
     return Invalid("exit: beyond must be in 0..3000 mm");
   if (!(turn_radius >= 200 && turn_radius <= 3000))
     return Invalid("exit: turn_radius must be in 200..3000 mm");
+  if (!(start_fraction >= -1 && start_fraction <= 0.6))
+    return Invalid("exit: start_fraction must be in -1..0.6");
   return absl::OkStatus();
 }
 
@@ -232,6 +213,28 @@ absl::Status HardSuiteOptions::Validate() const {
   }
   return absl::OkStatus();
 }
+
+WalkOptions HardSuiteWalk(const HardSuiteOptions& o, uint64_t seed,
+                          int frames) {
+  SynthRng rng(Rng::Derive(seed, 1));
+  WalkOptions w;
+  w.seed = seed;
+  w.frames = frames;
+  w.fps = o.fps;
+  w.speed = rng.Uniform(1200, 1450);
+  w.stride_length = rng.Uniform(1350, 1500);
+  w.variation = 0.12;
+  w.path = WalkPath::kWander;
+  w.ellipse_a = 1100;
+  w.ellipse_b = 800;
+  w.step_variation = o.step_variation;
+  w.heading_wander = o.heading_wander;
+  const double a = rng.Uniform(0, 2 * kPi);
+  w.start_position = Eigen::Vector2d(700 * std::cos(a), 500 * std::sin(a));
+  w.start_heading = rng.Uniform(0, 2 * kPi);
+  return w;
+}
+
 
 HardSuiteOptions HardSuiteOptions::ForFrames(int frames) {
   HardSuiteOptions o;
@@ -289,7 +292,7 @@ absl::Status GenerateHardDataset(
 
   auto walk = [&](uint64_t stream, int frames, const SynthBody& body)
       -> absl::StatusOr<std::vector<WalkFrame>> {
-    return GenerateWalk(VariedWalk(o, Rng::Derive(o.seed, stream), frames),
+    return GenerateWalk(HardSuiteWalk(o, Rng::Derive(o.seed, stream), frames),
                         body);
   };
   int cut_total = 0;
@@ -472,10 +475,10 @@ absl::Status GenerateHardDataset(
     }
     {
       // (d) Exit, towards the side of the picture nearer the walk's start.
-      WalkOptions w = VariedWalk(o, Rng::Derive(o.seed, 15), o.frames);
+      WalkOptions w = HardSuiteWalk(o, Rng::Derive(o.seed, 15), o.frames);
       const bool right = ci % 2 == 0;
       const Eigen::Vector2d out = OutsidePoint(*camera, o.exit.beyond, right);
-      const Eigen::Vector2d in = -0.25 * out;
+      const Eigen::Vector2d in = o.exit.start_fraction * out;
       w.start_position = in;
       w.start_heading = std::atan2(-out.y(), -out.x());
       // In view for `start` frames (walking away from the exit), then out,

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/synth/synth_motion.h"
 #include "core/synth/synth_occluder.h"
 
 namespace posestream::core {
@@ -58,6 +59,9 @@ struct ExitCase {
   int start = 60;
   double beyond = 1000;          // mm past the picture's edge
   double turn_radius = 650;      // mm, the turn outside
+  // Where the walk starts: this multiple of the outside point (world mm from
+  // the middle of the walking area); negative is the far side.
+  double start_fraction = -0.25;
   absl::Status Validate(int video_frames) const;
 };
 
@@ -73,7 +77,7 @@ struct HardSuiteOptions {
   bool training_videos = true;
   // (e) The varied walk every S1 trial and both training trials use:
   // WalkOptions::step_variation and heading_wander (see synth_motion.h).
-  double step_variation = 0.25;
+  double step_variation = 0.35;
   double heading_wander = 0.5;  // rad/s
   CutCase cuts;
   CamouflageCase camouflage;
@@ -89,6 +93,12 @@ struct HardSuiteOptions {
   // or longer suite keeps every case.
   static HardSuiteOptions ForFrames(int frames);
 };
+
+// The varied walk (e) of the suite's trials: waypoints drawn inside the area
+// every camera sees, a wandering heading, per-step changes of the gait; the
+// speed, stride and start are drawn from `seed`.
+WalkOptions HardSuiteWalk(const HardSuiteOptions& options, uint64_t seed,
+                          int frames);
 
 // Where the repository's copy of CMU subject 35 is (tests/data/cmu_mocap_35),
 // as this build knows it: the default of --cmu_asf / --cmu_amc.
