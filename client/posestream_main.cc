@@ -43,9 +43,10 @@ ABSL_FLAG(std::string, suite, "standard",
           "synth: standard (the HumanEva-like dataset) or hard (cuts, "
           "camouflage, occluder, exit, a varied walk and a CMU walk; "
           "docs/DATASET.md), written to its own --out");
-ABSL_FLAG(std::string, cmu_asf, "",
-          "synth --suite hard: CMU skeleton of subject S2's test walk (default: "
-          "the repository's tests/data/cmu_mocap_35/35.asf; 'none': no S2)");
+ABSL_FLAG(
+    std::string, cmu_asf, "",
+    "synth --suite hard: CMU skeleton of subject S2's test walk (default: "
+    "the repository's tests/data/cmu_mocap_35/35.asf; 'none': no S2)");
 ABSL_FLAG(std::string, cmu_amc, "",
           "synth --suite hard: CMU motion (AMC, 120 Hz) of S2's test walk "
           "(default: tests/data/cmu_mocap_35/35_01.amc)");

@@ -172,7 +172,8 @@ absl::StatusOr<AsfSkeleton> ParseAsf(absl::string_view text,
       } else if (key == "angle") {
         const std::string u = absl::AsciiStrToLower(line.tokens[1]);
         if (u != "deg" && u != "rad")
-          return LineError(name, line.number, "units: angle must be deg or rad");
+          return LineError(name, line.number,
+                           "units: angle must be deg or rad");
         skel.degrees = u == "deg";
       }
     } else if (section == ":documentation" || section == ":version" ||
@@ -183,9 +184,9 @@ absl::StatusOr<AsfSkeleton> ParseAsf(absl::string_view text,
         for (std::size_t i = 1; i < line.tokens.size(); ++i) {
           const auto dof = ParseDof(line.tokens[i]);
           if (!dof)
-            return LineError(name, line.number,
-                             absl::StrCat("root: unknown dof '",
-                                          line.tokens[i], "'"));
+            return LineError(
+                name, line.number,
+                absl::StrCat("root: unknown dof '", line.tokens[i], "'"));
           skel.root_order.push_back(*dof);
         }
       } else if (key == "axis") {
@@ -219,8 +220,9 @@ absl::StatusOr<AsfSkeleton> ParseAsf(absl::string_view text,
         continue;
       }
       RawBone& b = raw.back();
-      const std::string who =
-          b.bone.name.empty() ? "bone" : absl::StrCat("bone '", b.bone.name, "'");
+      const std::string who = b.bone.name.empty()
+                                  ? "bone"
+                                  : absl::StrCat("bone '", b.bone.name, "'");
       if (key == "end") {
         if (b.bone.name.empty())
           return LineError(name, line.number, "bone without a name");
@@ -252,8 +254,8 @@ absl::StatusOr<AsfSkeleton> ParseAsf(absl::string_view text,
         b.bone.direction = d.normalized();
         b.has_direction = true;
       } else if (key == "length") {
-        if (line.tokens.size() != 2 || !ToDouble(line.tokens[1], &b.bone.length) ||
-            b.bone.length < 0)
+        if (line.tokens.size() != 2 ||
+            !ToDouble(line.tokens[1], &b.bone.length) || b.bone.length < 0)
           return LineError(name, line.number,
                            absl::StrCat(who, ": length is not a number >= 0"));
         b.has_length = true;
@@ -269,9 +271,9 @@ absl::StatusOr<AsfSkeleton> ParseAsf(absl::string_view text,
         for (std::size_t i = 1; i < line.tokens.size(); ++i) {
           const auto dof = ParseDof(line.tokens[i]);
           if (!dof)
-            return LineError(name, line.number,
-                             absl::StrCat(who, ": unsupported dof '",
-                                          line.tokens[i], "'"));
+            return LineError(
+                name, line.number,
+                absl::StrCat(who, ": unsupported dof '", line.tokens[i], "'"));
           b.bone.dofs.push_back(*dof);
         }
       } else if (key == "limits" || key[0] == '(') {
@@ -303,13 +305,14 @@ absl::StatusOr<AsfSkeleton> ParseAsf(absl::string_view text,
         parent = *p;
       }
       if (line.tokens.size() < 2)
-        return LineError(name, line.number, "hierarchy: parent without children");
+        return LineError(name, line.number,
+                         "hierarchy: parent without children");
       for (std::size_t i = 1; i < line.tokens.size(); ++i) {
         const auto c = skel.BoneIndex(line.tokens[i]);
         if (!c)
-          return LineError(name, line.number,
-                           absl::StrCat("hierarchy: unknown bone '",
-                                        line.tokens[i], "'"));
+          return LineError(
+              name, line.number,
+              absl::StrCat("hierarchy: unknown bone '", line.tokens[i], "'"));
         if (parents[*c] != -2)
           return LineError(name, line.number,
                            absl::StrCat("hierarchy: bone '", line.tokens[i],
@@ -413,8 +416,9 @@ absl::StatusOr<AmcMotion> ParseAmc(absl::string_view text,
       continue;
     }
     if (motion.frames.empty())
-      return LineError(name, line.number,
-                       absl::StrCat("'", key, "' before the first frame number"));
+      return LineError(
+          name, line.number,
+          absl::StrCat("'", key, "' before the first frame number"));
     int slot;
     std::size_t expected;
     if (key == "root") {
@@ -439,9 +443,9 @@ absl::StatusOr<AmcMotion> ParseAmc(absl::string_view text,
     std::vector<double>& v = motion.frames.back().values[slot];
     for (std::size_t i = 0; i < expected; ++i) {
       if (!ToDouble(line.tokens[i + 1], &v[i]))
-        return LineError(name, line.number,
-                         absl::StrCat("'", key, "': value ", i + 1,
-                                      " is not a number"));
+        return LineError(
+            name, line.number,
+            absl::StrCat("'", key, "': value ", i + 1, " is not a number"));
     }
   }
   if (motion.frames.empty())

@@ -9,11 +9,11 @@
 #include <cstddef>
 #include <optional>
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 
 namespace posestream::core {
 
@@ -38,9 +38,9 @@ struct AsfSkeleton {
   // mm per ASF length unit: the ASF `:units length L` says one unit is 1/L
   // inch (CMU: L = 0.45), so 25.4 / L.
   double mm_per_unit = 25.4;
-  bool degrees = true;                      // angle unit of axes and AMC values
-  std::vector<AcclaimDof> root_order;       // the root's AMC value order
-  std::string root_axis_order = "XYZ";      // rotation order of the root
+  bool degrees = true;                  // angle unit of axes and AMC values
+  std::vector<AcclaimDof> root_order;   // the root's AMC value order
+  std::string root_axis_order = "XYZ";  // rotation order of the root
   Eigen::Vector3d root_position = Eigen::Vector3d::Zero();  // ASF units
   Eigen::Matrix3d root_orientation = Eigen::Matrix3d::Identity();
   std::vector<AsfBone> bones;  // parents come before their children
@@ -92,8 +92,8 @@ absl::StatusOr<AmcMotion> ReadAmcFile(const std::string& path,
 // not yet our world frame): the root, and the far end of every bone.
 struct AcclaimPose {
   Eigen::Vector3d root = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> bone_end;          // per AsfSkeleton::bones
-  std::vector<Eigen::Matrix3d> bone_rotation;     // from rest, ASF frame
+  std::vector<Eigen::Vector3d> bone_end;       // per AsfSkeleton::bones
+  std::vector<Eigen::Matrix3d> bone_rotation;  // from rest, ASF frame
 };
 
 // Forward kinematics: each bone turns by C M C^-1 about its parent's end (M

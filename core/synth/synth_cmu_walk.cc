@@ -26,17 +26,17 @@ absl::StatusOr<BoneIds> FindBones(const AsfSkeleton& s,
     int* slot;
   };
   const Want wants[] = {
-      {"lhipjoint", &ids.lhip},   {"rhipjoint", &ids.rhip},
-      {"thorax", &ids.thorax},    {"upperneck", &ids.upperneck},
-      {"head", &ids.head},        {"lclavicle", &ids.lclav},
-      {"rclavicle", &ids.rclav},  {"lhumerus", &ids.lhum},
-      {"rhumerus", &ids.rhum},    {"lradius", &ids.lrad},
-      {"rradius", &ids.rrad},     {"lfemur", &ids.lfem},
-      {"rfemur", &ids.rfem},      {"ltibia", &ids.ltib},
-      {"rtibia", &ids.rtib},      {"lfoot", &ids.lfoot},
-      {"rfoot", &ids.rfoot},      {"ltoes", &ids.ltoes},
-      {"rtoes", &ids.rtoes},      {"lhand", &ids.lhand},
-      {"rhand", &ids.rhand},      {"lwrist", &ids.lwrist}};
+      {"lhipjoint", &ids.lhip},  {"rhipjoint", &ids.rhip},
+      {"thorax", &ids.thorax},   {"upperneck", &ids.upperneck},
+      {"head", &ids.head},       {"lclavicle", &ids.lclav},
+      {"rclavicle", &ids.rclav}, {"lhumerus", &ids.lhum},
+      {"rhumerus", &ids.rhum},   {"lradius", &ids.lrad},
+      {"rradius", &ids.rrad},    {"lfemur", &ids.lfem},
+      {"rfemur", &ids.rfem},     {"ltibia", &ids.ltib},
+      {"rtibia", &ids.rtib},     {"lfoot", &ids.lfoot},
+      {"rfoot", &ids.rfoot},     {"ltoes", &ids.ltoes},
+      {"rtoes", &ids.rtoes},     {"lhand", &ids.lhand},
+      {"rhand", &ids.rhand},     {"lwrist", &ids.lwrist}};
   for (const Want& w : wants) {
     const auto b = s.BoneIndex(w.name);
     if (!b)
@@ -157,9 +157,10 @@ absl::StatusOr<CmuWalk> LoadCmuWalk(const CmuWalkOptions& o) {
     const Eigen::Vector3d ankle = rest.bone_end[tibias[s]];
     const Eigen::Vector3d ball = rest.bone_end[feet[s]] - ankle;
     // Behind the ankle by a third of the ball's reach, as low as the ball.
-    heel_offset[s] = Eigen::Vector3d(-0.35 * ball.x(), ball.y(), -0.35 * ball.z());
-    lowest = std::min({lowest, rest.bone_end[feet[s]].y(),
-                       rest.bone_end[toes[s]].y()});
+    heel_offset[s] =
+        Eigen::Vector3d(-0.35 * ball.x(), ball.y(), -0.35 * ball.z());
+    lowest = std::min(
+        {lowest, rest.bone_end[feet[s]].y(), rest.bone_end[toes[s]].y()});
   }
   CmuWalk walk;
   SynthBody& body = walk.body;
@@ -221,8 +222,8 @@ absl::StatusOr<CmuWalk> LoadCmuWalk(const CmuWalkOptions& o) {
   for (std::size_t k = 0; k < walk.frames.size(); ++k) {
     const std::size_t a = k == 0 ? 0 : k - 1,
                       c = std::min(k + 1, walk.frames.size() - 1);
-    const Eigen::Vector3d v = walk.frames[c].joints.col(kPelvis) -
-                              walk.frames[a].joints.col(kPelvis);
+    const Eigen::Vector3d v =
+        walk.frames[c].joints.col(kPelvis) - walk.frames[a].joints.col(kPelvis);
     walk.frames[k].heading = std::atan2(v.y(), v.x());
   }
   return walk;

@@ -41,14 +41,15 @@ bool Within(int start, int length, int frames) {
 
 // One test or training video of one camera, frame by frame.
 struct Shot {
-  std::vector<WalkFrame> poses;          // per video frame, world mm
-  std::vector<int> source_frames;        // frame of the uncut motion
-  std::vector<std::string> events;       // "", cut, camouflage, occluder, exit
+  std::vector<WalkFrame> poses;     // per video frame, world mm
+  std::vector<int> source_frames;   // frame of the uncut motion
+  std::vector<std::string> events;  // "", cut, camouflage, occluder, exit
   std::vector<std::optional<Panel>> occluders;
   std::vector<SynthAppearance> looks;
 };
 
-Shot PlainShot(const std::vector<WalkFrame>& walk, const SynthAppearance& look) {
+Shot PlainShot(const std::vector<WalkFrame>& walk,
+               const SynthAppearance& look) {
   Shot s;
   s.poses = walk;
   for (std::size_t f = 0; f < walk.size(); ++f) {
@@ -86,9 +87,12 @@ Camouflage CamouflageColours(const SceneRenderer& scene, const WalkFrame& pose,
        y < std::min(camera.height(), static_cast<int>(y1) + margin); ++y) {
     for (int x = std::max(0, static_cast<int>(x0) - margin);
          x < std::min(camera.width(), static_cast<int>(x1) + margin); ++x) {
-      const Hit hit = IntersectPerson(
-          solids, camera.centre(), camera.PixelToWorldRay(Eigen::Vector2d(x, y)));
-      const int k = hit.material == kTrousers ? 0 : hit.material == kShirt ? 1 : -1;
+      const Hit hit =
+          IntersectPerson(solids, camera.centre(),
+                          camera.PixelToWorldRay(Eigen::Vector2d(x, y)));
+      const int k = hit.material == kTrousers ? 0
+                    : hit.material == kShirt  ? 1
+                                              : -1;
       if (k < 0) continue;
       const cv::Vec3b bg = scene.background().at<cv::Vec3b>(y, x);
       sum[k] += cv::Vec3d(bg[0], bg[1], bg[2]);
@@ -147,7 +151,8 @@ std::string JsonBgr(const cv::Vec3f& c) {
 }  // namespace
 
 absl::Status CutCase::Validate(int frames) const {
-  if (at.size() != lengths.size()) return Invalid("cuts: at and lengths differ");
+  if (at.size() != lengths.size())
+    return Invalid("cuts: at and lengths differ");
   int last = 0;
   for (std::size_t i = 0; i < at.size(); ++i) {
     if (at[i] <= last || at[i] >= frames)
@@ -235,13 +240,12 @@ WalkOptions HardSuiteWalk(const HardSuiteOptions& o, uint64_t seed,
   return w;
 }
 
-
 HardSuiteOptions HardSuiteOptions::ForFrames(int frames) {
   HardSuiteOptions o;
   const int base = o.frames;
   auto scale = [&](int v) {
-    return std::max(1, static_cast<int>(std::lround(
-                           static_cast<double>(v) * frames / base)));
+    return std::max(1, static_cast<int>(std::lround(static_cast<double>(v) *
+                                                    frames / base)));
   };
   o.frames = frames;
   for (int& v : o.cuts.at) v = scale(v);
@@ -290,18 +294,22 @@ absl::Status GenerateHardDataset(
   const SynthAppearance s2_look =
       SynthAppearance::FromSeed(Rng::Derive(o.seed, 2002));
 
-  auto walk = [&](uint64_t stream, int frames, const SynthBody& body)
-      -> absl::StatusOr<std::vector<WalkFrame>> {
+  auto walk =
+      [&](uint64_t stream, int frames,
+          const SynthBody& body) -> absl::StatusOr<std::vector<WalkFrame>> {
     return GenerateWalk(HardSuiteWalk(o, Rng::Derive(o.seed, stream), frames),
                         body);
   };
   int cut_total = 0;
   for (int l : o.cuts.lengths) cut_total += l;
-  absl::StatusOr<std::vector<WalkFrame>> s1_walking = walk(11, o.frames, s1_body),
-                                         s1_cuts = walk(12, o.frames + cut_total, s1_body),
+  absl::StatusOr<std::vector<WalkFrame>> s1_walking =
+                                             walk(11, o.frames, s1_body),
+                                         s1_cuts = walk(
+                                             12, o.frames + cut_total, s1_body),
                                          s1_camo = walk(13, o.frames, s1_body),
                                          s1_occl = walk(14, o.frames, s1_body),
-                                         s1_train = walk(33, o.train_frames, s1_body);
+                                         s1_train =
+                                             walk(33, o.train_frames, s1_body);
   for (const auto* w : {&s1_walking, &s1_cuts, &s1_camo, &s1_occl, &s1_train}) {
     if (!w->ok()) return w->status();
   }
@@ -379,8 +387,8 @@ absl::Status GenerateHardDataset(
     absl::StatusOr<Calibration> cal = SynthCalibration(cam_name, o.seed);
     if (!cal.ok()) return cal.status();
     for (const std::string& subject : subjects) {
-      if (absl::Status s = WriteCalFile(
-              CalibrationPath(o.out_dir, subject, cam_name), *cal);
+      if (absl::Status s =
+              WriteCalFile(CalibrationPath(o.out_dir, subject, cam_name), *cal);
           !s.ok())
         return s;
     }
@@ -407,8 +415,8 @@ absl::Status GenerateHardDataset(
       bool test;  // test trials get a visibility sidecar
     };
     std::vector<Planned> plan;
-    plan.push_back({"S1", "Walking", 1, PlainShot(*s1_walking, s1_look),
-                    &s1_body, true});
+    plan.push_back(
+        {"S1", "Walking", 1, PlainShot(*s1_walking, s1_look), &s1_body, true});
     {
       // (a) Cuts: video frame v shows motion frame v plus every stretch left
       // out before it.
@@ -440,10 +448,9 @@ absl::Status GenerateHardDataset(
         if (f >= c.start + c.shirt_from) s.looks[f].shirt = colours.shirt;
         s.events[f] = "camouflage";
       }
-      camo_json.push_back(absl::StrCat("\"", cam_name, "\": {\"trousers_bgr\": ",
-                                       JsonBgr(colours.trousers),
-                                       ", \"shirt_bgr\": ", JsonBgr(colours.shirt),
-                                       "}"));
+      camo_json.push_back(absl::StrCat(
+          "\"", cam_name, "\": {\"trousers_bgr\": ", JsonBgr(colours.trousers),
+          ", \"shirt_bgr\": ", JsonBgr(colours.shirt), "}"));
       plan.push_back({"S1", "Camouflage", 1, std::move(s), &s1_body, true});
     }
     {
@@ -489,17 +496,17 @@ absl::Status GenerateHardDataset(
       w.min_turn_radius = o.exit.turn_radius;
       absl::StatusOr<std::vector<WalkFrame>> motion = GenerateWalk(w, s1_body);
       if (!motion.ok()) return motion.status();
-      plan.push_back({"S1", "Exit", 1, PlainShot(*motion, s1_look), &s1_body,
-                      true});
-      exit_json.push_back(absl::StrFormat(
-          "\"%s\": {\"outside_point_mm\": [%.0f, %.0f]}", cam_name, out.x(),
-          out.y()));
-    }
-    plan.push_back({"S1", "Walking", 3, PlainShot(*s1_train, s1_look),
-                    &s1_body, false});
-    if (with_s2) {
       plan.push_back(
-          {"S2", "Walking", 1, PlainShot(cmu.frames, s2_look), &cmu.body, true});
+          {"S1", "Exit", 1, PlainShot(*motion, s1_look), &s1_body, true});
+      exit_json.push_back(
+          absl::StrFormat("\"%s\": {\"outside_point_mm\": [%.0f, %.0f]}",
+                          cam_name, out.x(), out.y()));
+    }
+    plan.push_back(
+        {"S1", "Walking", 3, PlainShot(*s1_train, s1_look), &s1_body, false});
+    if (with_s2) {
+      plan.push_back({"S2", "Walking", 1, PlainShot(cmu.frames, s2_look),
+                      &cmu.body, true});
       plan.push_back(
           {"S2", "Walking", 3, PlainShot(s2_train, s2_look), &cmu.body, false});
     }
@@ -530,9 +537,9 @@ absl::Status GenerateHardDataset(
       if (p.test) {
         std::vector<double> visible;
         for (std::size_t f = 0; f < s.poses.size(); ++f) {
-          visible.push_back(VisibleFraction(
-              *camera, BuildPersonSolids(s.poses[f], *p.body),
-              s.occluders[f] ? &*s.occluders[f] : nullptr));
+          visible.push_back(
+              VisibleFraction(*camera, BuildPersonSolids(s.poses[f], *p.body),
+                              s.occluders[f] ? &*s.occluders[f] : nullptr));
           // The exit is where the picture's edge takes some of the person.
           if (p.action == "Exit" && visible.back() < 1) s.events[f] = "exit";
         }

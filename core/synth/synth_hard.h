@@ -20,7 +20,7 @@ namespace posestream::core {
 // (a) Stretches of the motion left out of the video: the video's frames are
 // consecutive, the person jumps between two of them.
 struct CutCase {
-  std::vector<int> at = {120, 260};     // first video frame after each cut
+  std::vector<int> at = {120, 260};      // first video frame after each cut
   std::vector<int> lengths = {110, 50};  // motion frames left out at each
   absl::Status Validate(int frames) const;
 };
@@ -57,8 +57,8 @@ struct OccluderCase {
 // back to the middle.
 struct ExitCase {
   int start = 60;
-  double beyond = 1000;          // mm past the picture's edge
-  double turn_radius = 650;      // mm, the turn outside
+  double beyond = 1000;      // mm past the picture's edge
+  double turn_radius = 650;  // mm, the turn outside
   // Where the walk starts: this multiple of the outside point (world mm from
   // the middle of the walking area); negative is the far side.
   double start_fraction = -0.25;

@@ -263,11 +263,10 @@ absl::StatusOr<std::vector<WalkFrame>> GenerateWalk(const WalkOptions& o,
       const double hip = (8 + 21 * hip_amp.At(cycle) *
                                   step.At(SV::kHip, cycle) * std::cos(p)) *
                          kDeg;
-      const double knee =
-          (4 + 14 * Bump(p, 0.12, 0.07) +
-           56 * knee_amp.At(cycle) * step.At(SV::kKnee, cycle) *
-               Bump(p, 0.72, 0.12)) *
-          kDeg;
+      const double knee = (4 + 14 * Bump(p, 0.12, 0.07) +
+                           56 * knee_amp.At(cycle) * step.At(SV::kKnee, cycle) *
+                               Bump(p, 0.72, 0.12)) *
+                          kDeg;
       const double ankle =
           (-4 * Bump(p, 0.05, 0.05) + 8 * Bump(p, 0.45, 0.1) -
            18 * Bump(p, 0.63, 0.05) + 4 * Bump(p, 0.85, 0.08)) *
@@ -284,8 +283,8 @@ absl::StatusOr<std::vector<WalkFrame>> GenerateWalk(const WalkOptions& o,
     }
     const double pelvis_yaw = 5 * kDeg * std::cos(phase);
     const double pelvis_list = 3 * kDeg * std::sin(2 * phase);
-    const double chest_yaw = -4 * kDeg * std::cos(phase) +
-                             step.At(SV::kChestTwist, cycle) * kDeg;
+    const double chest_yaw =
+        -4 * kDeg * std::cos(phase) + step.At(SV::kChestTwist, cycle) * kDeg;
     const double lean =
         (4 + 1.5 * std::cos(2 * phase)) * kDeg * lean_amp.At(cycle) +
         step.At(SV::kLean, cycle) * kDeg;
@@ -298,15 +297,14 @@ absl::StatusOr<std::vector<WalkFrame>> GenerateWalk(const WalkOptions& o,
     // Body frame: x right, y forward, z up; origin at the pelvis.
     const Eigen::Matrix3d pelvis_r = Rz(pelvis_yaw) * Ry(pelvis_list);
     const Eigen::Matrix3d trunk_r =
-        step.enabled() ? Eigen::Matrix3d(Ry(side_lean) * Rx(-lean))
-                       : Rx(-lean);
+        step.enabled() ? Eigen::Matrix3d(Ry(side_lean) * Rx(-lean)) : Rx(-lean);
     const Eigen::Matrix3d chest_r = trunk_r * Rz(chest_yaw);
     Eigen::Matrix<double, 3, kNumJoints> local;
     local.col(kPelvis).setZero();
     local.col(kThorax) = trunk_r * Eigen::Vector3d(0, 0, b.spine);
     local.col(kHead) =
-        local.col(kThorax) + Rx(-0.5 * lean - head_pitch) *
-                                 Eigen::Vector3d(0, 25, b.neck_to_head);
+        local.col(kThorax) +
+        Rx(-0.5 * lean - head_pitch) * Eigen::Vector3d(0, 25, b.neck_to_head);
     std::array<Eigen::Vector3d, 2> toe, heel, hand;
     for (int s = 0; s < 2; ++s) {
       const double sign = s == 0 ? -1.0 : 1.0;  // left is -x
@@ -371,8 +369,8 @@ absl::StatusOr<std::vector<WalkFrame>> GenerateWalk(const WalkOptions& o,
 
     // Advance along the path by arc length and along the gait cycle by stride.
     if (wander) {
-      steering.Advance(v * dt, o.heading_wander *
-                                   step.At(SV::kTurn, cycle) * dt);
+      steering.Advance(v * dt,
+                       o.heading_wander * step.At(SV::kTurn, cycle) * dt);
     }
     theta += v * dt / tangent.norm();
     phase += 2 * kPi * v * dt / stride;

@@ -60,8 +60,8 @@ struct WalkOptions {
   Eigen::Vector2d start_position = Eigen::Vector2d::Zero();  // kWander, mm
   double start_heading = 0;      // kWander, rad (0 = world +x)
   double min_turn_radius = 900;  // kWander: tightest turn, mm
-  double heading_wander = 0;     // kWander: spread of the random turn rate, rad/s
-  double waypoint_reach = 450;   // kWander: a waypoint counts as reached, mm
+  double heading_wander = 0;  // kWander: spread of the random turn rate, rad/s
+  double waypoint_reach = 450;  // kWander: a waypoint counts as reached, mm
   // Relative spread of changes drawn per step (half gait cycle), on top of
   // `variation`: speed, stride, leg and (left and right apart) arm swing,
   // elbow bend, arm abduction, step width, trunk lean forward and sideways,

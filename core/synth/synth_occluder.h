@@ -11,10 +11,10 @@ namespace posestream::core {
 // videos, so it is foreground to the tracker as the person is.
 struct Panel {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // on the floor, world mm
-  double yaw = 0;        // direction of its face normal, world rad about z
-  double width = 800;    // mm, along the face
-  double thickness = 40; // mm, along the normal
-  double height = 2100;  // mm, from the floor
+  double yaw = 0;         // direction of its face normal, world rad about z
+  double width = 800;     // mm, along the face
+  double thickness = 40;  // mm, along the normal
+  double height = 2100;   // mm, from the floor
   cv::Vec3f colour = cv::Vec3f(70, 110, 150);  // BGR 0..255, a wooden board
 };
 

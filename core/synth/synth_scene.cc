@@ -245,8 +245,8 @@ void SceneRenderer::DrawPanel(const Panel& panel, const cv::Rect& person_roi,
                               cv::Mat* frame) const {
   const Vec3 o = camera_.centre();
   const Vec3 middle(panel.centre.x(), panel.centre.y(), panel.height / 2);
-  const cv::Rect box =
-      ScreenBounds(camera_, middle, 0.5 * std::hypot(panel.width, panel.height));
+  const cv::Rect box = ScreenBounds(
+      camera_, middle, 0.5 * std::hypot(panel.width, panel.height));
   const Vec3 light = Vec3(-0.35, -0.25, 1.0).normalized();
   const int w = camera_.width();
   for (int y = box.y; y < box.y + box.height; ++y) {

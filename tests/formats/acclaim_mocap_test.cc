@@ -7,7 +7,8 @@
 namespace posestream::core {
 namespace {
 
-const std::string kDir = std::string(POSESTREAM_TEST_DATA_DIR) + "/cmu_mocap_35";
+const std::string kDir =
+    std::string(POSESTREAM_TEST_DATA_DIR) + "/cmu_mocap_35";
 
 // The smallest ASF the reader accepts, for the malformed-input cases.
 constexpr char kTinyAsf[] =
@@ -46,8 +47,10 @@ TEST(AcclaimMocapTest, ReadsCmuSubject35) {
   // (a walk bends the knees a little), feet within 12 cm of the floor the
   // walk settles on, and the root moving about 3-4 m forward (Y up in ASF).
   const int head = *skel->BoneIndex("head");
-  const int ltoes = *skel->BoneIndex("ltoes"), rtoes = *skel->BoneIndex("rtoes");
-  const int lfoot = *skel->BoneIndex("lfoot"), rfoot = *skel->BoneIndex("rfoot");
+  const int ltoes = *skel->BoneIndex("ltoes"),
+            rtoes = *skel->BoneIndex("rtoes");
+  const int lfoot = *skel->BoneIndex("lfoot"),
+            rfoot = *skel->BoneIndex("rfoot");
   double floor = 1e9;
   for (const AmcFrame& f : amc->frames) {
     const AcclaimPose p = ForwardKinematics(*skel, f);
@@ -56,8 +59,9 @@ TEST(AcclaimMocapTest, ReadsCmuSubject35) {
   }
   for (const AmcFrame& f : amc->frames) {
     const AcclaimPose p = ForwardKinematics(*skel, f);
-    const double lowest = std::min({p.bone_end[ltoes].y(), p.bone_end[rtoes].y(),
-                                    p.bone_end[lfoot].y(), p.bone_end[rfoot].y()});
+    const double lowest =
+        std::min({p.bone_end[ltoes].y(), p.bone_end[rtoes].y(),
+                  p.bone_end[lfoot].y(), p.bone_end[rfoot].y()});
     EXPECT_LT(lowest - floor, 120) << "frame " << f.number;
     const double height = p.bone_end[head].y() - floor;
     EXPECT_GT(height, 1500) << "frame " << f.number;
@@ -97,10 +101,12 @@ TEST(AcclaimMocapTest, RefusesMalformedFilesNamingFileAndLine) {
   const Case cases[] = {
       {"length 10", "length ten", "bad.asf:11: bone 'femur': length"},
       {"dof rx", "dof rq", "bad.asf:13: bone 'femur': unsupported dof 'rq'"},
-      {"root femur", "root tibia", "bad.asf:17: hierarchy: unknown bone 'tibia'"},
+      {"root femur", "root tibia",
+       "bad.asf:17: hierarchy: unknown bone 'tibia'"},
       {"  end\n:hierarchy", ":hierarchy", "bone block without 'end'"},
       {"axis 0 0 0 XYZ", "axis 0 0 XYZ", "bad.asf:12: bone 'femur': axis"},
-      {"direction 0 -1 0", "direction 0 0 0", "bad.asf:10: bone 'femur': direction"},
+      {"direction 0 -1 0", "direction 0 0 0",
+       "bad.asf:10: bone 'femur': direction"},
   };
   for (const Case& c : cases) {
     std::string text = kTinyAsf;
@@ -118,9 +124,11 @@ TEST(AcclaimMocapTest, RefusesMalformedFilesNamingFileAndLine) {
     std::string text, message;
   };
   const AmcCase amc_cases[] = {
-      {":DEGREES\n1\nroot 0 0 0 0 0 0\nfemur 1 2\n", "bad.amc:4: 'femur' needs 1 values, found 2"},
+      {":DEGREES\n1\nroot 0 0 0 0 0 0\nfemur 1 2\n",
+       "bad.amc:4: 'femur' needs 1 values, found 2"},
       {"1\nroot 0 0 0 0 0 0\ntibia 1\n", "bad.amc:3: unknown bone 'tibia'"},
-      {"1\nroot 0 0 0 0 0 0\nfemur x\n", "bad.amc:3: 'femur': value 1 is not a number"},
+      {"1\nroot 0 0 0 0 0 0\nfemur x\n",
+       "bad.amc:3: 'femur': value 1 is not a number"},
       {"2\nfemur 1\n1\nfemur 1\n", "bad.amc:3: frame 1 does not increase"},
       {"femur 1\n", "bad.amc:1: 'femur' before the first frame number"},
       {":FULLY-SPECIFIED\n", "bad.amc: no frames"},

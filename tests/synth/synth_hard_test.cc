@@ -19,7 +19,8 @@
 namespace posestream::core {
 namespace {
 
-const std::string kCmu = std::string(POSESTREAM_TEST_DATA_DIR) + "/cmu_mocap_35";
+const std::string kCmu =
+    std::string(POSESTREAM_TEST_DATA_DIR) + "/cmu_mocap_35";
 
 PoseSequence Sequence(const std::vector<WalkFrame>& walk) {
   PoseSequence seq;
@@ -68,9 +69,9 @@ TEST(SynthHardTest, VariedWalkWandersAndStaysInTheRoom) {
   for (const WalkFrame& f : walk) {
     EXPECT_LT(f.joints.col(kPelvis).head<2>().norm(), 2500);
     // The lower foot rests on the floor.
-    EXPECT_NEAR(std::min({f.toe[0].z(), f.toe[1].z(), f.heel[0].z(),
-                          f.heel[1].z()}),
-                0, 1e-6);
+    EXPECT_NEAR(
+        std::min({f.toe[0].z(), f.toe[1].z(), f.heel[0].z(), f.heel[1].z()}), 0,
+        1e-6);
   }
 }
 
@@ -155,10 +156,10 @@ TEST_F(SmallHardSuite, WritesTheLayout) {
         "S1/Mocap_Data/Walking_3.csv", "S1/Image_Data/Walking_1_(C2).avi",
         "S1/Image_Data/Cuts_1_(C2).avi", "S1/Image_Data/Camouflage_1_(C2).avi",
         "S1/Image_Data/Occluder_1_(C2).avi", "S1/Image_Data/Exit_1_(C2).avi",
-        "S1/Mocap_Data/Exit_1_(C2).visibility.csv", "S1/Sync_Data/Cuts_1_(C2).ofs",
-        "S2/Image_Data/Walking_1_(C2).avi", "S2/Mocap_Data/Walking_1_(C2).csv",
-        "S2/Mocap_Data/Walking_3.csv", "S2/Calibration_Data/C2.cal",
-        "synth.json"}) {
+        "S1/Mocap_Data/Exit_1_(C2).visibility.csv",
+        "S1/Sync_Data/Cuts_1_(C2).ofs", "S2/Image_Data/Walking_1_(C2).avi",
+        "S2/Mocap_Data/Walking_1_(C2).csv", "S2/Mocap_Data/Walking_3.csv",
+        "S2/Calibration_Data/C2.cal", "synth.json"}) {
     EXPECT_TRUE(std::filesystem::exists(Path(rel))) << rel;
   }
   // The reader finds the trials (the tracker's way in).
@@ -169,8 +170,7 @@ TEST_F(SmallHardSuite, WritesTheLayout) {
 
 TEST_F(SmallHardSuite, CutsJumpBetweenConsecutiveFrames) {
   ASSERT_TRUE(status_->ok()) << *status_;
-  const PoseSequence gt =
-      *ReadPoseCsv(Path("S1/Mocap_Data/Cuts_1_(C2).csv"));
+  const PoseSequence gt = *ReadPoseCsv(Path("S1/Mocap_Data/Cuts_1_(C2).csv"));
   ASSERT_EQ(gt.size(), 150u);
   const auto side = ReadRows(Path("S1/Mocap_Data/Cuts_1_(C2).visibility.csv"));
   ASSERT_EQ(side.size(), 151u);
@@ -179,8 +179,8 @@ TEST_F(SmallHardSuite, CutsJumpBetweenConsecutiveFrames) {
   int cuts = 0;
   for (std::size_t f = 1; f < gt.size(); ++f) {
     EXPECT_EQ(gt.frames[f], gt.frames[f - 1] + 1);  // no gap in the video
-    const double jump = (gt.poses[f].col(kPelvis) -
-                         gt.poses[f - 1].col(kPelvis)).norm();
+    const double jump =
+        (gt.poses[f].col(kPelvis) - gt.poses[f - 1].col(kPelvis)).norm();
     const bool is_cut = side[f + 1].size() == 4 && side[f + 1][3] == "cut";
     if (is_cut) {
       ++cuts;
@@ -220,7 +220,8 @@ TEST_F(SmallHardSuite, CamouflageTakesTheBackgroundsColour) {
         for (int dx = -2; dx <= 2; ++dx) {
           const cv::Vec3b a = frames[f].at<cv::Vec3b>(p.y + dy, p.x + dx),
                           b = background.at<cv::Vec3b>(p.y + dy, p.x + dx);
-          sum += cv::norm(cv::Vec3d(a[0], a[1], a[2]) - cv::Vec3d(b[0], b[1], b[2]));
+          sum += cv::norm(cv::Vec3d(a[0], a[1], a[2]) -
+                          cv::Vec3d(b[0], b[1], b[2]));
           ++n;
         }
       }
@@ -240,7 +241,8 @@ TEST_F(SmallHardSuite, CamouflageTakesTheBackgroundsColour) {
 
 TEST_F(SmallHardSuite, OccluderAndExitReduceVisibility) {
   ASSERT_TRUE(status_->ok()) << *status_;
-  const auto occ = ReadRows(Path("S1/Mocap_Data/Occluder_1_(C2).visibility.csv"));
+  const auto occ =
+      ReadRows(Path("S1/Mocap_Data/Occluder_1_(C2).visibility.csv"));
   double occ_min = 1;
   for (std::size_t r = 1; r < occ.size(); ++r) {
     const double v = std::stod(occ[r][2]);
@@ -260,7 +262,7 @@ TEST_F(SmallHardSuite, OccluderAndExitReduceVisibility) {
       EXPECT_EQ(exit[r][3], "exit");
     }
   }
-  EXPECT_GT(zero, 5);   // fully out for a while
+  EXPECT_GT(zero, 5);  // fully out for a while
   EXPECT_GT(partial, 3);
   // Visible 0 means no joint projects into the picture.
   const PoseSequence gt = *ReadPoseCsv(Path("S1/Mocap_Data/Exit_1_(C2).csv"));
@@ -300,7 +302,8 @@ TEST(SynthHardTest, StandardSuiteIsUnchangedByTheHardOne) {
             0x47be92a1a5f45344ull);
   EXPECT_EQ(fnv(o.out_dir + "/S1/Mocap_Data/Walking_3.csv"),
             0xa4e652fa799829d9ull);
-  EXPECT_EQ(fnv(o.out_dir + "/S1/Calibration_Data/C1.cal"), 0x9efb73b76afc6650ull);
+  EXPECT_EQ(fnv(o.out_dir + "/S1/Calibration_Data/C1.cal"),
+            0x9efb73b76afc6650ull);
   EXPECT_EQ(fnv(o.out_dir + "/synth.json"), 0xafdd2397d74463abull);
   EXPECT_EQ(fnv(o.out_dir + "/S1/Image_Data/Walking_1_(C1).avi"),
             0xcdd76210644bc2edull);
