@@ -181,9 +181,7 @@ absl::Status OccluderCase::Validate(int video_frames) const {
   return absl::OkStatus();
 }
 
-absl::Status ExitCase::Validate(int video_frames) const {
-  if (start < 0 || start >= video_frames)
-    return Invalid("exit: start must lie inside the video");
+absl::Status ExitCase::Validate() const {
   if (!(beyond >= 0 && beyond <= 3000))
     return Invalid("exit: beyond must be in 0..3000 mm");
   if (!(turn_radius >= 200 && turn_radius <= 3000))
@@ -213,7 +211,7 @@ absl::Status HardSuiteOptions::Validate() const {
     return Invalid("cmu_asf and cmu_amc go together");
   for (const absl::Status& s :
        {cuts.Validate(frames), camouflage.Validate(frames),
-        occluder.Validate(frames), exit.Validate(frames)}) {
+        occluder.Validate(frames), exit.Validate()}) {
     if (!s.ok()) return s;
   }
   return absl::OkStatus();
@@ -230,8 +228,8 @@ WalkOptions HardSuiteWalk(const HardSuiteOptions& o, uint64_t seed,
   w.stride_length = rng.Uniform(1350, 1500);
   w.variation = 0.12;
   w.path = WalkPath::kWander;
-  w.ellipse_a = 1100;
-  w.ellipse_b = 800;
+  w.ellipse_a = 1000;
+  w.ellipse_b = 700;
   w.step_variation = o.step_variation;
   w.heading_wander = o.heading_wander;
   const double a = rng.Uniform(0, 2 * kPi);
@@ -255,7 +253,6 @@ HardSuiteOptions HardSuiteOptions::ForFrames(int frames) {
   o.camouflage.shirt_from = scale(o.camouflage.shirt_from) - 1;
   o.occluder.start = scale(o.occluder.start);
   o.occluder.frames = std::max(2, scale(o.occluder.frames));
-  o.exit.start = scale(o.exit.start);
   return o;
 }
 
@@ -481,18 +478,15 @@ absl::Status GenerateHardDataset(
       plan.push_back({"S1", "Occluder", 1, std::move(s), &s1_body, true});
     }
     {
-      // (d) Exit, towards the side of the picture nearer the walk's start.
+      // (d) Exit: past the right edge of C1 and C3, the left edge of C2.
       WalkOptions w = HardSuiteWalk(o, Rng::Derive(o.seed, 15), o.frames);
       const bool right = ci % 2 == 0;
       const Eigen::Vector2d out = OutsidePoint(*camera, o.exit.beyond, right);
       const Eigen::Vector2d in = o.exit.start_fraction * out;
       w.start_position = in;
-      w.start_heading = std::atan2(-out.y(), -out.x());
-      // In view for `start` frames (walking away from the exit), then out,
-      // round, and back to the middle.
-      const Eigen::Vector2d before =
-          in - (o.exit.start / o.fps) * w.speed * out.normalized();
-      w.waypoints = {before, out, Eigen::Vector2d::Zero()};
+      w.start_heading = std::atan2(out.y() - in.y(), out.x() - in.x());
+      // Out, round, and back to the middle.
+      w.waypoints = {out, Eigen::Vector2d::Zero()};
       w.min_turn_radius = o.exit.turn_radius;
       absl::StatusOr<std::vector<WalkFrame>> motion = GenerateWalk(w, s1_body);
       if (!motion.ok()) return motion.status();
@@ -578,8 +572,9 @@ absl::Status GenerateHardDataset(
       o.occluder.panel.height));
   add_case(absl::StrFormat(
       "{\"case\": \"exit\", \"trial\": \"S1/Exit_1\", \"frames\": %d, "
-      "\"start\": %d, \"beyond_mm\": %g, \"cameras\": {%s}}",
-      o.frames, o.exit.start, o.exit.beyond, absl::StrJoin(exit_json, ", ")));
+      "\"start_fraction\": %g, \"beyond_mm\": %g, \"cameras\": {%s}}",
+      o.frames, o.exit.start_fraction, o.exit.beyond,
+      absl::StrJoin(exit_json, ", ")));
   if (with_s2) {
     add_case(absl::StrFormat(
         "{\"case\": \"cmu_walk\", \"trial\": \"S2/Walking_1\", \"frames\": %d, "

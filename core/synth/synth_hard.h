@@ -51,18 +51,17 @@ struct OccluderCase {
   absl::Status Validate(int video_frames) const;
 };
 
-// (d) The person walks out of the picture and back, per camera: after
-// `start` frames in view they head for a point `beyond` mm past the edge of
-// that camera's picture (at the walking area's depth), turn there and walk
-// back to the middle.
+// (d) The person walks out of the picture and back, per camera: from
+// `start_fraction` of the way to the outside point they head for a point
+// `beyond` mm past the edge of that camera's picture (at the walking area's
+// depth), turn there and walk back to the middle.
 struct ExitCase {
-  int start = 60;
   double beyond = 1000;      // mm past the picture's edge
   double turn_radius = 650;  // mm, the turn outside
   // Where the walk starts: this multiple of the outside point (world mm from
   // the middle of the walking area); negative is the far side.
-  double start_fraction = -0.25;
-  absl::Status Validate(int video_frames) const;
+  double start_fraction = -0.1;
+  absl::Status Validate() const;
 };
 
 struct HardSuiteOptions {

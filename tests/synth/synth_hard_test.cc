@@ -126,7 +126,6 @@ class SmallHardSuite : public testing::Test {
     o.cameras = {"C2"};
     o.training_videos = false;
     o.cuts.lengths = {60, 40};
-    o.exit.start = 0;
     o.exit.start_fraction = 0.45;
     o.exit.beyond = 600;
     o.exit.turn_radius = 400;
