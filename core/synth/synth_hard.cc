@@ -232,6 +232,9 @@ WalkOptions HardSuiteWalk(const HardSuiteOptions& o, uint64_t seed,
   w.ellipse_b = 700;
   w.step_variation = o.step_variation;
   w.heading_wander = o.heading_wander;
+  // Tighter than the default: the waypoints lie close together, and a wide
+  // turn would circle them one way only.
+  w.min_turn_radius = 500;
   const double a = rng.Uniform(0, 2 * kPi);
   w.start_position = Eigen::Vector2d(700 * std::cos(a), 500 * std::sin(a));
   w.start_heading = rng.Uniform(0, 2 * kPi);
