@@ -55,7 +55,7 @@ void HtmlReport::LinePlot(
     const std::string& caption, const std::string& y_label,
     const std::vector<double>& x,
     const std::vector<std::pair<std::string, std::vector<double>>>& series,
-    double limit) {
+    double limit, const std::vector<std::string>& shade) {
   constexpr double kW = 860, kH = 260, kLeft = 60, kBottom = 30, kTop = 10,
                    kRight = 10;
   double x0 = x.empty() ? 0 : x.front(), x1 = x.empty() ? 1 : x.back(),
@@ -81,6 +81,16 @@ void HtmlReport::LinePlot(
                         "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" "
                         "height=\"%.0f\" fill=\"#fafafa\" stroke=\"#999\"/>",
                         kLeft, kTop, kW - kLeft - kRight, kH - kTop - kBottom);
+  // One band per shaded x, as wide as the step to the next x.
+  for (std::size_t i = 0; i < x.size() && i < shade.size(); ++i) {
+    if (shade[i].empty()) continue;
+    const double next = i + 1 < x.size() ? x[i + 1] : x[i] + 1;
+    absl::StrAppendFormat(&svg,
+                          "<rect x=\"%.1f\" y=\"%.0f\" width=\"%.1f\" "
+                          "height=\"%.0f\" fill=\"%s\" opacity=\"0.35\"/>",
+                          px(x[i]), kTop, std::max(0.5, px(next) - px(x[i])),
+                          kH - kTop - kBottom, Escape(shade[i]));
+  }
   for (int t = 0; t <= 4; ++t) {
     const double v = y1 * t / 4;
     absl::StrAppendFormat(&svg,

@@ -16,12 +16,13 @@ class HtmlReport {
   void Table(const std::string& caption,
              const std::vector<std::pair<std::string, std::string>>& rows);
   // One or more series over x; `limit` draws a dashed horizontal line (ignored
-  // if < 0).
+  // if < 0); `shade`, when given, a background colour per x (an SVG colour,
+  // or empty for none), e.g. the frames a track was lost.
   void LinePlot(
       const std::string& caption, const std::string& y_label,
       const std::vector<double>& x,
       const std::vector<std::pair<std::string, std::vector<double>>>& series,
-      double limit = -1);
+      double limit = -1, const std::vector<std::string>& shade = {});
   void Image(const std::string& caption, const std::string& jpeg_bytes);
   std::string Html() const;
 

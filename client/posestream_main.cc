@@ -94,6 +94,12 @@ ABSL_FLAG(double, limb_outside_share, 0,
 ABSL_FLAG(double, reseed_fraction, 0.3,
           "track: share of the particles re-seeded from the silhouette in "
           "each frame the track is LOST (0: no re-acquisition)");
+ABSL_FLAG(double, lost_below, 0.45,
+          "track: confidence under which a frame counts as bad (LOST after "
+          "4 in a row)");
+ABSL_FLAG(double, good_above, 0.6,
+          "track: confidence at which a frame counts as good (TRACKING after "
+          "8 in a row)");
 ABSL_FLAG(double, ground_slack_mm, 500,
           "track: how far (mm) beyond the silhouette's foot point on the "
           "floor the pelvis may be (ICPF's ground bound)");
@@ -314,6 +320,8 @@ int RunTrackCommand() {
       absl::GetFlag(FLAGS_limb_outside_share);
   o.filter.ground_slack_mm = absl::GetFlag(FLAGS_ground_slack_mm);
   o.reseed_fraction = absl::GetFlag(FLAGS_reseed_fraction);
+  o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);
+  o.monitor.good_above = absl::GetFlag(FLAGS_good_above);
   o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);
   if (absl::Status s = posestream::client::RunTrack(o); !s.ok()) return Fail(s);
   return 0;

@@ -90,6 +90,7 @@ absl::Status RunReplay(const ReplayOptions& o) {
   core::PoseSequence poses;
   core::MetricsAccumulator metrics;
   std::vector<double> latencies, xs, joint_err, latency_series;
+  std::vector<std::string> state_shade;  // red where lost, orange reacquiring
   std::map<int, int> errors_by_code;
   std::string per_frame =
       "frame,joint_error_mm,max_joint_error_mm,position_error_mm,mpjpe_mm,"
@@ -101,6 +102,10 @@ absl::Status RunReplay(const ReplayOptions& o) {
     latencies.push_back(f.latency_ms);
     xs.push_back(static_cast<double>(f.frame_index));
     latency_series.push_back(f.latency_ms);
+    state_shade.push_back(f.estimate.track_state() == v1::LOST ? "#e06666"
+                          : f.estimate.track_state() == v1::REACQUIRING
+                              ? "#f6b26b"
+                              : "");
     if (f.estimate.has_error()) {
       ++errors_by_code[f.estimate.error().code()];
       joint_err.push_back(NAN);
@@ -190,8 +195,13 @@ absl::Status RunReplay(const ReplayOptions& o) {
                 {"p90", absl::StrFormat("%.2f", lat.p90)},
                 {"p99", absl::StrFormat("%.2f", lat.p99)},
                 {"max", absl::StrFormat("%.2f", lat.max)}});
-  report.LinePlot("Joint error per frame", "joint error (mm)", xs,
-                  {{"joint error", joint_err}}, 45);
+  report.Table("Track state (from the image alone)",
+               {{"tracking", absl::StrCat(frames_by_state["tracking"])},
+                {"lost", absl::StrCat(frames_by_state["lost"])},
+                {"reacquiring", absl::StrCat(frames_by_state["reacquiring"])}});
+  report.LinePlot(
+      "Joint error per frame (shaded: red lost, orange reacquiring)",
+      "joint error (mm)", xs, {{"joint error", joint_err}}, 45, state_shade);
   report.LinePlot("Latency per frame", "latency (ms)", xs,
                   {{"latency", latency_series}}, 16.7);
   // A few frames with the truth (green) and the estimate (red) drawn over them.

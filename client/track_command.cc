@@ -77,6 +77,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   config.filter = filter_options;
   config.evidence = o.evidence;
   config.reseed_fraction = o.reseed_fraction;
+  config.monitor = o.monitor;
   if (o.init == "ground_truth")
     config.initial_pose = trial->ground_truth->poses.front();
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> session =

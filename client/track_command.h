@@ -5,6 +5,7 @@
 
 #include "absl/status/status.h"
 #include "core/tracking/particle_filter.h"
+#include "core/tracking/track_quality.h"
 
 namespace posestream::client {
 
@@ -21,6 +22,7 @@ struct TrackCommandOptions {
   std::string constraints = "both";   // both|limb|joint|none (ICPF)
   std::string init = "auto";  // auto|ground_truth
   double reseed_fraction = 0.3;  // core::SessionConfig::reseed_fraction
+  core::TrackMonitor::Options monitor;
   std::string out;
   int max_frames = -1;  // all when < 0
   core::ParticleFilter::Options filter;
