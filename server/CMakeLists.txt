@@ -15,7 +15,7 @@ target_include_directories(posestream_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(posestream_server_lib PRIVATE ${POSESTREAM_WARNINGS})
 target_link_libraries(posestream_server_lib PUBLIC posestream_core posestream_proto posestream_proto_conversion
   posestream_snapshot_proto ZLIB::ZLIB gRPC::grpc++
-  gRPC::grpc++_reflection prometheus-cpp::pull absl::time)
+  gRPC::grpc++_reflection prometheus-cpp::core PkgConfig::MICROHTTPD absl::time)
 
 add_executable(posestream-server server_main.cc)
 target_compile_options(posestream-server PRIVATE ${POSESTREAM_WARNINGS})

@@ -1,11 +1,81 @@
 #include "server/server_metrics.h"
 
+#include <microhttpd.h>
+#include <netdb.h>
+#include <netinet/in.h>
 #include <prometheus/text_serializer.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "server/log.h"
 
 namespace posestream::server {
 namespace {
+
+// The HTTP thread's stack, given explicitly so that it does not depend on the
+// RLIMIT_STACK the process happens to start with. Static TLS comes out of it
+// (68 KiB in the container image); a scrape itself needs a few KiB. Untouched
+// pages cost no memory.
+constexpr size_t kHttpThreadStackBytes = 8 << 20;
+// A scrape is one short request; these bound what idle or hostile clients of
+// the metrics port can hold.
+constexpr unsigned kMaxHttpConnections = 16;
+constexpr unsigned kHttpConnectionTimeoutSeconds = 10;
+
+void LogHttpError(void* /*cls*/, const char* format, va_list args) {
+  char line[512];
+  std::vsnprintf(line, sizeof(line), format, args);
+  absl::string_view message(line);
+  while (!message.empty() && message.back() == '\n') message.remove_suffix(1);
+  LogLine(absl::StrCat("metrics endpoint: ", message));
+}
+
+// Queues a `status` answer with `body` (copied) on `connection`.
+MHD_Result Reply(MHD_Connection* connection, unsigned status,
+                 const std::string& body, const char* content_type) {
+  MHD_Response* response = MHD_create_response_from_buffer(
+      body.size(), const_cast<char*>(body.data()), MHD_RESPMEM_MUST_COPY);
+  if (response == nullptr) return MHD_NO;
+  MHD_add_response_header(response, MHD_HTTP_HEADER_CONTENT_TYPE,
+                          content_type);
+  if (status == MHD_HTTP_METHOD_NOT_ALLOWED)
+    MHD_add_response_header(response, MHD_HTTP_HEADER_ALLOW, "GET, HEAD");
+  const MHD_Result queued = MHD_queue_response(connection, status, response);
+  MHD_destroy_response(response);
+  return queued;
+}
+
+// libmicrohttpd's request handler; `cls` is the ServerMetrics.
+MHD_Result AnswerHttp(void* cls, MHD_Connection* connection, const char* url,
+                      const char* method, const char* /*version*/,
+                      const char* /*upload_data*/,
+                      size_t* /*upload_data_size*/, void** /*state*/) {
+  const absl::string_view m(method);
+  if (m != MHD_HTTP_METHOD_GET && m != MHD_HTTP_METHOD_HEAD)
+    return Reply(connection, MHD_HTTP_METHOD_NOT_ALLOWED, "", "text/plain");
+  if (absl::string_view(url) != "/metrics")
+    return Reply(connection, MHD_HTTP_NOT_FOUND, "not found: try /metrics\n",
+                 "text/plain");
+  return Reply(connection, MHD_HTTP_OK,
+               static_cast<const ServerMetrics*>(cls)->Text(),
+               "text/plain; version=0.0.4; charset=utf-8");
+}
+
+// Resident set size of this process (bytes) from /proc/self/statm, or -1.
+double ResidentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  long size_pages = 0, resident_pages = 0;
+  if (!(statm >> size_pages >> resident_pages)) return -1;
+  return static_cast<double>(resident_pages) * sysconf(_SC_PAGESIZE);
+}
 
 const prometheus::Histogram::BucketBoundaries& LatencyBuckets() {
   // 0.1 ms .. 1 s: a 60 Hz frame has 16.7 ms.
@@ -87,20 +157,66 @@ ServerMetrics::ServerMetrics()
   evidence_ = &latency.Add({{"stage", "evidence"}}, LatencyBuckets());
   filter_ = &latency.Add({{"stage", "filter"}}, LatencyBuckets());
   total_ = &latency.Add({{"stage", "total"}}, LatencyBuckets());
+  // The name Prometheus' own client libraries give it, so that existing
+  // dashboards and alerts find it.
+  resident_bytes_ = &prometheus::BuildGauge()
+                         .Name("process_resident_memory_bytes")
+                         .Help("Resident memory size of the server process")
+                         .Register(*registry_)
+                         .Add({});
+}
+
+ServerMetrics::~ServerMetrics() = default;
+
+void ServerMetrics::DaemonStop::operator()(MHD_Daemon* daemon) const {
+  MHD_stop_daemon(daemon);
 }
 
 absl::StatusOr<std::unique_ptr<ServerMetrics>> ServerMetrics::Create(
     const std::string& bind) {
   std::unique_ptr<ServerMetrics> m(new ServerMetrics);
-  if (!bind.empty()) {
-    try {
-      m->exposer_ = std::make_unique<prometheus::Exposer>(bind);
-      m->exposer_->RegisterCollectable(m->registry_);
-    } catch (const std::exception& e) {
-      return absl::UnavailableError(
-          absl::StrCat("metrics: cannot serve on ", bind, ": ", e.what()));
-    }
+  if (bind.empty()) return m;
+  const auto error = [&bind](absl::string_view why) {
+    return absl::UnavailableError(
+        absl::StrCat("metrics: cannot serve on ", bind, ": ", why));
+  };
+  // "host:port"; the host may be "[v6]", or empty for every address.
+  const size_t colon = bind.rfind(':');
+  if (colon == std::string::npos) return error("not host:port");
+  std::string host = bind.substr(0, colon);
+  const std::string port = bind.substr(colon + 1);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
+  addrinfo* found = nullptr;
+  if (const int rc = getaddrinfo(host.empty() ? nullptr : host.c_str(),
+                                 port.c_str(), &hints, &found);
+      rc != 0) {
+    return error(gai_strerror(rc));
   }
+  sockaddr_storage address{};
+  std::memcpy(&address, found->ai_addr, found->ai_addrlen);
+  const bool v6 = found->ai_family == AF_INET6;
+  freeaddrinfo(found);
+
+  errno = 0;
+  m->daemon_.reset(MHD_start_daemon(
+      MHD_USE_AUTO_INTERNAL_THREAD | MHD_USE_ERROR_LOG |
+          (v6 ? MHD_USE_IPv6 : 0),
+      /*port=*/0, /*apc=*/nullptr, /*apc_cls=*/nullptr, &AnswerHttp, m.get(),
+      MHD_OPTION_SOCK_ADDR, reinterpret_cast<sockaddr*>(&address),
+      MHD_OPTION_THREAD_STACK_SIZE, kHttpThreadStackBytes,
+      MHD_OPTION_CONNECTION_LIMIT, kMaxHttpConnections,
+      MHD_OPTION_CONNECTION_TIMEOUT, kHttpConnectionTimeoutSeconds,
+      MHD_OPTION_EXTERNAL_LOGGER, &LogHttpError, nullptr, MHD_OPTION_END));
+  if (m->daemon_ == nullptr)
+    return error(errno != 0 ? std::strerror(errno) : "libmicrohttpd refused");
+  const MHD_DaemonInfo* info =
+      MHD_get_daemon_info(m->daemon_.get(), MHD_DAEMON_INFO_BIND_PORT);
+  m->port_ = info != nullptr ? info->port : 0;
   return m;
 }
 
@@ -128,13 +244,10 @@ void ServerMetrics::SetSessionsByTrackState(const std::array<int, 3>& count) {
 }
 void ServerMetrics::SetOpenStreams(int n) { streams_->Set(n); }
 
-int ServerMetrics::port() const {
-  if (!exposer_) return 0;
-  const std::vector<int> ports = exposer_->GetListeningPorts();
-  return ports.empty() ? 0 : ports.front();
-}
+int ServerMetrics::port() const { return port_; }
 
 std::string ServerMetrics::Text() const {
+  resident_bytes_->Set(ResidentBytes());
   return prometheus::TextSerializer().Serialize(registry_->Collect());
 }
 

@@ -2,7 +2,6 @@
 #define POSESTREAM_SERVER_SERVER_METRICS_H_
 
 #include <prometheus/counter.h>
-#include <prometheus/exposer.h>
 #include <prometheus/gauge.h>
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
@@ -14,16 +13,25 @@
 #include "absl/status/statusor.h"
 #include "core/tracking/tracking_session.h"
 
+struct MHD_Daemon;
+
 namespace posestream::server {
 
 // Prometheus metrics of the service, served as text on /metrics when a port is
-// given. Latencies are in seconds, as Prometheus expects.
+// given. Latencies are in seconds, memory in bytes, as Prometheus expects.
+//
+// /metrics is served by libmicrohttpd on one thread of its own with an 8 MiB
+// stack, not by prometheus-cpp's Exposer: the Exposer's civetweb threads have
+// a fixed 100 KiB stack (Debian's build), glibc carves each thread's static
+// TLS out of its stack, and where liblapack.so.3 is OpenBLAS (60 KiB of TLS)
+// a scrape overflowed what was left.
 class ServerMetrics {
  public:
   // `bind` like "0.0.0.0:9100"; empty serves nothing (the metrics are still
   // counted).
   static absl::StatusOr<std::unique_ptr<ServerMetrics>> Create(
       const std::string& bind);
+  ~ServerMetrics();
 
   void RecordFrame(const core::FrameResult& result);
   // `reason` is the gRPC status code's name, e.g. INVALID_ARGUMENT.
@@ -36,13 +44,17 @@ class ServerMetrics {
   void SetOpenStreams(int n);
   // The port /metrics is served on, or 0.
   int port() const;
-  // The text exposition, for tests and logs.
+  // The text exposition, for tests and logs; what a scrape gets. The process
+  // memory gauge is read here, so it is as fresh as the scrape.
   std::string Text() const;
 
  private:
+  struct DaemonStop {
+    void operator()(MHD_Daemon* daemon) const;
+  };
+
   ServerMetrics();
   std::shared_ptr<prometheus::Registry> registry_;
-  std::unique_ptr<prometheus::Exposer> exposer_;
   prometheus::Counter* frames_;
   prometheus::Family<prometheus::Counter>* errors_;
   prometheus::Counter* unauthenticated_;
@@ -58,6 +70,10 @@ class ServerMetrics {
   prometheus::Histogram* evidence_;
   prometheus::Histogram* filter_;
   prometheus::Histogram* total_;
+  prometheus::Gauge* resident_bytes_;
+  int port_ = 0;
+  // Last: stopped (its thread joined) before any metric it serves is freed.
+  std::unique_ptr<MHD_Daemon, DaemonStop> daemon_;
 };
 
 }  // namespace posestream::server

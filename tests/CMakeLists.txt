@@ -54,6 +54,7 @@ posestream_test(server/server_test posestream_server_lib posestream_client_lib)
 posestream_test(server/security_test posestream_server_lib posestream_client_lib)
 posestream_test(server/snapshot_test posestream_server_lib)
 posestream_test(server/fault_test posestream_server_lib)
+posestream_test(server/server_metrics_test posestream_server_lib)
 set_tests_properties(humaneva_test silhouette_test cli_test particle_filter_test client_test
   server_test security_test snapshot_test fault_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 
