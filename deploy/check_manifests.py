@@ -39,6 +39,10 @@ ports = {p["name"]: p["containerPort"] for p in server["ports"]}
 for probe in ("readinessProbe", "livenessProbe"):
     need(server[probe]["grpc"]["port"] == ports["grpc"], f"{probe} must check grpc.health.v1 on the gRPC port")
 need(server["resources"]["limits"]["cpu"] == "2", "each replica gets 2 CPUs")
+scrape = sts["spec"]["template"]["metadata"].get("annotations", {})
+need(scrape.get("prometheus.io/scrape") == "true" and scrape.get("prometheus.io/port") == str(ports["metrics"])
+     and scrape.get("prometheus.io/path") == "/metrics",
+     "the pods' prometheus.io annotations must name the metrics port and /metrics")
 svc = objects[("Service", "posestream")]
 need(svc["spec"]["clusterIP"] == "None", "the replicas' Service must be headless")
 need(sts["spec"]["serviceName"] == "posestream", "the StatefulSet must name the headless Service")

@@ -36,13 +36,15 @@ services:
     depends_on:
       prepare:
         condition: service_completed_successfully
+    # The image's entrypoint once the model is there; `command` is its flags.
     entrypoint:
       - /bin/sh
       - -ec
       - |
         until [ -f /models/walking.model ]; do sleep 1; done
-        exec posestream-server --model_dir /models --address 0.0.0.0:50051 \
-          --metrics_port 9100 --max_sessions 16 --shutdown_grace 10s
+        exec posestream-server --model_dir /models --address 0.0.0.0:50051 --metrics_port 9100 "$$@"
+      - posestream-server
+    command: ["--max_sessions", "16", "--shutdown_grace", "10s"]
     ports:
       - "${POSESTREAM_GRPC_PORT:-50051}:50051"
       - "${POSESTREAM_METRICS_PORT:-9100}:9100"

@@ -16,6 +16,12 @@ spec:
   template:
     metadata:
       labels: {app: posestream}
+      # For a Prometheus that discovers pods (deploy/prometheus/prometheus-k8s.yml):
+      # posestream-server's text exposition on the metrics port.
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "9100"
+        prometheus.io/path: /metrics
     spec:
       # Longer than --shutdown_grace: the drain writes every session's snapshot
       # after its streams have stopped.
