@@ -1,5 +1,6 @@
 # posestream: build with the project's own scripts, run with the runtime libraries only.
-#   docker build --network host -f docker/Dockerfile -t posestream .   (podman build works too)
+#   docker build --network host -f docker/Dockerfile -t posestream .
+#   (podman too: podman build --format docker ..., which keeps the HEALTHCHECK)
 #   docker run -p 50051:50051 -p 9100:9100 -v $PWD/models:/models:ro posestream
 #   scripts/container_check   (builds this image, runs docker/compose.yaml, checks it)
 FROM debian:bookworm AS build
