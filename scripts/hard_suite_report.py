@@ -17,6 +17,7 @@ run directories are named <subject>_<action>_<camera>_<algorithm>_<init>_s<seed>
 """
 import argparse
 import csv
+import json
 import os
 import statistics
 
@@ -69,8 +70,8 @@ def measure(run_dir, vis):
     state = {int(r["frame"]): r["track_state"] for r in rows}
     recoveries = []
     for kind, start, visible_again in events_of(vis):
-        if visible_again is None:
-            recoveries.append((kind, start, None))
+        if visible_again is None:  # the video ends before the person is back
+            recoveries.append((kind, start, "ends hidden"))
             continue
         back = next((f for f in sorted(mpjpe) if f >= visible_again and mpjpe[f] < RECOVER_BAR_MM), None)
         recoveries.append((kind, start, None if back is None else back - visible_again))
@@ -132,9 +133,10 @@ def main():
     p.add_argument("--plot_seed", default="1", help="tracker seed whose runs are drawn")
     a = p.parse_args()
     os.makedirs(a.images, exist_ok=True)
-    lines = ["| run | MPJPE (mm) | recovery after each event (frames to < 150 mm once fully visible) "
+    lines = ["| run | joint error (mm) | MPJPE (mm) | recovery after each event (frames to < 150 mm once fully visible) "
              "| longest visible stretch > 150 mm | LOST/REACQ when > 300 mm | TRACKING when < 100 mm |",
-             "|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|"]
+    joint_error = {"ground_truth": [], "auto": []}
     worst_recovery, worst_stretch, flagged, trusted = 0, 0, [], []
     for name in sorted(os.listdir(a.runs)):
         run = os.path.join(a.runs, name)
@@ -143,14 +145,20 @@ def main():
         subject, action, camera = name.split("_")[:3]
         vis = sidecar(a.dataset, subject, action, camera)
         m = measure(run, vis)
+        with open(os.path.join(run, "metrics.json")) as f:
+            je = json.load(f)["joint_error_mm"]["mean"]
+        for init in joint_error:
+            if f"_{init}_" in name:
+                joint_error[init].append(je)
         rec = []
         for kind, start, frames in m["recoveries"]:
             rec.append(f"{kind}@{start}: {'never' if frames is None else frames}")
-            worst_recovery = max(worst_recovery, 10**6 if frames is None else frames)
+            if frames != "ends hidden":
+                worst_recovery = max(worst_recovery, 10**6 if frames is None else frames)
         worst_stretch = max(worst_stretch, m["longest_visible_above"])
         flagged.append(m["flagged"])
         trusted.append(m["trusted"])
-        lines.append(f"| {name} | {m['mpjpe']:.1f} | {', '.join(rec) or '-'} | {m['longest_visible_above']} "
+        lines.append(f"| {name} | {je:.1f} | {m['mpjpe']:.1f} | {', '.join(rec) or '-'} | {m['longest_visible_above']} "
                      f"| {100 * m['flagged']:.0f} % of {m['above']} | {100 * m['trusted']:.0f} % of {m['below']} |")
         if name.endswith(f"_s{a.plot_seed}"):
             plot(name, m, vis, os.path.join(a.images, f"hard_{name}.png"))
@@ -159,6 +167,11 @@ def main():
                  f"longest visible stretch above 150 mm: {worst_stretch} frames (bar 30); "
                  f"frames above 300 mm flagged: worst run {100 * min(flagged):.0f} % (bar 90 %); "
                  f"frames under 100 mm TRACKING: worst run {100 * min(trusted):.0f} % (bar 95 %).")
+    if joint_error["ground_truth"] and joint_error["auto"]:
+        gt, auto = statistics.mean(joint_error["ground_truth"]), statistics.mean(joint_error["auto"])
+        lines.append("")
+        lines.append(f"Mean joint error over these runs: ground-truth start {gt:.1f} mm, auto-initialised "
+                     f"{auto:.1f} mm ({100 * (auto / gt - 1):+.0f} %; bar: within 10 %).")
     text = "\n".join(lines) + "\n"
     if a.doc:
         with open(a.doc, "w") as f:
