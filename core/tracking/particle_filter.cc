@@ -214,9 +214,12 @@ void ParticleFilter::SeedParticle(const Hypothesis& h, double jitter_mm,
                                   Eigen::Ref<Eigen::VectorXd> p) {
   const Dynamics& dyn = model_.dynamics;
   const int d = dims();
+  // The height varies a quarter as much: the pelvis of a walker stays within a
+  // few centimetres of its training height.
   p.segment<3>(kRx) =
       h.root + Eigen::Vector3d(jitter_mm * rng_.Normal(),
-                               jitter_mm * rng_.Normal(), 10 * rng_.Normal());
+                               jitter_mm * rng_.Normal(),
+                               0.25 * jitter_mm * rng_.Normal());
   p.segment<3>(kOx) =
       h.orientation + Eigen::Vector3d(0, 0, jitter_rad * rng_.Normal());
   const Eigen::Vector2d forward = RotationFromOrientation(p.segment<3>(kOx))
