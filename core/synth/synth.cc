@@ -178,17 +178,11 @@ absl::Status GenerateDataset(
     const SceneRenderer scene(*camera, Rng::Derive(o.seed, 300));
     const cv::Size size(camera->width(), camera->height());
 
-    {
-      SynthRng rng(Rng::Derive(o.seed, 400 + ci));
-      const std::string path = BackgroundVideoPath(o.out_dir, cam_name);
-      if (absl::Status s =
-              WriteVideo(path, o.background_frames, size, o.fps, o.jpeg_quality,
-                         [&](int) { return scene.RenderEmpty(rng); });
-          !s.ok()) {
-        return s;
-      }
-      if (progress) progress(path);
-    }
+    if (absl::Status s = internal::WriteBackgroundVideo(
+            o.out_dir, cam_name, ci, o.seed, o.background_frames, o.fps,
+            o.jpeg_quality, scene, progress);
+        !s.ok())
+      return s;
     for (std::size_t ti = 0; ti < trials.size(); ++ti) {
       const Trial& t = trials[ti];
       if (t.number == 3 && !o.training_videos) continue;

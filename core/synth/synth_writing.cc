@@ -4,6 +4,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "core/formats/humaneva.h"
 #include "core/formats/video_writer.h"
 
 namespace posestream::core::internal {
@@ -22,6 +23,22 @@ absl::Status WriteVideo(const std::string& path, int count, cv::Size size,
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat(path, ": ", e.what()));
   }
+  return absl::OkStatus();
+}
+
+absl::Status WriteBackgroundVideo(
+    const std::string& out_dir, const std::string& camera_name,
+    std::size_t camera_index, uint64_t seed, int frames, double fps,
+    int quality, const SceneRenderer& scene,
+    const std::function<void(const std::string&)>& progress) {
+  SynthRng rng(Rng::Derive(seed, 400 + camera_index));
+  const std::string path = BackgroundVideoPath(out_dir, camera_name);
+  const cv::Size size(scene.background().cols, scene.background().rows);
+  if (absl::Status s = WriteVideo(path, frames, size, fps, quality,
+                                  [&](int) { return scene.RenderEmpty(rng); });
+      !s.ok())
+    return s;
+  if (progress) progress(path);
   return absl::OkStatus();
 }
 
