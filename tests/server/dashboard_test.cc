@@ -3,11 +3,8 @@
 // would stay empty without an error. tests/server/dashboard_metrics.py finds
 // the names; this test makes a server whose labelled series exist (frames
 // tracked, one refused) and hands it what the server serves.
-#include <arpa/inet.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +15,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/tracker_server.h"
+#include "tests/server/loopback_http.h"
 #include "tests/server/service_test_data.h"
 
 namespace posestream::server {
@@ -30,22 +28,7 @@ const std::string kDashboard =
 
 // GET http://127.0.0.1:port/metrics; the body, or "" on any failure.
 std::string ScrapeMetrics(int port) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  timeval tv{5, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  std::string out;
-  const std::string req = "GET /metrics HTTP/1.0\r\nHost: localhost\r\n\r\n";
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
-      write(fd, req.data(), req.size()) == static_cast<ssize_t>(req.size())) {
-    char buf[4096];
-    ssize_t n;
-    while ((n = read(fd, buf, sizeof(buf))) > 0) out.append(buf, n);
-  }
-  close(fd);
+  const std::string out = LoopbackGet(port, "/metrics");
   const size_t body = out.find("\r\n\r\n");
   return body == std::string::npos ? "" : out.substr(body + 4);
 }

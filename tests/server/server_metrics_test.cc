@@ -8,15 +8,12 @@
 // scrape).
 #include "server/server_metrics.h"
 
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "tests/server/loopback_http.h"
 
 // OpenBLAS 0.3.21's PT_TLS is 60 KiB; 12 KiB more because the container's
 // server had 68 KiB of static TLS in all. With this much civetweb's threads
@@ -25,27 +22,6 @@ thread_local char emulated_openblas_tls[72 * 1024];
 
 namespace posestream::server {
 namespace {
-
-// `request` to 127.0.0.1:port over a plain socket; the whole answer.
-std::string Http(int port, const std::string& request) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  timeval tv{5, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  std::string out;
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
-      write(fd, request.data(), request.size()) ==
-          static_cast<ssize_t>(request.size())) {
-    char buf[4096];
-    ssize_t n;
-    while ((n = read(fd, buf, sizeof(buf))) > 0) out.append(buf, n);
-  }
-  close(fd);
-  return out;
-}
 
 TEST(ServerMetricsTest, ServesWithLargeStaticTls) {
   emulated_openblas_tls[0] = 1;  // Used, so that no linker drops it.
@@ -56,7 +32,7 @@ TEST(ServerMetricsTest, ServesWithLargeStaticTls) {
   ASSERT_GT((*m)->port(), 0);
   for (const char* version : {"HTTP/1.0", "HTTP/1.1"}) {
     const std::string http =
-        Http((*m)->port(), absl::StrCat("GET /metrics ", version,
+        LoopbackHttp((*m)->port(), absl::StrCat("GET /metrics ", version,
                                         "\r\nHost: localhost\r\n"
                                         "Connection: close\r\n\r\n"));
     EXPECT_NE(http.find(" 200 OK\r\n"), std::string::npos) << http;

@@ -1,11 +1,7 @@
 // The service on a real channel: an in-process server on 127.0.0.1 and a client
 // stub.
-#include <arpa/inet.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -22,35 +18,13 @@
 #include "posestream/v1/tracker.grpc.pb.h"
 #include "proto/proto_conversion.h"
 #include "server/tracker_server.h"
+#include "tests/server/loopback_http.h"
 #include "tests/server/service_test_data.h"
 
 namespace posestream::server {
 namespace {
 
 using std::chrono::milliseconds;
-
-// GET http://127.0.0.1:port/path over a plain socket, with a receive timeout.
-std::string HttpGet(int port, const std::string& path) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  timeval tv{5, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  std::string out;
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0) {
-    const std::string req =
-        "GET " + path + " HTTP/1.0\r\nHost: localhost\r\n\r\n";
-    if (write(fd, req.data(), req.size()) == static_cast<ssize_t>(req.size())) {
-      char buf[4096];
-      ssize_t n;
-      while ((n = read(fd, buf, sizeof(buf))) > 0) out.append(buf, n);
-    }
-  }
-  close(fd);
-  return out;
-}
 
 class ServerTest : public LocalServiceTest {
  protected:
@@ -424,7 +398,7 @@ TEST_F(ServerTest, MetricsAreServedAsPrometheusText) {
       std::string::npos);
   const int port = server_->metrics_port();
   ASSERT_GT(port, 0);
-  const std::string http = HttpGet(port, "/metrics");
+  const std::string http = LoopbackGet(port, "/metrics");
   EXPECT_NE(http.find("200 OK"), std::string::npos) << http.substr(0, 200);
   EXPECT_NE(http.find("posestream_particles_evaluated_total"),
             std::string::npos);
