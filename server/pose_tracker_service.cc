@@ -239,13 +239,14 @@ class TrackReactor final
       wire::FillEstimate(*result, answer);
       answer->SerializeToString(&entry_->last_answer);
       entry_->last_frame_crc = Crc32(frame.jpeg());
-      const int before = entry_->track_state.exchange(
-          static_cast<int>(result->quality.state), std::memory_order_relaxed);
+      // The sessions-by-state gauge reads this without the session's lock; it
+      // is refreshed by the reaper and at create and close, never from here:
+      // counting takes the manager's lock, which is taken before a session's
+      // lock elsewhere (ReapIdle, SaveSnapshots), so doing it while holding the
+      // session's lock could deadlock.
+      entry_->track_state.store(static_cast<int>(result->quality.state),
+                                std::memory_order_relaxed);
       service_->metrics_->RecordFrame(*result);
-      if (before != static_cast<int>(result->quality.state)) {
-        service_->metrics_->SetSessionsByTrackState(
-            service_->sessions_->sessions_by_track_state());
-      }
       service_->sessions_->AfterFrame(*entry_);
     } else {
       answer->set_frame_index(frame.frame_index());

@@ -141,7 +141,8 @@ ServerMetrics::ServerMetrics()
                           .Register(*registry_);
   auto& by_state = prometheus::BuildGauge()
                        .Name("posestream_sessions_by_track_state")
-                       .Help("Sessions by the track state of their last answer")
+                       .Help("Sessions by the track state of their last answer (refreshed "
+                             "at create, close and every reap interval)")
                        .Register(*registry_);
   for (const core::TrackState state :
        {core::TrackState::kTracking, core::TrackState::kLost,

@@ -104,7 +104,8 @@ class SessionManager {
   int RestoreSnapshots();
   int active_sessions() const;
   // Sessions by the track state of their last answer, indexed by
-  // core::TrackState.
+  // core::TrackState. Takes the manager's lock: never call it while holding a
+  // session's lock (the manager's is taken first).
   std::array<int, 3> sessions_by_track_state() const;
   const Options& options() const { return options_; }
 
