@@ -70,6 +70,9 @@ ABSL_FLAG(std::string, action, "Walking", "train, track: action");
 ABSL_FLAG(int, trial, -1,
           "train, track: trial (default 3 for train, 1 for track)");
 ABSL_FLAG(std::string, camera, "C1", "track: camera");
+ABSL_FLAG(int, components, 0,
+          "train: PCA components of the pose space (0: as many as keep 95 % of "
+          "the variance)");
 ABSL_FLAG(double, bounds_margin, 0.02,
           "train: widening of criterion II's learned bounds (box fractions)");
 // track
@@ -84,6 +87,9 @@ ABSL_FLAG(std::string, init, "auto",
           "(the first frame's true pose, for evaluation)");
 ABSL_FLAG(int, max_frames, -1,
           "track: stop after this many video frames (all when < 0)");
+ABSL_FLAG(double, tilt_diffusion_scale, 1.0,
+          "track: multiplies the spread of the body's tilts (drawn from their "
+          "learned distribution each frame)");
 ABSL_FLAG(double, diffusion_scale, 8.0,
           "track: multiplies every dynamics sigma");
 ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
@@ -288,6 +294,7 @@ int RunTrainCommand() {
         absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
   o.out = absl::GetFlag(FLAGS_out);
   o.bounds_margin = absl::GetFlag(FLAGS_bounds_margin);
+  o.components = absl::GetFlag(FLAGS_components);
   if (absl::Status s = posestream::client::RunTrain(o); !s.ok()) return Fail(s);
   return 0;
 }
@@ -311,6 +318,7 @@ int RunTrackCommand() {
   o.filter.num_particles = absl::GetFlag(FLAGS_particles);
   o.filter.seed = absl::GetFlag(FLAGS_seed);
   o.filter.diffusion_scale = absl::GetFlag(FLAGS_diffusion_scale);
+  o.filter.tilt_diffusion_scale = absl::GetFlag(FLAGS_tilt_diffusion_scale);
   o.filter.min_survivors_fraction = absl::GetFlag(FLAGS_min_survivors);
   o.filter.max_extra_rounds = absl::GetFlag(FLAGS_max_extra_rounds);
   o.filter.threads = absl::GetFlag(FLAGS_threads);

@@ -11,6 +11,7 @@
 #include "core/formats/humaneva.h"
 #include "core/support/text_file.h"
 #include "core/tracking/metrics.h"
+#include "core/tracking/representation_floor.h"
 #include "core/tracking/motion_model.h"
 #include "core/tracking/tracking_session.h"
 
@@ -100,13 +101,16 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
                                   : 0;
   core::PoseSequence poses;
   core::MetricsAccumulator metrics;
+  // The best pose the model can express for each true pose: the floor under
+  // the tracker's error.
+  core::MetricsAccumulator floor;
   std::string per_frame =
       "frame,joint_error_mm,max_joint_error_mm,position_error_mm,rot_x_deg,rot_"
       "y_deg,rot_z_deg,mpjpe_mm,"
       "effective_sample_size,particles_evaluated,particles_pruned,extra_rounds,"
       "criteria_fallback,"
       "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms,confidence,"
-      "track_state\n";
+      "track_state,floor_joint_error_mm,floor_max_joint_error_mm\n";
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0,
           evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
@@ -141,6 +145,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
     const core::Joints* truth =
         trial->ground_truth ? trial->ground_truth->Find(f) : nullptr;
     bool limb_ok = false, joint_ok = false;
+    std::string floor_columns = ",,";
     const core::TrackState state = result->quality.state;
     ++frames_by_state[static_cast<int>(state)];
     if (truth) {
@@ -158,6 +163,16 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
         limb_ok = lik.LimbsInside(px, (*session)->last_evidence());
         joint_ok = lik.HeadAndFootInBounds(px, (*session)->last_evidence());
       }
+      absl::StatusOr<core::Joints> best =
+          core::BestExpressiblePose(*model, *truth);
+      if (!best.ok())
+        return absl::Status(best.status().code(),
+                            absl::StrCat("frame ", f, "'s ground truth: ",
+                                         best.status().message()));
+      const core::FrameMeasures fm = core::MeasureFrame(*best, *truth);
+      floor.Add(fm);
+      floor_columns =
+          absl::StrFormat(",%.3f,%.3f", fm.joint_error, fm.max_joint_error);
       ++truth_frames;
       truth_limb += limb_ok;
       truth_joint += joint_ok;
@@ -170,13 +185,13 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       row += ",,,,,,,";
     }
     absl::StrAppendFormat(
-        &row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f,%.4f,%s\n",
+        &row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f,%.4f,%s",
         est.effective_sample_size, est.particles_evaluated,
         est.particles_pruned, est.extra_rounds, est.criteria_fallback,
         truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result->evidence_us,
         1e-3 * result->filter_us, result->quality.confidence,
         core::TrackStateName(state));
-    per_frame += row;
+    per_frame += row + floor_columns + "\n";
   }
   const double loop_s = std::chrono::duration<double>(
                             std::chrono::steady_clock::now() - loop_start)
@@ -210,6 +225,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "\"position_error_mm\": %s,\n"
       "  \"rotation_error_deg\": {\"x\": %s, \"y\": %s, \"z\": %s},\n  "
       "\"mpjpe_mm\": %s,\n"
+      "  \"representation_floor\": {\"joint_error_mm\": %s, "
+      "\"max_joint_error_mm\": %s},\n"
       "  \"per_joint_error_mm\": {%s},\n  \"longest_run_above_150mm\": %d,\n"
       "  \"truth_passes\": {\"limb\": %.4f, \"joint\": %.4f, \"both\": %.4f},\n"
       "  \"particles_evaluated_per_frame\": %.1f,\n  "
@@ -227,7 +244,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       core::MeanStdJson(metrics.MaxJointError()),
       core::MeanStdJson(metrics.PositionError()), core::MeanStdJson(rot[0]),
       core::MeanStdJson(rot[1]), core::MeanStdJson(rot[2]),
-      core::MeanStdJson(metrics.Mpjpe()), joints_json,
+      core::MeanStdJson(metrics.Mpjpe()), core::MeanStdJson(floor.JointError()),
+      core::MeanStdJson(floor.MaxJointError()), joints_json,
       metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint),
       fraction(truth_both), evaluated / frames, pruned / frames,
       frames / loop_s, 1e3 * evidence_s / frames, 1e3 * filter_s / frames,
@@ -240,13 +258,14 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       !s.ok())
     return s;
   std::printf(
-      "%s %s: %d frames, joint error %.1f mm (max %.1f), position %.1f mm, "
+      "%s %s: %d frames, joint error %.1f mm (max %.1f; the model's floor "
+      "%.1f), position %.1f mm, "
       "heading %.1f deg, "
       "truth passes criteria %.1f %%, %.1f frames/s -> %s\n",
       id.Stem().c_str(), core::AlgorithmName(filter_options.algorithm),
       static_cast<int>(poses.size()), metrics.JointError().mean,
-      metrics.MaxJointError().mean, metrics.PositionError().mean, rot[2].mean,
-      100 * fraction(truth_both), frames / loop_s, dir.c_str());
+      metrics.MaxJointError().mean, floor.JointError().mean,
+      metrics.PositionError().mean, rot[2].mean, 100 * fraction(truth_both), frames / loop_s, dir.c_str());
   return absl::OkStatus();
 }
 

@@ -148,7 +148,10 @@ absl::Status RunTrain(const TrainCommandOptions& o) {
     if (!seq.ok()) return seq.status();
     sequences.push_back(std::move(*seq));
   }
-  absl::StatusOr<core::MotionModel> model = core::TrainMotionModel(sequences);
+  core::TrainOptions train;
+  train.components = o.components;
+  absl::StatusOr<core::MotionModel> model =
+      core::TrainMotionModel(sequences, train);
   if (!model.ok()) return model.status();
   if (!o.dataset.empty()) {
     std::vector<double> head, foot;

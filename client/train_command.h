@@ -22,6 +22,7 @@ struct TrainCommandOptions {
   // widened by margin.
   double bounds_quantile = 0.005;
   double bounds_margin = 0.02;
+  int components = 0;  // PCA components (0: the 95 % variance rule)
 };
 
 absl::Status RunTrain(const TrainCommandOptions& options);

@@ -64,7 +64,8 @@ posestream_core_library(evidence
 
 posestream_core_library(tracking
   SOURCES tracking/likelihood.cc tracking/metrics.cc tracking/motion_model.cc
-          tracking/particle_filter.cc tracking/track_quality.cc tracking/tracking_session.cc
+          tracking/particle_filter.cc tracking/representation_floor.cc
+          tracking/track_quality.cc tracking/tracking_session.cc
   USES evidence formats concurrency geometry support)
 
 # The dataset generator stands apart: nothing in the tracker may use it.

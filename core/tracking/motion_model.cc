@@ -128,6 +128,8 @@ absl::Status TrainOptions::Validate() const {
     return Bad("variance_to_keep must be in (0, 1]");
   if (max_dims < 1 || max_dims > kLocalDims)
     return Bad("max_dims must be in 1..42");
+  if (components < 0 || components > kLocalDims)
+    return Bad("components must be in 0..42 (0: by variance_to_keep)");
   if (max_samples < 1 || max_samples > 100000)
     return Bad("max_samples must be in 1..100000");
   return absl::OkStatus();
@@ -172,9 +174,13 @@ absl::StatusOr<MotionModel> TrainMotionModel(
   if (!(total > 0)) return Bad("training poses do not vary");
   int d = 0;
   double kept = 0;
-  while (d < options.max_dims &&
-         (d == 0 || kept / total < options.variance_to_keep))
-    kept += values[d++];
+  if (options.components > 0) {
+    while (d < options.components) kept += values[d++];
+  } else {
+    while (d < options.max_dims &&
+           (d == 0 || kept / total < options.variance_to_keep))
+      kept += values[d++];
+  }
   m.explained_variance = kept / total;
   m.basis = eig.eigenvectors().rowwise().reverse().leftCols(d);
   // A deterministic sign for each component: its largest entry is positive.

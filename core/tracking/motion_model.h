@@ -72,6 +72,9 @@ struct MotionModel {
 struct TrainOptions {
   double variance_to_keep = 0.95;  // d is the smallest that keeps this fraction
   int max_dims = 20;
+  // When > 0, exactly this many components, whatever variance they keep: the
+  // count that tracks best is not the one a variance rule picks.
+  int components = 0;
   int max_samples = 300;  // training poses kept for initialisation
   absl::Status Validate() const;
 };

@@ -51,6 +51,9 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("max_extra_rounds must be in 0..50");
   if (!(diffusion_scale > 0 && diffusion_scale <= 100))
     return absl::InvalidArgumentError("diffusion_scale must be in (0, 100]");
+  if (!(tilt_diffusion_scale >= 0 && tilt_diffusion_scale <= 100))
+    return absl::InvalidArgumentError(
+        "tilt_diffusion_scale must be in [0, 100]");
   if (threads < 1 || threads > 64)
     return absl::InvalidArgumentError("threads must be in 1..64");
   if (pso_iterations < 0 || pso_iterations > 20)
@@ -329,8 +332,11 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
   p(kRz) = std::clamp(p(kRz) + s * dyn.sigma_rz * rng->Normal(),
                       dyn.pelvis_height_min - kPelvisSlack,
                       dyn.pelvis_height_max + kPelvisSlack);
-  p(kOx) = dyn.mu_ox + s * dyn.sigma_ox * rng->Normal();
-  p(kOy) = dyn.mu_oy + s * dyn.sigma_oy * rng->Normal();
+  // The tilts are drawn from their learned distribution of values, not
+  // diffused from the last one: widening it widens the tilts themselves.
+  const double t = options_.tilt_diffusion_scale;
+  p(kOx) = dyn.mu_ox + t * dyn.sigma_ox * rng->Normal();
+  p(kOy) = dyn.mu_oy + t * dyn.sigma_oy * rng->Normal();
   p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + s * dyn.sigma_oz * rng->Normal());
   for (int k = 0; k < d; ++k) {
     const double next =

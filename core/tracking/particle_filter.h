@@ -82,6 +82,12 @@ class ParticleFilter {
     // than that to correct its errors (1 lost the track on the tuning seed, 8
     // did not).
     double diffusion_scale = 8.0;
+    // Multiplies the tilts' spread (ox, oy ~ N(mu, sigma^2), values rather
+    // than changes, so diffusion_scale's reason does not apply). 8 drew tilts
+    // of up to 70 degrees on a walk with a varying trunk lean (sigma 8.7
+    // degrees); 1 lowered the tuning seed's joint error from 26.5 to 19.9 mm
+    // (standard walk) and from 228 to 170 mm (varied walk), docs/TRACKER.md.
+    double tilt_diffusion_scale = 1.0;
     // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
     // weights.
     int pso_iterations = 3;

@@ -1,5 +1,6 @@
 // The client against an in-process server: replay and load, and replay ==
 // track.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -30,12 +31,22 @@ std::string Slurp(const std::string& path) {
 }
 
 // "confidence,state" of every row of a per_frame.csv (its last two columns).
+// The confidence and track_state columns of a per_frame.csv, found by name
+// (track writes more columns than replay).
 std::vector<std::string> QualityColumns(const std::string& csv) {
   std::vector<std::string> out;
+  int confidence = -1, state = -1;
   for (absl::string_view line : absl::StrSplit(csv, '\n', absl::SkipEmpty())) {
     const std::vector<absl::string_view> f = absl::StrSplit(line, ',');
-    if (f.size() < 2) continue;
-    out.push_back(absl::StrCat(f[f.size() - 2], ",", f[f.size() - 1]));
+    if (confidence < 0) {
+      for (int i = 0; i < static_cast<int>(f.size()); ++i) {
+        if (f[i] == "confidence") confidence = i;
+        if (f[i] == "track_state") state = i;
+      }
+      if (confidence < 0 || state < 0) return {"no quality columns"};
+    }
+    if (static_cast<int>(f.size()) <= std::max(confidence, state)) continue;
+    out.push_back(absl::StrCat(f[confidence], ",", f[state]));
   }
   return out;
 }

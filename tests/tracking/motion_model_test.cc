@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "core/support/random.h"
+#include "core/tracking/metrics.h"
+#include "core/tracking/representation_floor.h"
 #include "core/synth/synth_motion.h"
 
 namespace posestream::core {
@@ -79,6 +81,44 @@ TEST(MotionModelTest, ReconstructsTrainingPoses) {
   // mm: keeping 95 % of the variance leaves about a centimetre on average.
   EXPECT_LT(sum / seq.size(), 20);
   EXPECT_LT(worst, 120);
+}
+
+TEST(MotionModelTest, AFixedComponentCountOverridesTheVarianceRule) {
+  const PoseSequence seq = KnownMotion(600, 1.0, 0.01, 0.001, 6);
+  TrainOptions o;
+  o.components = 9;
+  const MotionModel m = *TrainMotionModel({seq}, o);
+  EXPECT_EQ(m.dims(), 9);
+  EXPECT_GT(m.explained_variance, 0.95);
+  o.components = 43;
+  EXPECT_FALSE(TrainMotionModel({seq}, o).ok());
+}
+
+// More components leave less of the truth unexpressed, and the floor is
+// measured with the true root and orientation: an expressible pose is its own
+// best pose.
+TEST(MotionModelTest, TheRepresentationFloorFallsWithMoreComponents) {
+  const PoseSequence train = KnownMotion(600, 1.0, 0.01, 0.001, 6);
+  const PoseSequence test = KnownMotion(200, 1.0, -0.02, 0.002, 7);
+  double floor[2] = {0, 0};
+  const int counts[2] = {2, 12};
+  for (int c = 0; c < 2; ++c) {
+    TrainOptions o;
+    o.components = counts[c];
+    const MotionModel m = *TrainMotionModel({train}, o);
+    for (const Joints& truth : test.poses)
+      floor[c] += MeasureFrame(*BestExpressiblePose(m, truth), truth).joint_error;
+    floor[c] /= test.size();
+  }
+  EXPECT_GT(floor[0], 2 * floor[1]);
+  EXPECT_GT(floor[1], 0);
+
+  const MotionModel m = *TrainMotionModel({train});
+  PoseState s = *StateFromJoints(test.poses[50]);
+  s.local = m.Reconstruct(Eigen::VectorXd::Constant(m.dims(), 1.0));
+  const Joints expressible = JointsFromState(s);
+  const Joints best = *BestExpressiblePose(m, expressible);
+  EXPECT_LT((best - expressible).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 TEST(MotionModelTest, FileRoundTripsAndRefusesDamage) {
