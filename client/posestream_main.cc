@@ -70,6 +70,11 @@ ABSL_FLAG(std::string, action, "Walking", "train, track: action");
 ABSL_FLAG(int, trial, -1,
           "train, track: trial (default 3 for train, 1 for track)");
 ABSL_FLAG(std::string, camera, "C1", "track: camera");
+ABSL_FLAG(bool, repair, false,
+          "train: rebuild the ground truth's impossible joints (a bone far "
+          "from its median, the head below the thorax, a jump no person can "
+          "make) from their parents instead of refusing a file with more than "
+          "1 % such frames");
 ABSL_FLAG(int, components, 0,
           "train: PCA components of the pose space (0: as many as keep 95 % of "
           "the variance)");
@@ -295,6 +300,7 @@ int RunTrainCommand() {
   o.out = absl::GetFlag(FLAGS_out);
   o.bounds_margin = absl::GetFlag(FLAGS_bounds_margin);
   o.components = absl::GetFlag(FLAGS_components);
+  o.repair = absl::GetFlag(FLAGS_repair);
   if (absl::Status s = posestream::client::RunTrain(o); !s.ok()) return Fail(s);
   return 0;
 }

@@ -216,6 +216,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   auto fraction = [truth_frames](int64_t k) {
     return truth_frames ? static_cast<double>(k) / truth_frames : 0.0;
   };
+  int leg_phase_known = 0;
+  metrics.LegPhaseAgreement(&leg_phase_known);
   const std::string json = absl::StrFormat(
       "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": "
       "\"%s\",\n  \"init\": \"%s\",\n"
@@ -227,6 +229,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "\"mpjpe_mm\": %s,\n"
       "  \"representation_floor\": {\"joint_error_mm\": %s, "
       "\"max_joint_error_mm\": %s},\n"
+      "  \"leg_phase\": {\"frames_known\": %d, \"agrees\": %.4f},\n"
       "  \"per_joint_error_mm\": {%s},\n  \"longest_run_above_150mm\": %d,\n"
       "  \"truth_passes\": {\"limb\": %.4f, \"joint\": %.4f, \"both\": %.4f},\n"
       "  \"particles_evaluated_per_frame\": %.1f,\n  "
@@ -245,7 +248,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       core::MeanStdJson(metrics.PositionError()), core::MeanStdJson(rot[0]),
       core::MeanStdJson(rot[1]), core::MeanStdJson(rot[2]),
       core::MeanStdJson(metrics.Mpjpe()), core::MeanStdJson(floor.JointError()),
-      core::MeanStdJson(floor.MaxJointError()), joints_json,
+      core::MeanStdJson(floor.MaxJointError()), leg_phase_known,
+      metrics.LegPhaseAgreement(), joints_json,
       metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint),
       fraction(truth_both), evaluated / frames, pruned / frames,
       frames / loop_s, 1e3 * evidence_s / frames, 1e3 * filter_s / frames,

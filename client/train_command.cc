@@ -8,6 +8,7 @@
 #include "absl/strings/str_join.h"
 #include "core/evidence/image_evidence.h"
 #include "core/formats/humaneva.h"
+#include "core/formats/pose_audit.h"
 #include "core/tracking/likelihood.h"
 #include "core/tracking/motion_model.h"
 
@@ -128,6 +129,44 @@ absl::StatusOr<double> FitShapeScale(const core::MotionModel& model,
   return best_scale;
 }
 
+// Audits one ground-truth file, prints its faults by frame, and refuses it
+// or repairs it; returns the number of joints rebuilt.
+absl::StatusOr<int> AuditTrainingPoses(const std::string& path,
+                                       const TrainCommandOptions& o,
+                                       core::PoseSequence* poses) {
+  const core::PoseAudit audit = core::AuditPoses(*poses);
+  if (audit.faults.empty()) return 0;
+  constexpr std::size_t kShown = 10;
+  for (std::size_t i = 0; i < audit.faults.size() && i < kShown; ++i) {
+    const core::PoseFault& f = audit.faults[i];
+    std::fprintf(stderr, "train: %s frame %lld: %s\n", path.c_str(),
+                 static_cast<long long>(f.frame), f.what.c_str());
+  }
+  if (audit.faults.size() > kShown)
+    std::fprintf(stderr, "train: %s: ... and %zu more faults\n", path.c_str(),
+                 audit.faults.size() - kShown);
+  const std::string summary = absl::StrFormat(
+      "%s: %d of %d frames (%.1f %%) hold poses no person can take", path,
+      audit.frames_failing, audit.frames_checked,
+      100 * audit.share_failing());
+  if (!o.repair) {
+    if (audit.share_failing() > o.max_failing_share) {
+      return absl::FailedPreconditionError(absl::StrFormat(
+          "train: %s (at most %.1f %% allowed); --repair rebuilds the "
+          "failing joints from their parents",
+          summary, 100 * o.max_failing_share));
+    }
+    std::fprintf(stderr, "train: warning: %s; kept as they are\n",
+                 summary.c_str());
+    return 0;
+  }
+  std::vector<core::PoseFault> left;
+  const int rebuilt = core::RepairPoses(poses, audit, &left);
+  std::fprintf(stderr, "train: %s; rebuilt %d joints, %zu faults left\n",
+               summary.c_str(), rebuilt, left.size());
+  return rebuilt;
+}
+
 }  // namespace
 
 absl::Status RunTrain(const TrainCommandOptions& o) {
@@ -143,9 +182,13 @@ absl::Status RunTrain(const TrainCommandOptions& o) {
         "train: bounds quantile must be in [0, 0.5) and margin in [0, 1)");
   }
   std::vector<core::PoseSequence> sequences;
+  int repaired = 0;
   for (const std::string& path : o.ground_truth) {
     absl::StatusOr<core::PoseSequence> seq = core::ReadPoseCsv(path);
     if (!seq.ok()) return seq.status();
+    absl::StatusOr<int> rebuilt = AuditTrainingPoses(path, o, &*seq);
+    if (!rebuilt.ok()) return rebuilt.status();
+    repaired += *rebuilt;
     sequences.push_back(std::move(*seq));
   }
   core::TrainOptions train;
@@ -153,6 +196,21 @@ absl::Status RunTrain(const TrainCommandOptions& o) {
   absl::StatusOr<core::MotionModel> model =
       core::TrainMotionModel(sequences, train);
   if (!model.ok()) return model.status();
+  model->training = absl::StrCat(
+      "motion ", absl::StrJoin(o.ground_truth, ","),
+      repaired ? absl::StrCat(" (", repaired, " joints repaired)") : "",
+      "; images ",
+      o.dataset.empty() ? std::string("none")
+                        : absl::StrCat(o.dataset, " ", o.subject, " ", o.action,
+                                       "_", o.trial, " cameras ",
+                                       absl::StrJoin(o.cameras, ",")));
+  if (o.dataset.empty()) {
+    std::fprintf(stderr,
+                 "train: warning: no --dataset, so no training videos: "
+                 "criterion II keeps default bounds and the body shape is "
+                 "not fitted; such a model tracks far worse (give --dataset "
+                 "ROOT --subject S --cameras C1,...)\n");
+  }
   if (!o.dataset.empty()) {
     std::vector<double> head, foot;
     std::vector<core::Camera> cameras;

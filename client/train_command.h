@@ -23,6 +23,11 @@ struct TrainCommandOptions {
   double bounds_quantile = 0.005;
   double bounds_margin = 0.02;
   int components = 0;  // PCA components (0: the 95 % variance rule)
+  // Ground truth is audited (core/formats/pose_audit.h): a file in which more
+  // than max_failing_share of the frames fail is refused, unless repair
+  // rebuilds the failing joints.
+  double max_failing_share = 0.01;
+  bool repair = false;
 };
 
 absl::Status RunTrain(const TrainCommandOptions& options);

@@ -52,7 +52,8 @@ posestream_core_library(geometry
   LIBS Eigen3::Eigen)
 
 posestream_core_library(formats
-  SOURCES formats/acclaim_mocap.cc formats/humaneva.cc formats/jpeg_decoder.cc formats/pose_csv.cc formats/video_writer.cc
+  SOURCES formats/acclaim_mocap.cc formats/humaneva.cc formats/jpeg_decoder.cc formats/pose_audit.cc
+          formats/pose_csv.cc formats/video_writer.cc
   USES geometry support
   LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio PkgConfig::TURBOJPEG)
 

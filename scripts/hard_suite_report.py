@@ -133,9 +133,9 @@ def main():
     p.add_argument("--plot_seed", default="1", help="tracker seed whose runs are drawn")
     a = p.parse_args()
     os.makedirs(a.images, exist_ok=True)
-    lines = ["| run | joint error (mm) | MPJPE (mm) | recovery after each event (frames to < 150 mm once fully visible) "
+    lines = ["| run | joint error (mm) | floor (mm) | MPJPE (mm) | recovery after each event (frames to < 150 mm once fully visible) "
              "| longest visible stretch > 150 mm | LOST/REACQ when > 300 mm | TRACKING when < 100 mm |",
-             "|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|"]
     joint_error = {"ground_truth": [], "auto": []}
     worst_recovery, worst_stretch, flagged, trusted = 0, 0, [], []
     for name in sorted(os.listdir(a.runs)):
@@ -146,7 +146,9 @@ def main():
         vis = sidecar(a.dataset, subject, action, camera)
         m = measure(run, vis)
         with open(os.path.join(run, "metrics.json")) as f:
-            je = json.load(f)["joint_error_mm"]["mean"]
+            metrics = json.load(f)
+        je = metrics["joint_error_mm"]["mean"]
+        floor = metrics["representation_floor"]["joint_error_mm"]["mean"]
         for init in joint_error:
             if f"_{init}_" in name:
                 joint_error[init].append(je)
@@ -158,7 +160,7 @@ def main():
         worst_stretch = max(worst_stretch, m["longest_visible_above"])
         flagged.append(m["flagged"])
         trusted.append(m["trusted"])
-        lines.append(f"| {name} | {je:.1f} | {m['mpjpe']:.1f} | {', '.join(rec) or '-'} | {m['longest_visible_above']} "
+        lines.append(f"| {name} | {je:.1f} | {floor:.1f} | {m['mpjpe']:.1f} | {', '.join(rec) or '-'} | {m['longest_visible_above']} "
                      f"| {100 * m['flagged']:.0f} % of {m['above']} | {100 * m['trusted']:.0f} % of {m['below']} |")
         if name.endswith(f"_s{a.plot_seed}"):
             plot(name, m, vis, os.path.join(a.images, f"hard_{name}.png"))

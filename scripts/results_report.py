@@ -93,10 +93,13 @@ def main():
              "reported here. Errors are in mm, angles in degrees, mean (standard deviation) over frames.\n")
     L.append("Training: " + train_log.replace("\n", " ") + "\n")
     L.append("## Table 1: joint error (mean over the 14 non-root joints, pelvis-relative)\n")
-    L.append("| camera | " + " | ".join(l for _, l in ALGORITHMS) + " |")
-    L.append("|---|---|---|---|")
+    L.append("The floor is the error of the best pose the model can express (the truth projected onto its pose "
+             "space, with the true root and orientation); the tracker's own share is the rest.\n")
+    L.append("| camera | " + " | ".join(l for _, l in ALGORITHMS) + " | representation floor |")
+    L.append("|---|---|---|---|---|")
     for c in CAMERAS:
-        L.append(f"| {c} | " + " | ".join(ms(m[(c, alg)], "joint_error_mm") for alg, _ in ALGORITHMS) + " |")
+        L.append(f"| {c} | " + " | ".join(ms(m[(c, alg)], "joint_error_mm") for alg, _ in ALGORITHMS)
+                 + f" | {m[(c, 'icpf')]['representation_floor']['joint_error_mm']['mean']:.1f} |")
     L.append("\n## Table 2: per-frame maximum joint error\n")
     L.append("| camera | " + " | ".join(l for _, l in ALGORITHMS) + " |")
     L.append("|---|---|---|---|")

@@ -51,6 +51,14 @@ absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(
     absl::StatusOr<core::MotionModel> m =
         core::LoadMotionModel(e.path().string());
     if (!m.ok()) return m.status();
+    if (!m->LearnedFromImages()) {
+      LogLine(absl::StrCat(
+          "warning: model ", e.path().stem().string(),
+          " was trained from ground truth alone (no training videos): its "
+          "criterion II bounds are defaults and its body shape is unfitted, "
+          "so it tracks far worse; retrain with `posestream train --dataset`",
+          m->training.empty() ? "" : absl::StrCat(" (", m->training, ")")));
+    }
     models[e.path().stem().string()] = std::move(*m);
   }
   return models;

@@ -8,6 +8,16 @@
 
 namespace posestream::core {
 
+namespace {
+
+// How far the left ankle is ahead of the right (mm), along the horizontal
+// forward axis of the truth's hips (left to right hip, turned -90 degrees).
+double LeftFootAhead(const Joints& j, const Eigen::Vector2d& forward) {
+  return (j.col(kLAnkle) - j.col(kRAnkle)).head<2>().dot(forward);
+}
+
+}  // namespace
+
 FrameMeasures MeasureFrame(const Joints& est, const Joints& truth) {
   FrameMeasures m;
   double sum = 0, world = (est.col(kPelvis) - truth.col(kPelvis)).norm();
@@ -23,6 +33,15 @@ FrameMeasures MeasureFrame(const Joints& est, const Joints& truth) {
   m.joint_error = sum / (kNumJoints - 1);
   m.position_error = (est.col(kPelvis) - truth.col(kPelvis)).norm();
   m.mpjpe = world / kNumJoints;
+  const Eigen::Vector2d hips =
+      (truth.col(kRHip) - truth.col(kLHip)).head<2>();
+  if (hips.norm() > 1) {
+    const Eigen::Vector2d forward = Eigen::Vector2d(-hips.y(), hips.x()) /
+                                    hips.norm();
+    const double t = LeftFootAhead(truth, forward);
+    m.leg_phase_known = std::abs(t) > kLegPhaseStrideMm;
+    m.leg_phase_agrees = m.leg_phase_known && t * LeftFootAhead(est, forward) > 0;
+  }
   const absl::StatusOr<PoseState> a = StateFromJoints(est),
                                   b = StateFromJoints(truth);
   if (a.ok() && b.ok()) {
@@ -35,6 +54,16 @@ FrameMeasures MeasureFrame(const Joints& est, const Joints& truth) {
     m.rotation_error_deg.setConstant(std::nan(""));
   }
   return m;
+}
+
+double MetricsAccumulator::LegPhaseAgreement(int* known) const {
+  int n = 0, agree = 0;
+  for (const FrameMeasures& f : frames_) {
+    n += f.leg_phase_known;
+    agree += f.leg_phase_agrees;
+  }
+  if (known) *known = n;
+  return n ? static_cast<double>(agree) / n : 1.0;
 }
 
 std::string MeanStdJson(const MeanStd& m) {

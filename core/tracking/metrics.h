@@ -22,7 +22,16 @@ struct FrameMeasures {
   double mpjpe = 0;  // mean over all 15 joints of the world distance, mm
   std::array<double, kNumJoints - 1>
       per_joint{};  // pelvis-relative error of joints 1..14, mm
+  // The leg phase: in a frame whose true feet are more than
+  // kLegPhaseStrideMm apart along the body's forward axis, whether the
+  // estimate has the same foot ahead. One camera barely tells "left foot
+  // ahead" from "right foot ahead" (they differ in depth), and a swapped
+  // phase costs about 100 mm of joint error with everything else right.
+  bool leg_phase_known = false;
+  bool leg_phase_agrees = false;
 };
+
+inline constexpr double kLegPhaseStrideMm = 250;
 
 FrameMeasures MeasureFrame(const Joints& estimate, const Joints& truth);
 
@@ -48,6 +57,9 @@ class MetricsAccumulator {
   // The longest run of consecutive measured frames whose joint error exceeds
   // `mm`.
   int LongestRunAbove(double mm) const;
+  // The share of the frames whose leg phase is known in which the estimate's
+  // agrees (1 when no frame's is known), and how many frames were known.
+  double LegPhaseAgreement(int* known = nullptr) const;
 
  private:
   template <typename F>

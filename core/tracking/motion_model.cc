@@ -19,6 +19,7 @@ namespace {
 constexpr char kMagic[] = "posestream-motion-model";
 constexpr int kVersion = 1;
 constexpr int kLocalDims = 3 * (kNumJoints - 1);
+constexpr char kDefaultBoundsSource[] = "defaults (not learned from images)";
 // A head-joint-to-ankle distance of 1570 mm belongs to a 1750 mm adult.
 constexpr double kHeightPerHeadAnkle = 1750.0 / 1570.0;
 
@@ -79,6 +80,10 @@ Eigen::VectorXd MotionModel::Coefficients(const LocalJoints& local) const {
 
 void MotionModel::Clamp(Eigen::VectorXd* g) const {
   *g = g->cwiseMax(-g_bound).cwiseMin(g_bound);
+}
+
+bool MotionModel::LearnedFromImages() const {
+  return joint_bounds.source != kDefaultBoundsSource;
 }
 
 absl::Status MotionModel::Validate() const {
@@ -258,7 +263,7 @@ absl::StatusOr<MotionModel> TrainMotionModel(
     m.sample_g.col(s) = g.col(i);
     m.sample_tilt.col(s) = states[i].orientation.head<2>();
   }
-  m.joint_bounds.source = "defaults (not learned from images)";
+  m.joint_bounds.source = std::string(kDefaultBoundsSource);
   if (absl::Status s = m.Validate(); !s.ok()) return s;
   return m;
 }
@@ -294,6 +299,11 @@ std::string SerializeMotionModel(const MotionModel& m) {
   std::string source = b.source;
   std::replace(source.begin(), source.end(), '\n', ' ');
   absl::StrAppend(&out, "joint_bounds_source ", source, "\n");
+  if (!m.training.empty()) {
+    std::string training = m.training;
+    std::replace(training.begin(), training.end(), '\n', ' ');
+    absl::StrAppend(&out, "trained_from ", training, "\n");
+  }
   absl::StrAppend(&out, "samples 1 ", m.sample_g.cols(), "\n");
   AppendRow(&out, "sample_g", m.sample_g.data(),
             static_cast<int>(m.sample_g.size()));
@@ -322,7 +332,7 @@ absl::StatusOr<MotionModel> ParseMotionModel(const std::string& text) {
     return Bad("checksum mismatch: the file is damaged or was edited");
 
   std::map<std::string, std::vector<double>> rows;
-  std::string source;
+  std::string source, training;
   int version = -1;
   int line_no = 0;
   for (absl::string_view line : absl::StrSplit(body, '\n', absl::SkipEmpty())) {
@@ -340,8 +350,8 @@ absl::StatusOr<MotionModel> ParseMotionModel(const std::string& text) {
     }
     const std::size_t space = line.find(' ');
     const std::string key(line.substr(0, space));
-    if (key == "joint_bounds_source") {
-      source = std::string(
+    if (key == "joint_bounds_source" || key == "trained_from") {
+      (key == "trained_from" ? training : source) = std::string(
           space == absl::string_view::npos ? "" : line.substr(space + 1));
       continue;
     }
@@ -434,6 +444,7 @@ absl::StatusOr<MotionModel> ParseMotionModel(const std::string& text) {
   }
   const auto& jb = rows["joint_bounds"];
   m.joint_bounds = JointBounds{jb[0], jb[1], jb[2], jb[3], source};
+  m.training = training;
   m.sample_g = Eigen::Map<Eigen::MatrixXd>(rows["sample_g"].data(), d, s);
   m.sample_tilt =
       Eigen::Map<Eigen::Matrix2Xd>(rows["sample_tilt"].data(), 2, s);

@@ -57,6 +57,14 @@ struct MotionModel {
   Eigen::MatrixXd sample_g;       // d x S: training poses in the PCA space
   Eigen::Matrix2Xd sample_tilt;   // 2 x S: their (ox, oy), rad
   double explained_variance = 0;  // fraction kept by the d components
+  // How the model was trained, in words (the motion files, whether images
+  // were used, repairs); empty in files written before it was recorded.
+  std::string training;
+
+  // Criterion II's bounds and the body shape were fitted to training videos.
+  // Without them the model keeps default bounds and an unfitted shape, and
+  // tracks far worse (232 mm against 35 mm on an unseen walk).
+  bool LearnedFromImages() const;
 
   int dims() const { return static_cast<int>(basis.cols()); }
   // v0 + V g, as 14 body-frame joints (mm).

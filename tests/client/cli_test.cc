@@ -101,5 +101,38 @@ TEST(CliTest, BadInputGetsAClearErrorAndExitCode) {
   EXPECT_NE(r.output.find("--range"), std::string::npos) << r.output;
 }
 
+// HumanEva-I S3's fault (the head marker on the chest in most frames) in a
+// copy of the test dataset's training motion: train names the frames and
+// refuses the file; --repair rebuilds the head and says how many it rebuilt.
+TEST(CliTest, TrainRefusesImpossiblePosesUnlessAskedToRepair) {
+  PoseSequence seq =
+      *ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3));
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    if (i % 3 == 0) continue;
+    seq.poses[i].col(14) =
+        0.7 * seq.poses[i].col(1) + 0.3 * seq.poses[i].col(0);  // head
+  }
+  const std::string csv = testing::TempDir() + "/s3_like.csv";
+  ASSERT_TRUE(WritePoseCsv(csv, seq).ok());
+  const std::string model = testing::TempDir() + "/s3_like.model";
+  std::filesystem::remove(model);
+  CliRun r = Cli("train --ground_truth " + Quote(csv) + " --out " + Quote(model));
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("frame 1: head is"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--repair"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(model));
+
+  r = Cli("train --repair --ground_truth " + Quote(csv) + " --out " +
+          Quote(model));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("rebuilt"), std::string::npos) << r.output;
+  // Trained from motion alone: the warning names what is missing.
+  EXPECT_NE(r.output.find("no --dataset"), std::string::npos) << r.output;
+  std::ifstream in(model);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("trained_from motion"), std::string::npos);
+  EXPECT_NE(text.find("joints repaired"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace posestream::core

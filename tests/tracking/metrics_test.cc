@@ -75,5 +75,33 @@ TEST(MetricsTest, SummariesAndRuns) {
       acc.RotationErrorDeg()[0].mean));  // non-finite frames are left out
 }
 
+// The estimate with the feet swapped along the walk: the phase is known in
+// a frame with a long stride, and disagrees; a standing pose has none.
+TEST(MetricsTest, TellsASwappedLegPhase) {
+  WalkOptions w;
+  w.frames = 120;
+  const std::vector<WalkFrame> walk = *GenerateWalk(w, SynthBody{});
+  MetricsAccumulator right, swapped;
+  for (const WalkFrame& f : walk) {
+    Joints est = f.joints;
+    right.Add(MeasureFrame(est, f.joints));
+    // Mirror the ankles about the pelvis along the walking direction.
+    const Eigen::Vector3d mid = 0.5 * (est.col(kLAnkle) + est.col(kRAnkle));
+    est.col(kLAnkle).swap(est.col(kRAnkle));
+    const Eigen::Vector3d shift = mid - 0.5 * (est.col(kLAnkle) + est.col(kRAnkle));
+    est.col(kLAnkle) += shift;
+    est.col(kRAnkle) += shift;
+    swapped.Add(MeasureFrame(est, f.joints));
+  }
+  int known = 0;
+  EXPECT_EQ(right.LegPhaseAgreement(&known), 1.0);
+  EXPECT_GT(known, 20);
+  EXPECT_LT(swapped.LegPhaseAgreement(), 0.05);
+
+  Joints standing = walk[0].joints;
+  standing.col(kRAnkle) = standing.col(kLAnkle);
+  EXPECT_FALSE(MeasureFrame(standing, standing).leg_phase_known);
+}
+
 }  // namespace
 }  // namespace posestream::core
