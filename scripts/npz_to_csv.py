@@ -58,6 +58,49 @@ def find_chunks(positions, subject, action):
     return chunks
 
 
+PARENTS = [-1, 0, 1, 2, 3, 1, 5, 6, 0, 8, 9, 0, 11, 12, 1]
+
+
+def audit(rows, head_above_thorax=50.0, bone_tolerance=0.25, max_step=250.0):
+    """The checks of posestream train (core/formats/pose_audit.h): bones against their median,
+    the head above the thorax, joints that jump. Returns [(frame, message)]."""
+    if not rows:
+        return []
+    poses = np.array([pose for _, pose in rows])
+    frames = [f for f, _ in rows]
+    rise = poses[:, 14, 2] - poses[:, 1, 2]
+    medians = {}
+    for j in range(1, 15):
+        lengths = np.linalg.norm(poses[:, j] - poses[:, PARENTS[j]], axis=1)
+        if j == 14:
+            lengths = lengths[rise >= head_above_thorax]
+        medians[j] = np.median(lengths) if len(lengths) else 0.0
+    faults, last = [], [None] * 15
+    for i, pose in enumerate(poses):
+        blamed = set()
+        if rise[i] < head_above_thorax:
+            blamed.add(14)
+            faults.append((frames[i], f"head is {rise[i]:.0f} mm above the thorax"))
+        for j in range(1, 15):
+            length = np.linalg.norm(pose[j] - pose[PARENTS[j]])
+            if j not in blamed and medians[j] > 0 and abs(length - medians[j]) > bone_tolerance * medians[j]:
+                blamed.add(j)
+                faults.append((frames[i], f"bone {JOINTS[PARENTS[j]]}-{JOINTS[j]} is {length:.0f} mm, "
+                                          f"the median {medians[j]:.0f} mm"))
+        for j in range(15):
+            if j in blamed or last[j] is None:
+                continue
+            k = last[j]
+            step = np.linalg.norm(pose[j] - poses[k][j])
+            if step > max_step * (frames[i] - frames[k]):
+                blamed.add(j)
+                faults.append((frames[i], f"{JOINTS[j]} moved {step:.0f} mm in {frames[i] - frames[k]} frame(s)"))
+        for j in range(15):
+            if j not in blamed:
+                last[j] = i
+    return faults
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--npz", required=True)
@@ -100,6 +143,13 @@ def main():
         for f, pose in rows:
             out.write(str(f) + "," + ",".join(repr(float(v)) for v in pose.reshape(-1)) + "\n")
     print(f"wrote {len(rows)} frames from {len(chunks)} chunk(s) to {args.out}")
+    faults = audit(rows)
+    for f, what in faults[:10]:
+        print(f"npz_to_csv: {args.out} frame {f}: {what}", file=sys.stderr)
+    if faults:
+        failing = len({f for f, _ in faults})
+        print(f"npz_to_csv: {args.out}: {failing} of {len(rows)} frames hold poses no person can take "
+              f"({len(faults)} faults); posestream train refuses more than 1 % unless --repair", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -36,4 +36,16 @@ with tempfile.TemporaryDirectory() as tmp:
     r = subprocess.run([converter, "--npz", npz, "--subject", "S1", "--action", "Jog 1", "--out", out],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "not in the file" in r.stderr, r.stderr
-print("npz_to_csv: 1 passed, 0 failed")
+    # HumanEva-I S3's fault, the head marker on the chest: reported by frame.
+    stand = np.array([[0, 0, 1.0], [0, 0, 1.5], [-.2, 0, 1.45], [-.25, 0, 1.2], [-.27, 0, .95], [.2, 0, 1.45],
+                      [.25, 0, 1.2], [.27, 0, .95], [-.1, 0, .95], [-.1, 0, .5], [-.1, 0, .08], [.1, 0, .95],
+                      [.1, 0, .5], [.1, 0, .08], [0, 0, 1.72]])
+    walk = np.array([stand + [0, 0.02 * f, 0] for f in range(10)])
+    walk[3:6, 14] = walk[3:6, 1] - [0, 0, 0.1]
+    np.savez(npz, positions_3d={"Validate/S3": {"Walking 1": walk}})
+    r = subprocess.run([converter, "--npz", npz, "--subject", "S3", "--action", "Walking 1", "--out", out],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "frame 3: head is -100 mm above the thorax" in r.stderr, r.stderr
+    assert "3 of 10 frames" in r.stderr and "frame 6:" not in r.stderr, r.stderr
+print("npz_to_csv: 2 passed, 0 failed")
