@@ -32,6 +32,8 @@ find_package(ZLIB REQUIRED)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 # The HTTP server of /metrics (server/server_metrics.cc says why not prometheus-cpp's).
 pkg_check_modules(MICROHTTPD REQUIRED IMPORTED_TARGET libmicrohttpd)
+# The Redis snapshot store's client (server/redis_snapshot_store.cc).
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 add_subdirectory(proto)
 add_subdirectory(core)

@@ -33,7 +33,8 @@ args = server["args"]
 grace = next(int(re.match(r"--shutdown_grace=(\d+)s", a).group(1)) for a in args if a.startswith("--shutdown_grace="))
 need(pod["terminationGracePeriodSeconds"] > grace + 5,
      "terminationGracePeriodSeconds must exceed --shutdown_grace with room for snapshots")
-need("--snapshot_shared" in args and any(a.startswith("--snapshot_dir=") for a in args),
+store = next((a.split("=", 1)[1] for a in args if a.startswith("--snapshot_store=")), None)
+need("--snapshot_shared" in args and (store or any(a.startswith("--snapshot_dir=") for a in args)),
      "replicas need a shared snapshot store")
 ports = {p["name"]: p["containerPort"] for p in server["ports"]}
 for probe in ("readinessProbe", "livenessProbe"):
@@ -50,8 +51,28 @@ pdb = objects[("PodDisruptionBudget", "posestream")]
 need(pdb["spec"]["selector"]["matchLabels"] == sts["spec"]["selector"]["matchLabels"], "the PDB must select the replicas")
 volumes = {v["name"]: v for v in pod["volumes"]}
 need(volumes["models"]["configMap"]["name"] in {n for k, n in objects if k == "ConfigMap"}, "the models ConfigMap is missing")
-pvc = objects[("PersistentVolumeClaim", volumes["snapshots"]["persistentVolumeClaim"]["claimName"])]
-need("ReadWriteMany" in pvc["spec"]["accessModes"], "the snapshot store must be ReadWriteMany")
+if store:
+    # Redis: the URL must name a Service here whose port reaches the Redis pods.
+    url = re.fullmatch(r"redis://([a-z0-9.-]+):(\d+)/(\d+)", store)
+    need(url, f"--snapshot_store={store} is not redis://HOST:PORT/DB")
+    host = url.group(1).split(".")[0] if url else ""
+    redis_svc = objects.get(("Service", host))
+    need(redis_svc, f"--snapshot_store names {host}, which is no Service of deploy/k8s")
+    if redis_svc and url:
+        svc_port = next((p for p in redis_svc["spec"]["ports"] if p["port"] == int(url.group(2))), None)
+        need(svc_port, f"the Service {host} has no port {url.group(2)}")
+        backends = [o for (k, _), o in objects.items() if k == "StatefulSet" and
+                    o["spec"]["selector"]["matchLabels"] == redis_svc["spec"]["selector"]]
+        need(len(backends) == 1, f"the Service {host} must select one Redis StatefulSet")
+        if backends and svc_port:
+            redis = backends[0]["spec"]["template"]["spec"]["containers"][0]
+            need(svc_port["targetPort"] in {p["name"] for p in redis["ports"]},
+                 f"the Service {host}'s targetPort is not a port of its Redis")
+            need("--save" in redis["args"] and "--appendonly" in redis["args"],
+                 "Redis keeps snapshots in memory only (--save '' --appendonly no)")
+else:
+    pvc = objects[("PersistentVolumeClaim", volumes["snapshots"]["persistentVolumeClaim"]["claimName"])]
+    need("ReadWriteMany" in pvc["spec"]["accessModes"], "the snapshot store must be ReadWriteMany")
 
 nginx = (here / "nginx" / "posestream.conf").read_text()
 need("hash $http_x_session_id consistent;" in nginx, "nginx must hash on x-session-id")

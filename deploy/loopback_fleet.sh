@@ -2,7 +2,9 @@
 # Three posestream-server replicas behind nginx on 127.0.0.1, as the Kubernetes
 # deployment runs them (deploy/k8s): consistent hashing on x-session-id, a shared
 # snapshot store (--snapshot_shared, periodic snapshots), graceful drain.
-#   deploy/loopback_fleet.sh DATASET MODEL_FILE
+#   deploy/loopback_fleet.sh [--store dir|redis] DATASET MODEL_FILE
+# --store dir (the default): one snapshot directory all replicas share;
+# --store redis: a redis-server on loopback (--snapshot_store redis://...).
 # Runs `posestream load` with 12 sessions and one `posestream replay` through nginx,
 # checks that every session stayed on one replica, drains (SIGTERM) the replica that
 # holds the replay mid-run, then kills (SIGKILL) another one, and checks that their
@@ -11,6 +13,13 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
+store=dir
+if [ "${1:-}" = "--store" ]; then store="${2:-}"; shift 2 || true; fi
+case "$store" in
+  dir|redis) ;;
+  *) echo "usage: deploy/loopback_fleet.sh [--store dir|redis] DATASET MODEL_FILE" >&2; exit 2 ;;
+esac
+[ $# -eq 2 ] || { echo "usage: deploy/loopback_fleet.sh [--store dir|redis] DATASET MODEL_FILE" >&2; exit 2; }
 dataset="$1"; model="$2"
 cli="$build/client/posestream"
 frames=400; rate=10; sessions=12
@@ -22,10 +31,26 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 base=$((20000 + RANDOM % 20000))
 proxy=$base
 
+if [ "$store" = redis ]; then
+  command -v redis-server >/dev/null || fail "redis-server is not installed (scripts/setup installs it)"
+  redis_port=$((base + 20))
+  mkdir -p "$work/redis"
+  # Hot, expiring state: no persistence, as deploy/k8s/redis.yaml runs it.
+  redis-server --port "$redis_port" --bind 127.0.0.1 --save '' --appendonly no \
+    --dir "$work/redis" --logfile "$work/redis/redis.log" --daemonize no &
+  for _ in $(seq 1 50); do [ "$(redis-cli -p "$redis_port" ping 2>/dev/null)" = PONG ] && break; sleep 0.1; done
+  [ "$(redis-cli -p "$redis_port" ping 2>/dev/null)" = PONG ] || fail "redis-server did not start"
+  store_flags=(--snapshot_store "redis://127.0.0.1:$redis_port/0")
+  store_name="Redis at 127.0.0.1:$redis_port"
+else
+  store_flags=(--snapshot_dir "$work/snapshots")
+  store_name="one shared directory"
+fi
+
 declare -a pids
 for k in 1 2 3; do
   "$build/server/posestream-server" --model_dir "$work/models" --address "127.0.0.1:$((base + k))" \
-    --snapshot_dir "$work/snapshots" --snapshot_shared --snapshot_every_frames 30 \
+    "${store_flags[@]}" --snapshot_shared --snapshot_every_frames 30 \
     --shutdown_grace 3s --metrics_port "$((base + 10 + k))" >"$work/replica$k.log" 2>&1 &
   pids[$k]=$!
 done
@@ -44,8 +69,31 @@ nginx -p "$work/nginx" -c "$work/nginx/nginx.conf" -g 'daemon on;' 2>"$work/ngin
   { cat "$work/nginx/error.log"; fail "nginx did not start"; }
 sleep 0.5
 metric() { curl -s "http://127.0.0.1:$1/metrics" | awk -v m="$2" '$1 == m {print $2}'; }
+# What periodic snapshots cost, from the replicas' posestream_snapshot_seconds:
+# the frame's hand-over to the writer (capture) and the store's write.
+cat >"$work/snapshot_costs.py" <<'PY'
+import re, sys
+sums, counts, errors = {}, {}, 0.0
+for line in sys.stdin:
+    m = re.match(r'posestream_snapshot_seconds_(sum|count)\{phase="(\w+)"\} (\S+)', line)
+    if m:
+        table = sums if m.group(1) == "sum" else counts
+        table[m.group(2)] = table.get(m.group(2), 0.0) + float(m.group(3))
+    m = re.match(r"posestream_snapshot_store_errors_total\{\S*\} (\S+)", line)
+    if m:
+        errors += float(m.group(1))
+mean = {p: sums.get(p, 0.0) / counts[p] if counts.get(p) else float("nan") for p in ("write", "capture")}
+print(f"{sys.argv[1]}: {counts.get('write', 0):.0f} written, {1e3 * mean['write']:.2f} ms each "
+      f"(writer thread), capture {1e6 * mean['capture']:.1f} us each (frame path); per frame at "
+      f"one snapshot every 30: {1e6 * mean['write'] / 30:.0f} us written, "
+      f"{1e6 * mean['capture'] / 30:.2f} us on the frame path; store errors {errors:.0f}")
+PY
+snapshot_costs() {
+  local label="$1"; shift
+  for p in "$@"; do curl -s "http://127.0.0.1:$p/metrics"; done | python3 "$work/snapshot_costs.py" "$label"
+}
 
-echo "topology: client -> nginx 127.0.0.1:$proxy (hash \$http_x_session_id consistent) -> replicas 127.0.0.1:$((base + 1))-$((base + 3)), snapshots in one shared directory"
+echo "topology: client -> nginx 127.0.0.1:$proxy (hash \$http_x_session_id consistent) -> replicas 127.0.0.1:$((base + 1))-$((base + 3)), snapshots in $store_name"
 "$cli" replay --server "127.0.0.1:$proxy" --dataset "$dataset" --camera C1 --model walking \
   --frames "0:$((frames - 1))" --rate "$rate" --out "$work/replay" >"$work/replay.log" 2>&1 &
 replay=$!
@@ -70,6 +118,7 @@ print(f"before the drain: {len(where)} sessions; per replica {dict(sorted(per.it
 sys.exit(0 if all(len(v) == 1 for v in where.values()) and len(where) == 13 else 1)
 PY
 for k in 1 2 3; do echo "   replica $k: posestream_active_sessions $(metric $((base + 10 + k)) posestream_active_sessions)"; done
+snapshot_costs "snapshots before the drain ($store)" $((base + 11)) $((base + 12)) $((base + 13))
 victim=$(grep -l "stream opened on session replay-" "$work"/before?.log | head -1 | sed 's/.*before\([0-9]\)\.log/\1/')
 [ -n "$victim" ] || fail "the replay's replica was not found"
 held=$(grep -c "stream opened on session" "$work/before$victim.log")
@@ -92,6 +141,12 @@ fi
 wait "$load" || true
 wait "$replay" || true
 
+for k in 1 2 3; do
+  [ "$k" = "$victim" ] || [ "$k" = "$crashed" ] || snapshot_costs "snapshots on the survivor, replica $k ($store)" $((base + 10 + k))
+done
+if [ "$store" = redis ]; then
+  echo "keys left in Redis after the clients closed their sessions: $(redis-cli -p "$redis_port" dbsize)"
+fi
 handovers=0  # every restore of a session by another replica, in all logs
 for k in 1 2 3; do
   n=$(grep -c "restored at frame" "$work/replica$k.log" || true)

@@ -16,7 +16,7 @@ FROM debian:bookworm-slim AS runtime
 RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libgrpc++1.51 libprotobuf32 libabsl20220623 libturbojpeg0 \
       libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 libopencv-videoio406 \
-      libprometheus-cpp-core1.0 libmicrohttpd12 \
+      libprometheus-cpp-core1.0 libmicrohttpd12 libhiredis0.14 \
     && rm -rf /var/lib/apt/lists/* \
     && useradd --system --uid 10001 --home-dir /nonexistent --shell /usr/sbin/nologin posestream \
     && mkdir -p /models /data \

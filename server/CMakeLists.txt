@@ -1,11 +1,14 @@
 # The tracking service: sessions, limits, the gRPC service, and posestream-server.
 add_library(posestream_server_lib
+  directory_snapshot_store.cc
   log.cc
   pose_tracker_service.cc
   process_memory.cc
+  redis_snapshot_store.cc
   server_metrics.cc
   session_manager.cc
   session_snapshot.cc
+  snapshot_writer.cc
   status_mapping.cc
   token_authenticator.cc
   tracker_server.cc
@@ -15,7 +18,7 @@ target_include_directories(posestream_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(posestream_server_lib PRIVATE ${POSESTREAM_WARNINGS})
 target_link_libraries(posestream_server_lib PUBLIC posestream_core posestream_proto posestream_proto_conversion
   posestream_snapshot_proto ZLIB::ZLIB gRPC::grpc++
-  gRPC::grpc++_reflection prometheus-cpp::core PkgConfig::MICROHTTPD absl::time)
+  gRPC::grpc++_reflection prometheus-cpp::core PkgConfig::MICROHTTPD PkgConfig::HIREDIS absl::time)
 
 add_executable(posestream-server server_main.cc)
 target_compile_options(posestream-server PRIVATE ${POSESTREAM_WARNINGS})

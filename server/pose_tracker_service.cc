@@ -247,7 +247,7 @@ class TrackReactor final
       entry_->track_state.store(static_cast<int>(result->quality.state),
                                 std::memory_order_relaxed);
       service_->metrics_->RecordFrame(*result);
-      service_->sessions_->AfterFrame(*entry_);
+      service_->sessions_->AfterFrame(entry_);
     } else {
       answer->set_frame_index(frame.frame_index());
       const grpc::Status s = ToGrpcStatus(result.status());

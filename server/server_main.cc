@@ -42,10 +42,21 @@ ABSL_FLAG(int, max_pending_creates, 8,
 ABSL_FLAG(std::string, snapshot_dir, "",
           "directory for session snapshots: written on SIGTERM (drain), "
           "restored at start");
+ABSL_FLAG(std::string, snapshot_store, "",
+          "redis://HOST[:PORT][/DB]: keep session snapshots in Redis instead "
+          "of --snapshot_dir (one key per session, expiring after "
+          "--session_ttl)");
+ABSL_FLAG(std::string, snapshot_key_prefix, "posestream:snapshot:",
+          "with --snapshot_store: a session's key is this prefix + its id");
+ABSL_FLAG(absl::Duration, snapshot_store_timeout, absl::Seconds(2),
+          "with --snapshot_store: the time to connect and for each command");
+ABSL_FLAG(int, snapshot_max_pending, 1024,
+          "sessions whose snapshot may wait for the store at once; more are "
+          "dropped and counted");
 ABSL_FLAG(
     bool, snapshot_shared, false,
-    "the snapshot directory is shared by a fleet: restore a session when a "
-    "call first names it, never all at start");
+    "the snapshot directory or store is shared by a fleet: restore a session "
+    "when a call first names it, never all at start");
 ABSL_FLAG(int, snapshot_every_frames, 0,
           "also snapshot a session every N tracked frames (0: only on drain)");
 ABSL_FLAG(std::string, tls_cert, "",
@@ -94,6 +105,11 @@ int main(int argc, char** argv) {
   o.sessions.max_particles = absl::GetFlag(FLAGS_max_particles);
   o.sessions.session_threads = absl::GetFlag(FLAGS_session_threads);
   o.sessions.snapshot_dir = absl::GetFlag(FLAGS_snapshot_dir);
+  o.sessions.snapshot_store = absl::GetFlag(FLAGS_snapshot_store);
+  o.sessions.snapshot_key_prefix = absl::GetFlag(FLAGS_snapshot_key_prefix);
+  o.sessions.snapshot_store_timeout =
+      absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_snapshot_store_timeout));
+  o.sessions.max_pending_snapshots = absl::GetFlag(FLAGS_snapshot_max_pending);
   o.sessions.snapshot_every_frames = absl::GetFlag(FLAGS_snapshot_every_frames);
   o.sessions.restore_on_start = !absl::GetFlag(FLAGS_snapshot_shared);
   o.sessions.jpeg.max_bytes =

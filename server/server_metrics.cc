@@ -85,6 +85,14 @@ const prometheus::Histogram::BucketBoundaries& LatencyBuckets() {
   return b;
 }
 
+const prometheus::Histogram::BucketBoundaries& SnapshotBuckets() {
+  // 10 us (a frame's hand-over) .. 2.5 s (a few MB to a slow store).
+  static const prometheus::Histogram::BucketBoundaries b = {
+      0.00001, 0.000025, 0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025,
+      0.005,   0.01,     0.025,   0.05,   0.1,     0.25,   0.5,   1.0, 2.5};
+  return b;
+}
+
 }  // namespace
 
 ServerMetrics::ServerMetrics()
@@ -165,6 +173,39 @@ ServerMetrics::ServerMetrics()
                          .Help("Resident memory size of the server process")
                          .Register(*registry_)
                          .Add({});
+  auto& snapshot_seconds =
+      prometheus::BuildHistogram()
+          .Name("posestream_snapshot_seconds")
+          .Help("Per snapshot: the frame's time to hand it to the writer "
+                "(phase capture), the store's time to write it (phase write)")
+          .Register(*registry_);
+  snapshot_capture_ =
+      &snapshot_seconds.Add({{"phase", "capture"}}, SnapshotBuckets());
+  snapshot_write_ =
+      &snapshot_seconds.Add({{"phase", "write"}}, SnapshotBuckets());
+  snapshots_written_ = &prometheus::BuildCounter()
+                            .Name("posestream_snapshots_written_total")
+                            .Help("Session snapshots written to the store")
+                            .Register(*registry_)
+                            .Add({});
+  snapshot_store_errors_ =
+      &prometheus::BuildCounter()
+           .Name("posestream_snapshot_store_errors_total")
+           .Help("Snapshot store calls that failed (the store unreachable or "
+                 "refusing), by op: write, remove, read, dropped")
+           .Register(*registry_);
+  snapshots_refused_ =
+      &prometheus::BuildCounter()
+           .Name("posestream_snapshots_refused_total")
+           .Help("Snapshots refused: damaged, or not fitting this server")
+           .Register(*registry_)
+           .Add({});
+  snapshots_restored_ =
+      &prometheus::BuildCounter()
+           .Name("posestream_snapshots_restored_total")
+           .Help("Sessions resumed from a snapshot (restart or hand-over)")
+           .Register(*registry_)
+           .Add({});
 }
 
 ServerMetrics::~ServerMetrics() = default;
@@ -244,6 +285,20 @@ void ServerMetrics::SetSessionsByTrackState(const std::array<int, 3>& count) {
   for (int i = 0; i < 3; ++i) sessions_by_state_[i]->Set(count[i]);
 }
 void ServerMetrics::SetOpenStreams(int n) { streams_->Set(n); }
+void ServerMetrics::RecordSnapshotCaptured(double seconds) {
+  snapshot_capture_->Observe(seconds);
+}
+void ServerMetrics::RecordSnapshotWritten(double seconds) {
+  snapshots_written_->Increment();
+  snapshot_write_->Observe(seconds);
+}
+void ServerMetrics::RecordSnapshotStoreError(const std::string& op) {
+  snapshot_store_errors_->Add({{"op", op}}).Increment();
+}
+void ServerMetrics::RecordSnapshotRefused() { snapshots_refused_->Increment(); }
+void ServerMetrics::RecordSnapshotRestored() {
+  snapshots_restored_->Increment();
+}
 
 int ServerMetrics::port() const { return port_; }
 

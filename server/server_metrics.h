@@ -42,6 +42,16 @@ class ServerMetrics {
   // order: tracking, lost, reacquiring).
   void SetSessionsByTrackState(const std::array<int, 3>& count);
   void SetOpenStreams(int n);
+  // Snapshots (snapshot_writer.h): the time a frame spent handing its
+  // session's snapshot over, and the store's time to write one (s).
+  void RecordSnapshotCaptured(double seconds);
+  void RecordSnapshotWritten(double seconds);
+  // `op`: write, remove, read, or dropped (the write queue was full).
+  void RecordSnapshotStoreError(const std::string& op);
+  // A snapshot that failed to decode or no longer fits this server.
+  void RecordSnapshotRefused();
+  // A session resumed from a snapshot (a restart or a hand-over).
+  void RecordSnapshotRestored();
   // The port /metrics is served on, or 0.
   int port() const;
   // The text exposition, for tests and logs; what a scrape gets. The process
@@ -71,6 +81,12 @@ class ServerMetrics {
   prometheus::Histogram* filter_;
   prometheus::Histogram* total_;
   prometheus::Gauge* resident_bytes_;
+  prometheus::Histogram* snapshot_capture_;
+  prometheus::Histogram* snapshot_write_;
+  prometheus::Counter* snapshots_written_;
+  prometheus::Family<prometheus::Counter>* snapshot_store_errors_;
+  prometheus::Counter* snapshots_refused_;
+  prometheus::Counter* snapshots_restored_;
   int port_ = 0;
   // Last: stopped (its thread joined) before any metric it serves is freed.
   std::unique_ptr<MHD_Daemon, DaemonStop> daemon_;

@@ -1,14 +1,14 @@
 #include "server/session_manager.h"
 
-#include <filesystem>
 #include <random>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/formats/jpeg_decoder.h"
-#include "core/support/text_file.h"
 #include "proto/proto_conversion.h"
 #include "server/log.h"
+#include "server/redis_snapshot_store.h"
+#include "server/server_metrics.h"
 #include "server/session_snapshot.h"
 
 namespace posestream::server {
@@ -44,12 +44,53 @@ absl::Status SessionManager::Options::Validate() const {
         "snapshot_every_frames must not be negative");
   if (session_threads < 0 || session_threads > 64)
     return absl::InvalidArgumentError("session_threads must be in 0..64");
+  if (!snapshot_dir.empty() && !snapshot_store.empty())
+    return absl::InvalidArgumentError(
+        "give a snapshot directory or a snapshot store, not both");
+  if (!snapshot_store.empty()) {
+    if (absl::StatusOr<RedisAddress> a = ParseRedisUrl(snapshot_store);
+        !a.ok())
+      return a.status();
+  }
+  if (snapshot_key_prefix.size() > 256)
+    return absl::InvalidArgumentError(
+        "snapshot_key_prefix must be at most 256 bytes");
+  if (snapshot_store_timeout.count() < 1 ||
+      snapshot_store_timeout.count() > 600000)
+    return absl::InvalidArgumentError(
+        "snapshot_store_timeout must be in 1 ms..600 s");
+  if (snapshot_drain_timeout.count() < 0)
+    return absl::InvalidArgumentError(
+        "snapshot_drain_timeout must not be negative");
+  if (max_pending_snapshots < 1 || max_pending_snapshots > 1000000)
+    return absl::InvalidArgumentError(
+        "max_pending_snapshots must be in 1..1000000");
   return jpeg.Validate();
 }
 
 SessionManager::SessionManager(const Options& options,
-                               std::map<std::string, core::MotionModel> models)
-    : options_(options), models_(std::move(models)) {}
+                               std::map<std::string, core::MotionModel> models,
+                               ServerMetrics* metrics,
+                               std::unique_ptr<SnapshotStore> store)
+    : options_(options),
+      models_(std::move(models)),
+      metrics_(metrics),
+      store_(std::move(store)) {
+  // A model's fingerprint serializes the whole model: once, not per snapshot.
+  for (const auto& [name, model] : models_)
+    model_crc_[name] = ModelFingerprint(model);
+  if (store_ != nullptr) {
+    SnapshotWriter::Options w;
+    w.max_pending = options_.max_pending_snapshots;
+    writer_ = std::make_unique<SnapshotWriter>(store_.get(), metrics_, w);
+  }
+}
+
+SessionManager::~SessionManager() = default;
+
+std::string SessionManager::snapshot_store_name() const {
+  return store_ != nullptr ? store_->Describe() : "none";
+}
 
 absl::StatusOr<std::unique_ptr<core::TrackingSession>>
 SessionManager::BuildTracker(const v1::CreateSessionRequest& request,
@@ -146,6 +187,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   auto entry = std::make_shared<SessionEntry>();
   entry->request_fingerprint = std::move(fingerprint);
   entry->owner = owner;
+  entry->model_crc = model_crc_.at(request.motion_model());
   entry->algorithm = algorithm;
   entry->tracker = std::move(*tracker);
   entry->last_used = std::chrono::steady_clock::now();
@@ -183,24 +225,64 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Get(
 }
 
 bool SessionManager::RestoreOnUse(const std::string& id) {
-  if (options_.snapshot_dir.empty() || !ValidSessionId(id)) return false;
+  if (writer_ == nullptr || !ValidSessionId(id)) return false;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (sessions_.count(id)) return false;
   }
-  const std::filesystem::path file =
-      std::filesystem::path(options_.snapshot_dir) / (id + ".snapshot");
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) return false;
-  const absl::Status s = RestoreSnapshot(file.string());
-  if (!s.ok()) {
-    LogLine(
-        absl::StrCat("snapshot ", file.string(), " refused: ", s.ToString()));
-    std::filesystem::rename(file, file.string() + ".refused", ec);
+  return RestoreFromStore(id);
+}
+
+absl::StatusOr<std::string> SessionManager::ReadSnapshot(
+    const std::string& id) const {
+  if (std::optional<SnapshotWriter::Pending> p = writer_->Peek(id)) {
+    if (p->removal())
+      return absl::NotFoundError(absl::StrCat("session ", id, " was removed"));
+    return p->encode();
+  }
+  return store_->Get(id);
+}
+
+bool SessionManager::RestoreFromStore(const std::string& id) {
+  absl::StatusOr<std::string> bytes = ReadSnapshot(id);
+  if (!bytes.ok()) {
+    if (absl::IsNotFound(bytes.status())) return false;
+    if (absl::IsResourceExhausted(bytes.status())) {
+      Refuse(id, bytes.status());
+    } else {
+      // The store is unreachable: the session cannot be resumed here now.
+      metrics_->RecordSnapshotStoreError("read");
+      LogLine(absl::StrCat("snapshot of session ", id, " not read: ",
+                           bytes.status().ToString()));
+    }
     return false;
   }
-  std::filesystem::remove(file, ec);
-  return true;
+  const absl::Status s = RestoreSnapshot(id, *bytes);
+  if (s.ok()) {
+    metrics_->RecordSnapshotRestored();
+    writer_->Remove(id);  // taken in: the live session is its truth now
+    return true;
+  }
+  // A concurrent call restored it first.
+  if (absl::IsAlreadyExists(s)) return true;
+  if (absl::IsResourceExhausted(s)) {  // sound, but no room now: keep it
+    LogLine(absl::StrCat("session ", id, " not restored: ", s.ToString()));
+    return false;
+  }
+  Refuse(id, s);
+  return false;
+}
+
+void SessionManager::Refuse(const std::string& id,
+                            const absl::Status& why) const {
+  metrics_->RecordSnapshotRefused();
+  LogLine(absl::StrCat("snapshot of session ", id.substr(0, 128), " in ",
+                       store_->Describe(), " refused: ", why.ToString()));
+  if (const absl::Status s = store_->SetAside(id); !s.ok()) {
+    metrics_->RecordSnapshotStoreError("remove");
+    LogLine(absl::StrCat("refused snapshot of session ", id.substr(0, 128),
+                         " not set aside: ", s.ToString()));
+  }
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Close(
@@ -288,109 +370,111 @@ std::array<int, 3> SessionManager::sessions_by_track_state() const {
   return count;
 }
 
-absl::Status SessionManager::WriteSnapshot(const SessionEntry& entry) const {
-  snapshot::v1::SessionSnapshot s;
-  v1::CreateSessionRequest request;
-  if (!request.ParseFromString(entry.request_fingerprint))
-    return absl::InternalError("session request does not parse");
-  const auto model = models_.find(request.motion_model());
-  if (model == models_.end())
-    return absl::InternalError("session's model is gone");
-  s.set_session_id(entry.id);
-  s.set_owner(entry.owner);
-  s.set_create_request(entry.request_fingerprint);
-  s.set_model_crc32(ModelFingerprint(model->second));
-  s.set_last_answer(entry.last_answer);
-  s.set_last_frame_crc32(entry.last_frame_crc);
-  FillSnapshotState(entry.tracker->ExportState(), &s);
-  return core::WriteTextFile(
-      (std::filesystem::path(options_.snapshot_dir) / (entry.id + ".snapshot"))
-          .string(),
-      EncodeSnapshotFile(s));
+SnapshotWriter::Encoder SessionManager::CaptureSnapshot(
+    const std::shared_ptr<SessionEntry>& entry) const {
+  // What changes with each frame is copied now; what never changes (the id,
+  // owner and request, which with its background JPEGs is most of the bytes)
+  // is read through the entry when the writer encodes.
+  struct Capture {
+    std::shared_ptr<const SessionEntry> entry;
+    std::string last_answer;
+    uint32_t last_frame_crc;
+    core::SessionState state;
+  };
+  auto c = std::make_shared<const Capture>(
+      Capture{entry, entry->last_answer, entry->last_frame_crc,
+              entry->tracker->ExportState()});
+  return [c] {
+    snapshot::v1::SessionSnapshot s;
+    s.set_session_id(c->entry->id);
+    s.set_owner(c->entry->owner);
+    s.set_create_request(c->entry->request_fingerprint);
+    s.set_model_crc32(c->entry->model_crc);
+    s.set_last_answer(c->last_answer);
+    s.set_last_frame_crc32(c->last_frame_crc);
+    FillSnapshotState(c->state, &s);
+    return EncodeSnapshotFile(s);
+  };
 }
 
 void SessionManager::ForgetSnapshot(const std::string& id) const {
-  if (options_.snapshot_dir.empty()) return;
-  std::error_code ec;  // usually there is none to remove
-  std::filesystem::remove(
-      std::filesystem::path(options_.snapshot_dir) / (id + ".snapshot"), ec);
+  if (writer_ != nullptr) writer_->Remove(id);
 }
 
-void SessionManager::AfterFrame(SessionEntry& entry) const {
+void SessionManager::AfterFrame(
+    const std::shared_ptr<SessionEntry>& entry) const {
   const int k = options_.snapshot_every_frames;
-  if (options_.snapshot_dir.empty() || k <= 0 ||
-      entry.tracker->frames_processed() % k != 0)
+  if (writer_ == nullptr || k <= 0 ||
+      entry->tracker->frames_processed() % k != 0)
     return;
-  if (absl::Status s = WriteSnapshot(entry); !s.ok()) {
-    LogLine(absl::StrCat("periodic snapshot of session ", entry.id,
-                         " not written: ", s.ToString()));
-  }
+  const auto start = std::chrono::steady_clock::now();
+  writer_->Write(entry->id, CaptureSnapshot(entry));
+  metrics_->RecordSnapshotCaptured(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count());
+}
+
+int SessionManager::FlushSnapshots(std::chrono::milliseconds timeout) {
+  return writer_ != nullptr ? writer_->Flush(timeout) : 0;
 }
 
 int SessionManager::SaveSnapshots() {
-  if (options_.snapshot_dir.empty()) return 0;
+  if (writer_ == nullptr) return 0;
   std::vector<std::shared_ptr<SessionEntry>> entries;
   {
     std::lock_guard<std::mutex> lock(mu_);
     for (const auto& [id, entry] : sessions_) entries.push_back(entry);
   }
-  int saved = 0;
+  int queued = 0;
   for (const auto& entry : entries) {
-    std::lock_guard<std::mutex> entry_lock(entry->mu);
-    const absl::Status s = WriteSnapshot(*entry);
-    if (s.ok()) {
-      ++saved;
-    } else {
-      LogLine(absl::StrCat("snapshot of session ", entry->id,
-                           " not written: ", s.ToString()));
+    SnapshotWriter::Encoder encode;
+    {
+      std::lock_guard<std::mutex> entry_lock(entry->mu);
+      encode = CaptureSnapshot(entry);
     }
+    if (writer_->Write(entry->id, std::move(encode))) ++queued;
   }
-  return saved;
+  const int left = writer_->Flush(options_.snapshot_drain_timeout);
+  if (left > 0) {
+    LogLine(absl::StrCat(left, " session snapshot(s) not written to ",
+                         store_->Describe(), " within ",
+                         options_.snapshot_drain_timeout.count(),
+                         " ms: those sessions are lost"));
+  }
+  return std::max(0, queued - left);
 }
 
 int SessionManager::RestoreSnapshots() {
-  if (options_.snapshot_dir.empty()) return 0;
-  const std::string& dir = options_.snapshot_dir;
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (e.path().extension() == ".snapshot") files.push_back(e.path());
-  }
-  if (ec) {
-    LogLine(absl::StrCat("snapshot directory ", dir, ": ", ec.message()));
+  if (writer_ == nullptr) return 0;
+  absl::StatusOr<std::vector<std::string>> ids = store_->List();
+  if (!ids.ok()) {
+    metrics_->RecordSnapshotStoreError("read");
+    LogLine(absl::StrCat("snapshots not listed: ", ids.status().ToString()));
     return 0;
   }
-  std::sort(files.begin(), files.end());
   int restored = 0;
-  for (const fs::path& file : files) {
-    const absl::Status s = RestoreSnapshot(file.string());
-    if (s.ok()) {
+  for (const std::string& id : *ids) {
+    if (!ValidSessionId(id)) {
+      Refuse(id, absl::DataLossError("not a valid session id"));
+    } else if (RestoreFromStore(id)) {
       ++restored;
-      fs::remove(file, ec);
-    } else {
-      LogLine(
-          absl::StrCat("snapshot ", file.string(), " refused: ", s.ToString()));
-      fs::rename(file, fs::path(file.string() + ".refused"), ec);
     }
   }
   return restored;
 }
 
-absl::Status SessionManager::RestoreSnapshot(const std::string& path) {
-  absl::StatusOr<std::string> bytes =
-      core::ReadTextFile(path, options_.max_snapshot_bytes);
-  if (!bytes.ok()) return bytes.status();
-  absl::StatusOr<snapshot::v1::SessionSnapshot> s = DecodeSnapshotFile(*bytes);
+absl::Status SessionManager::RestoreSnapshot(const std::string& id,
+                                             const std::string& bytes) {
+  absl::StatusOr<snapshot::v1::SessionSnapshot> s = DecodeSnapshotFile(bytes);
   if (!s.ok()) return s.status();
-  if (!ValidSessionId(s->session_id()))
-    return absl::DataLossError("snapshot: invalid session id");
+  // A snapshot filed under another session's key must not become it.
+  if (s->session_id() != id)
+    return absl::DataLossError("snapshot: it is of another session");
   v1::CreateSessionRequest request;
   if (!request.ParseFromString(s->create_request()))
     return absl::DataLossError("snapshot: the session request does not parse");
-  const auto model = models_.find(request.motion_model());
-  if (model == models_.end() ||
-      ModelFingerprint(model->second) != s->model_crc32()) {
+  const auto model = model_crc_.find(request.motion_model());
+  if (model == model_crc_.end() || model->second != s->model_crc32()) {
     return absl::FailedPreconditionError(
         absl::StrCat("motion model '", request.motion_model().substr(0, 64),
                      "' is missing or not the one the session used"));
@@ -404,7 +488,8 @@ absl::Status SessionManager::RestoreSnapshot(const std::string& path) {
   if (absl::Status st = (*tracker)->RestoreState(*state); !st.ok()) return st;
   auto entry = std::make_shared<SessionEntry>();
   entry->id = s->session_id();
-  entry->owner = s->owner();
+  entry->owner = s->owner();  // its identity goes with it
+  entry->model_crc = s->model_crc32();
   entry->request_fingerprint = s->create_request();
   entry->last_answer = s->last_answer();
   entry->last_frame_crc = s->last_frame_crc32();

@@ -14,15 +14,22 @@
 #include "core/tracking/motion_model.h"
 #include "core/tracking/tracking_session.h"
 #include "posestream/v1/tracker.pb.h"
+#include "server/snapshot_store.h"
+#include "server/snapshot_writer.h"
 
 namespace posestream::server {
 
+class ServerMetrics;
+
 // One client session: its tracker and counters. `mu` guards the tracker; one
-// stream at a time holds `streaming`.
+// stream at a time holds `streaming`. The first four fields never change once
+// the entry is in the manager's map: the snapshot writer reads them without
+// the lock.
 struct SessionEntry {
   std::string id;
   std::string request_fingerprint;  // the CreateSessionRequest, for idempotency
   std::string owner;  // identity of the creator ("" without authentication)
+  uint32_t model_crc = 0;  // ModelFingerprint of its motion model
   // The answer to the last tracked frame (a serialized v1::PoseEstimate),
   // sent again when a client retries that frame after a lost answer.
   std::string last_answer;
@@ -48,13 +55,24 @@ class SessionManager {
     // workers); the service lends them to a session only while fewer
     // sessions are busy than there are workers.
     int session_threads = 1;
-    // Largest snapshot file read back (a session's request with 120
-    // background JPEGs is a few MB).
+    // Largest snapshot read back (a session's request with 120 background
+    // JPEGs is a few MB).
     std::size_t max_snapshot_bytes = 256u << 20;
     // Where sessions are snapshotted (on drain, and every
     // snapshot_every_frames tracked frames when that is not 0) and restored
-    // from at start; empty keeps sessions in memory only.
+    // from: a directory (snapshot_dir) or a Redis server (snapshot_store,
+    // redis://HOST:PORT/DB, keys snapshot_key_prefix + ID that expire after
+    // session_ttl); at most one. Neither keeps sessions in memory only.
     std::string snapshot_dir;
+    std::string snapshot_store;
+    std::string snapshot_key_prefix = "posestream:snapshot:";
+    // Connecting to the store and each of its commands.
+    std::chrono::milliseconds snapshot_store_timeout{2000};
+    // How long a drain waits for its snapshots to be written.
+    std::chrono::milliseconds snapshot_drain_timeout{10000};
+    // Sessions whose snapshot (or removal) may wait for the store at once;
+    // beyond that requests are dropped and counted.
+    int max_pending_snapshots = 1024;
     int snapshot_every_frames = 0;
     // Restore every snapshot at start (a directory of this server's own).
     // Off for a store shared by a fleet, where the files of sessions live on
@@ -65,9 +83,14 @@ class SessionManager {
     absl::Status Validate() const;
   };
 
-  // `models` by name (file name without .model).
+  // `models` by name (file name without .model). `store` (may be null: no
+  // snapshots) is where sessions are snapshotted; `metrics` must outlive the
+  // manager.
   SessionManager(const Options& options,
-                 std::map<std::string, core::MotionModel> models);
+                 std::map<std::string, core::MotionModel> models,
+                 ServerMetrics* metrics,
+                 std::unique_ptr<SnapshotStore> store = nullptr);
+  ~SessionManager();
 
   // Idempotent for an identical request with the same id; ALREADY_EXISTS
   // otherwise.
@@ -90,18 +113,26 @@ class SessionManager {
 
   std::vector<std::string> ModelNames() const;
 
-  // Snapshots (see session_snapshot.h), one file `ID.snapshot` per session
-  // in options.snapshot_dir; all do nothing without one.
-  // Every session (taking each one's lock); returns how many were written
-  // (errors are logged).
+  // Snapshots (see session_snapshot.h), one per session in the store; all do
+  // nothing without one. They are written by a SnapshotWriter, off the
+  // frame's path.
+  // Every session (taking each one's lock), then waits up to
+  // snapshot_drain_timeout for the writes; returns how many were written
+  // (errors are logged and counted).
   int SaveSnapshots();
-  // After a tracked frame, with the entry's lock held: the periodic snapshot.
-  void AfterFrame(SessionEntry& entry) const;
-  // Restores every snapshot in the directory and deletes its file. One that
-  // is damaged or no longer fits (another model, an invalid request) is
-  // logged and renamed to `NAME.refused`; the others are still restored.
+  // After a tracked frame, with the entry's lock held: the periodic snapshot,
+  // handed to the writer.
+  void AfterFrame(const std::shared_ptr<SessionEntry>& entry) const;
+  // Restores every snapshot in the store and removes it. One that is damaged
+  // or no longer fits (another model, an invalid request) is logged, counted
+  // and set aside (SnapshotStore::SetAside); the others are still restored.
   // Returns how many sessions were restored.
   int RestoreSnapshots();
+  // Waits until the writer has nothing pending (or `timeout`); returns how
+  // many snapshots are left unwritten.
+  int FlushSnapshots(std::chrono::milliseconds timeout);
+  bool has_snapshot_store() const { return store_ != nullptr; }
+  std::string snapshot_store_name() const;
   int active_sessions() const;
   // Sessions by the track state of their last answer, indexed by
   // core::TrackState. Takes the manager's lock: never call it while holding a
@@ -110,14 +141,24 @@ class SessionManager {
   const Options& options() const { return options_; }
 
  private:
-  absl::Status RestoreSnapshot(const std::string& path);
-  // Restores session `id` from its snapshot file when it is not live and
-  // the file exists (a hand-over from another replica); true if it did.
+  // Makes session `id` live from its snapshot's bytes.
+  absl::Status RestoreSnapshot(const std::string& id, const std::string& bytes);
+  // Restores session `id` from the store when it is not live and has a
+  // snapshot (a hand-over from another replica); true if it did.
   bool RestoreOnUse(const std::string& id);
+  // Restores `id` from the store; true if the session is live afterwards.
+  bool RestoreFromStore(const std::string& id);
+  // The snapshot of `id` as a reader must see it: the writer's pending one
+  // first, then the store's.
+  absl::StatusOr<std::string> ReadSnapshot(const std::string& id) const;
+  // Logs, counts and sets aside a snapshot that must not be trusted.
+  void Refuse(const std::string& id, const absl::Status& why) const;
   // A closed or reaped session must not come back at the next start.
   void ForgetSnapshot(const std::string& id) const;
-  // Writes the entry's snapshot; the caller holds entry.mu.
-  absl::Status WriteSnapshot(const SessionEntry& entry) const;
+  // The entry's snapshot as the writer will encode it; the caller holds
+  // entry->mu. Copies the tracker's state (tens of kB), not the request.
+  SnapshotWriter::Encoder CaptureSnapshot(
+      const std::shared_ptr<SessionEntry>& entry) const;
   // Validates a request and makes its tracker (decoding the background);
   // the algorithm it asked for goes to `algorithm` when not null.
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> BuildTracker(
@@ -130,6 +171,11 @@ class SessionManager {
 
   Options options_;
   std::map<std::string, core::MotionModel> models_;
+  std::map<std::string, uint32_t> model_crc_;  // ModelFingerprint by name
+  ServerMetrics* const metrics_;
+  // The writer goes first: its thread uses the store.
+  std::unique_ptr<SnapshotStore> store_;
+  std::unique_ptr<SnapshotWriter> writer_;
   mutable std::mutex mu_;
   std::map<std::string, std::shared_ptr<SessionEntry>> sessions_;
   uint64_t next_id_ = 1;

@@ -8,8 +8,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/support/text_file.h"
+#include "server/directory_snapshot_store.h"
 #include "server/log.h"
 #include "server/process_memory.h"
+#include "server/redis_snapshot_store.h"
 
 namespace posestream::server {
 namespace {
@@ -36,6 +38,34 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
         GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   return grpc::SslServerCredentials(ssl);
+}
+
+// The store the options name, or null for none.
+absl::StatusOr<std::unique_ptr<SnapshotStore>> OpenSnapshotStore(
+    const SessionManager::Options& o) {
+  if (!o.snapshot_dir.empty()) {
+    DirectorySnapshotStore::Options d;
+    d.dir = o.snapshot_dir;
+    d.max_bytes = o.max_snapshot_bytes;
+    return DirectorySnapshotStore::Create(d);
+  }
+  if (o.snapshot_store.empty()) return nullptr;
+  RedisSnapshotStore::Options r;
+  r.url = o.snapshot_store;
+  r.key_prefix = o.snapshot_key_prefix;
+  // A snapshot is worth keeping as long as its session would have lived.
+  r.expiry = o.session_ttl;
+  r.timeout = o.snapshot_store_timeout;
+  r.max_bytes = o.max_snapshot_bytes;
+  absl::StatusOr<std::unique_ptr<RedisSnapshotStore>> redis =
+      RedisSnapshotStore::Create(r);
+  if (!redis.ok()) return redis.status();
+  // Not fatal: the server serves without it, and reconnects.
+  const absl::Status up = (*redis)->Ping();
+  LogLine(absl::StrCat("snapshots in ", (*redis)->Describe(), ", keys ",
+                       r.key_prefix, "ID, expiry ", r.expiry.count(), " ms",
+                       up.ok() ? "" : " (not reachable yet)"));
+  return std::unique_ptr<SnapshotStore>(std::move(*redis));
 }
 
 }  // namespace
@@ -93,19 +123,16 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   SessionManager::Options sessions = options.sessions;
   if (sessions.session_threads == 0) sessions.session_threads = workers;
-  if (!sessions.snapshot_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(sessions.snapshot_dir, ec);
-    if (ec)
-      return absl::UnavailableError(absl::StrCat(
-          "snapshot directory ", sessions.snapshot_dir, ": ", ec.message()));
-  }
-  t->sessions_ = std::make_unique<SessionManager>(sessions, std::move(models));
-  t->snapshots_ = !sessions.snapshot_dir.empty();
+  absl::StatusOr<std::unique_ptr<SnapshotStore>> store =
+      OpenSnapshotStore(sessions);
+  if (!store.ok()) return store.status();
+  t->snapshots_ = *store != nullptr;
+  t->sessions_ = std::make_unique<SessionManager>(
+      sessions, std::move(models), t->metrics_.get(), std::move(*store));
   if (t->snapshots_ && sessions.restore_on_start) {
     const int restored = t->sessions_->RestoreSnapshots();
     LogLine(absl::StrCat("restored ", restored, " sessions from ",
-                         sessions.snapshot_dir));
+                         t->sessions_->snapshot_store_name()));
   }
   t->workers_ = std::make_unique<WorkerPool>(workers);
   t->creators_ = std::make_unique<WorkerPool>(1, options.create_nice);

@@ -79,7 +79,7 @@ class TrackerServer {
   TrackerServer() = default;
   void ReapLoop(std::chrono::milliseconds interval);
 
-  bool snapshots_ = false;  // sessions.snapshot_dir is set
+  bool snapshots_ = false;  // sessions have a snapshot store
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<TokenAuthenticator> authenticator_;
   std::unique_ptr<SessionManager> sessions_;

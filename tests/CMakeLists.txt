@@ -53,13 +53,16 @@ posestream_test(client/client_test posestream_client_lib posestream_server_lib)
 posestream_test(server/server_test posestream_server_lib posestream_client_lib)
 posestream_test(server/security_test posestream_server_lib posestream_client_lib)
 posestream_test(server/snapshot_test posestream_server_lib)
+posestream_test(server/snapshot_writer_test posestream_server_lib)
+# Starts redis-server (Debian's package) itself; skipped without it.
+posestream_test(server/redis_snapshot_test posestream_server_lib)
 posestream_test(server/fault_test posestream_server_lib)
 posestream_test(server/server_metrics_test posestream_server_lib)
 # Needs the source tree: it checks deploy/grafana's dashboard against /metrics.
 posestream_test(server/dashboard_test posestream_server_lib posestream_client_lib)
 target_compile_definitions(dashboard_test PRIVATE POSESTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_tests_properties(humaneva_test silhouette_test cli_test particle_filter_test client_test
-  server_test security_test snapshot_test fault_test dashboard_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
+  server_test security_test snapshot_test redis_snapshot_test fault_test dashboard_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 
 add_test(NAME npz_to_csv_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/client/npz_to_csv_test.py $<TARGET_FILE:posestream>

@@ -3,7 +3,11 @@
 apiVersion: kustomize.config.k8s.io/v1beta1
 kind: Kustomization
 resources:
-  - posestream-snapshots-pvc.yaml
+  # The snapshot store. For a shared directory instead (a ReadWriteMany volume):
+  # list posestream-snapshots-pvc.yaml here in place of redis.yaml, and in
+  # posestream-statefulset.yaml replace --snapshot_store with
+  # --snapshot_dir=/snapshots and mount the claim there (the comments show how).
+  - redis.yaml
   - posestream-service.yaml
   - posestream-statefulset.yaml
   - posestream-pdb.yaml

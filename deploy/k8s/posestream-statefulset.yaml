@@ -1,7 +1,8 @@
 # The posestream-server fleet: 3 replicas with stable names (posestream-0..2) that
 # nginx's consistent-hash ring lists through the headless Service. Each replica has
-# 2 CPUs, the motion models from a ConfigMap, and the shared snapshot store (a
-# ReadWriteMany volume) for hand-over. Flags match docker/compose.yaml.
+# 2 CPUs, the motion models from a ConfigMap, and the shared snapshot store for
+# hand-over: Redis (redis.yaml), or a ReadWriteMany volume (see
+# kustomization.yaml). Flags match docker/compose.yaml.
 apiVersion: apps/v1
 kind: StatefulSet
 metadata:
@@ -39,7 +40,8 @@ spec:
           args:
             - --max_sessions=16
             - --shutdown_grace=10s
-            - --snapshot_dir=/snapshots
+            - --snapshot_store=redis://posestream-redis:6379/0
+            # With the ReadWriteMany claim instead: --snapshot_dir=/snapshots
             - --snapshot_shared
             - --snapshot_every_frames=60
           ports:
@@ -61,9 +63,10 @@ spec:
             failureThreshold: 3
           volumeMounts:
             - {name: models, mountPath: /models, readOnly: true}
-            - {name: snapshots, mountPath: /snapshots}
+            # With the ReadWriteMany claim: - {name: snapshots, mountPath: /snapshots}
       volumes:
         - name: models
           configMap: {name: posestream-models}
-        - name: snapshots
-          persistentVolumeClaim: {claimName: posestream-snapshots}
+        # With the ReadWriteMany claim:
+        # - name: snapshots
+        #   persistentVolumeClaim: {claimName: posestream-snapshots}

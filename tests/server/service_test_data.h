@@ -118,6 +118,41 @@ inline void ExpectSame(const v1::PoseEstimate& e, const core::FrameResult& r) {
   }
 }
 
+// Streams frames [from, to) of the test video on session `id` (with
+// `authorization` metadata unless empty) and returns the answers.
+inline std::vector<v1::PoseEstimate> StreamFrames(
+    v1::PoseTracker::Stub& stub, const std::string& id, int from, int to,
+    const std::string& authorization = "") {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+  ctx.AddMetadata("x-session-id", id);
+  if (!authorization.empty()) ctx.AddMetadata("authorization", authorization);
+  auto rw = stub.Track(&ctx);
+  std::vector<v1::PoseEstimate> answers;
+  for (int f = from; f < to; ++f) {
+    v1::Frame frame;
+    frame.set_frame_index(f);
+    frame.set_jpeg(TestData().frames[f]);
+    v1::PoseEstimate e;
+    if (!rw->Write(frame) || !rw->Read(&e)) break;
+    answers.push_back(e);
+  }
+  rw->WritesDone();
+  const grpc::Status st = rw->Finish();
+  EXPECT_TRUE(st.ok()) << st.error_message();
+  return answers;
+}
+
+// Offline() on frames [0, to): what a session that nothing interrupted
+// answers.
+inline std::vector<core::FrameResult> UninterruptedResults(int to) {
+  auto session = Offline();
+  std::vector<core::FrameResult> out;
+  for (int f = 0; f < to; ++f)
+    out.push_back(*session->ProcessJpeg(f, TestData().frames[f]));
+  return out;
+}
+
 // A fixture whose tests talk to a server on a free loopback port that serves
 // the test model, through an insecure channel.
 class LocalServiceTest : public testing::Test {

@@ -51,31 +51,12 @@ class SnapshotTest : public LocalServiceTest {
     r.set_session_id(id);
     return stub_->GetSession(&ctx, r, s).error_code();
   }
-  // Streams frames [from, to) of the test video and returns the answers.
   std::vector<v1::PoseEstimate> Stream(const std::string& id, int from,
                                        int to) {
-    grpc::ClientContext ctx;
-    ctx.AddMetadata("x-session-id", id);
-    auto rw = stub_->Track(&ctx);
-    std::vector<v1::PoseEstimate> answers;
-    for (int f = from; f < to; ++f) {
-      v1::Frame frame;
-      frame.set_frame_index(f);
-      frame.set_jpeg(TestData().frames[f]);
-      v1::PoseEstimate e;
-      if (!rw->Write(frame) || !rw->Read(&e)) break;
-      answers.push_back(e);
-    }
-    rw->WritesDone();
-    EXPECT_TRUE(rw->Finish().ok());
-    return answers;
+    return StreamFrames(*stub_, id, from, to);
   }
   static std::vector<core::FrameResult> Uninterrupted(int to) {
-    auto session = Offline();
-    std::vector<core::FrameResult> out;
-    for (int f = 0; f < to; ++f)
-      out.push_back(*session->ProcessJpeg(f, TestData().frames[f]));
-    return out;
+    return UninterruptedResults(to);
   }
   fs::path dir_;
 };
@@ -92,6 +73,7 @@ TEST_F(SnapshotTest, ARestartedServerContinuesTheSessionExactly) {
   server_.reset();
 
   Start();
+  ASSERT_EQ(server_->sessions().FlushSnapshots(TestDeadline(10)), 0);
   EXPECT_FALSE(fs::exists(dir_ / "persist.snapshot"));  // taken in
   v1::Session s;
   ASSERT_EQ(Get("persist", &s), grpc::StatusCode::OK);
@@ -116,6 +98,7 @@ TEST_F(SnapshotTest, ASharedStoreHandsASessionOverOnFirstUse) {
   const std::vector<v1::PoseEstimate> after = Stream("handed", 20, 40);
   ASSERT_EQ(after.size(), 20u);
   for (int f = 20; f < 40; ++f) ExpectSame(after[f - 20], expected[f]);
+  ASSERT_EQ(server_->sessions().FlushSnapshots(TestDeadline(10)), 0);
   EXPECT_FALSE(fs::exists(dir_ / "handed.snapshot"));  // taken on first use
 }
 
@@ -123,6 +106,8 @@ TEST_F(SnapshotTest, PeriodicSnapshotsBoundWhatACrashLoses) {
   Start(/*every_frames=*/10);
   Create("periodic");
   ASSERT_EQ(Stream("periodic", 0, 25).size(), 25u);
+  // Snapshots are written off the frames' path; wait for the writer.
+  ASSERT_EQ(server_->sessions().FlushSnapshots(TestDeadline(10)), 0);
   // A crash leaves the last periodic snapshot (after frame 19) behind.
   const fs::path file = dir_ / "periodic.snapshot";
   ASSERT_TRUE(fs::exists(file));
@@ -138,11 +123,13 @@ TEST_F(SnapshotTest, PeriodicSnapshotsBoundWhatACrashLoses) {
   ASSERT_EQ(after.size(), 10u);
   for (int f = 20; f < 30; ++f) ExpectSame(after[f - 20], expected[f]);
   // A closed session's snapshot goes with it.
+  ASSERT_EQ(server_->sessions().FlushSnapshots(TestDeadline(10)), 0);
   ASSERT_TRUE(fs::exists(file));  // frame 29 was the 30th: a periodic one
   grpc::ClientContext ctx;
   v1::CloseSessionRequest close;
   close.set_session_id("periodic");
   ASSERT_TRUE(stub_->CloseSession(&ctx, close, &s).ok());
+  ASSERT_EQ(server_->sessions().FlushSnapshots(TestDeadline(10)), 0);
   EXPECT_FALSE(fs::exists(file));
 }
 
