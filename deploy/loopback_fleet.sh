@@ -47,10 +47,13 @@ else
   store_name="one shared directory"
 fi
 
+# All 13 sessions are created at once, and the ring may put 9 or more of them on
+# one replica (the load's ids carry its pid): the default --max_pending_creates 8
+# would refuse one, and posestream load does not retry a refused creation.
 declare -a pids
 for k in 1 2 3; do
   "$build/server/posestream-server" --model_dir "$work/models" --address "127.0.0.1:$((base + k))" \
-    "${store_flags[@]}" --snapshot_shared --snapshot_every_frames 30 \
+    "${store_flags[@]}" --snapshot_shared --snapshot_every_frames 30 --max_pending_creates 16 \
     --shutdown_grace 3s --metrics_port "$((base + 10 + k))" >"$work/replica$k.log" 2>&1 &
   pids[$k]=$!
 done

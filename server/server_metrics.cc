@@ -188,6 +188,12 @@ ServerMetrics::ServerMetrics()
                             .Help("Session snapshots written to the store")
                             .Register(*registry_)
                             .Add({});
+  snapshot_bytes_written_ =
+      &prometheus::BuildCounter()
+           .Name("posestream_snapshot_written_bytes_total")
+           .Help("Bytes of session snapshots written to the store")
+           .Register(*registry_)
+           .Add({});
   snapshot_store_errors_ =
       &prometheus::BuildCounter()
            .Name("posestream_snapshot_store_errors_total")
@@ -288,8 +294,9 @@ void ServerMetrics::SetOpenStreams(int n) { streams_->Set(n); }
 void ServerMetrics::RecordSnapshotCaptured(double seconds) {
   snapshot_capture_->Observe(seconds);
 }
-void ServerMetrics::RecordSnapshotWritten(double seconds) {
+void ServerMetrics::RecordSnapshotWritten(double seconds, std::size_t bytes) {
   snapshots_written_->Increment();
+  snapshot_bytes_written_->Increment(static_cast<double>(bytes));
   snapshot_write_->Observe(seconds);
 }
 void ServerMetrics::RecordSnapshotStoreError(const std::string& op) {

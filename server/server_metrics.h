@@ -7,6 +7,7 @@
 #include <prometheus/registry.h>
 
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -45,7 +46,7 @@ class ServerMetrics {
   // Snapshots (snapshot_writer.h): the time a frame spent handing its
   // session's snapshot over, and the store's time to write one (s).
   void RecordSnapshotCaptured(double seconds);
-  void RecordSnapshotWritten(double seconds);
+  void RecordSnapshotWritten(double seconds, std::size_t bytes);
   // `op`: write, remove, read, or dropped (the write queue was full).
   void RecordSnapshotStoreError(const std::string& op);
   // A snapshot that failed to decode or no longer fits this server.
@@ -84,6 +85,7 @@ class ServerMetrics {
   prometheus::Histogram* snapshot_capture_;
   prometheus::Histogram* snapshot_write_;
   prometheus::Counter* snapshots_written_;
+  prometheus::Counter* snapshot_bytes_written_;
   prometheus::Family<prometheus::Counter>* snapshot_store_errors_;
   prometheus::Counter* snapshots_refused_;
   prometheus::Counter* snapshots_restored_;

@@ -388,12 +388,11 @@ SnapshotWriter::Encoder SessionManager::CaptureSnapshot(
     snapshot::v1::SessionSnapshot s;
     s.set_session_id(c->entry->id);
     s.set_owner(c->entry->owner);
-    s.set_create_request(c->entry->request_fingerprint);
     s.set_model_crc32(c->entry->model_crc);
     s.set_last_answer(c->last_answer);
     s.set_last_frame_crc32(c->last_frame_crc);
     FillSnapshotState(c->state, &s);
-    return EncodeSnapshotFile(s);
+    return EncodeSnapshotFile(s, c->entry->request_fingerprint);
   };
 }
 

@@ -2,7 +2,10 @@
 
 #include <zlib.h>
 
+#include <google/protobuf/io/coded_stream.h>
+
 #include <cstdio>
+#include <cstring>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -27,11 +30,40 @@ uint32_t ModelFingerprint(const core::MotionModel& model) {
 }
 
 std::string EncodeSnapshotFile(const snapshot::v1::SessionSnapshot& snapshot) {
-  std::string payload;
-  snapshot.SerializeToString(&payload);
-  return absl::StrFormat("posestream-snapshot %d %08x %d\n", kSnapshotVersion,
-                         Crc32(payload), payload.size()) +
-         payload;
+  return EncodeSnapshotFile(snapshot, "");
+}
+
+std::string EncodeSnapshotFile(const snapshot::v1::SessionSnapshot& snapshot,
+                               absl::string_view create_request) {
+  using google::protobuf::io::CodedOutputStream;
+  // The request as field 3 after the others: a parser takes fields in any
+  // order. The file is built in one buffer (on some hosts each fresh
+  // megabyte costs more in page faults than in copying).
+  constexpr uint8_t kRequestTag = (3 << 3) | 2;  // field 3, length-delimited
+  const std::size_t rest = snapshot.ByteSizeLong();
+  const std::size_t request_field =
+      create_request.empty()
+          ? 0
+          : 1 + CodedOutputStream::VarintSize64(create_request.size()) +
+                create_request.size();
+  const std::size_t length = rest + request_field;
+  const std::string prefix =
+      absl::StrFormat("posestream-snapshot %d ", kSnapshotVersion);
+  const std::string header =
+      absl::StrFormat("%s%08x %d\n", prefix, 0u, length);
+  std::string file(header.size() + length, '\0');
+  uint8_t* at = reinterpret_cast<uint8_t*>(file.data());
+  std::memcpy(at, header.data(), header.size());
+  at = snapshot.SerializeWithCachedSizesToArray(at + header.size());
+  if (!create_request.empty()) {
+    *at++ = kRequestTag;
+    at = CodedOutputStream::WriteVarint64ToArray(create_request.size(), at);
+    std::memcpy(at, create_request.data(), create_request.size());
+  }
+  const std::string crc = absl::StrFormat(
+      "%08x", Crc32(std::string_view(file).substr(header.size())));
+  file.replace(prefix.size(), crc.size(), crc);
+  return file;
 }
 
 absl::StatusOr<snapshot::v1::SessionSnapshot> DecodeSnapshotFile(

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "core/tracking/motion_model.h"
 #include "core/tracking/tracking_session.h"
 #include "posestream/snapshot/v1/session_snapshot.pb.h"
@@ -20,6 +21,11 @@ namespace posestream::server {
 inline constexpr int kSnapshotVersion = 1;
 
 std::string EncodeSnapshotFile(const snapshot::v1::SessionSnapshot& snapshot);
+// The same file, with the session's request given apart (`snapshot`'s own
+// create_request must be empty): the request is most of the bytes, and is
+// copied once, into the file, instead of into the message first.
+std::string EncodeSnapshotFile(const snapshot::v1::SessionSnapshot& snapshot,
+                               absl::string_view create_request);
 absl::StatusOr<snapshot::v1::SessionSnapshot> DecodeSnapshotFile(
     std::string_view bytes);
 

@@ -94,16 +94,19 @@ void SnapshotWriter::Loop() {
     busy_ = true;
     lock.unlock();
     absl::Status status;
-    const auto start = std::chrono::steady_clock::now();
     if (job.removal()) {
       status = store_->Remove(id);
     } else {
-      status = store_->Put(id, job.encode());
+      // Timed with its encoding: both are the writer's work per snapshot.
+      const auto start = std::chrono::steady_clock::now();
+      const std::string bytes = job.encode();
+      status = store_->Put(id, bytes);
       if (status.ok())
         metrics_->RecordSnapshotWritten(
             std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                           start)
-                .count());
+                .count(),
+            bytes.size());
     }
     if (!status.ok())
       metrics_->RecordSnapshotStoreError(job.removal() ? "remove" : "write");

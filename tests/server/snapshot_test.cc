@@ -193,5 +193,23 @@ TEST(SnapshotFileTest, DecodeNamesWhatIsWrong) {
   EXPECT_FALSE(DecodeSnapshotFile("").ok());
 }
 
+TEST(SnapshotFileTest, ARequestGivenApartMakesTheSameSnapshot) {
+  snapshot::v1::SessionSnapshot s;
+  s.set_session_id("apart");
+  s.set_owner("alice");
+  s.set_last_frame_index(41);
+  s.mutable_filter()->add_particles(0.5);
+  const std::string request(300, 'r');  // a two-byte length
+  snapshot::v1::SessionSnapshot whole = s;
+  whole.set_create_request(request);
+  absl::StatusOr<snapshot::v1::SessionSnapshot> apart =
+      DecodeSnapshotFile(EncodeSnapshotFile(s, request));
+  ASSERT_TRUE(apart.ok()) << apart.status();
+  EXPECT_EQ(apart->create_request(), request);
+  EXPECT_EQ(apart->SerializeAsString(), whole.SerializeAsString());
+  EXPECT_EQ(DecodeSnapshotFile(EncodeSnapshotFile(s, ""))->SerializeAsString(),
+            s.SerializeAsString());
+}
+
 }  // namespace
 }  // namespace posestream::server
