@@ -42,6 +42,7 @@ def quantile(phase, q):
 store, frames = sys.argv[2], int(sys.argv[3])
 cap, wr = sums["capture"] / counts["capture"], sums["write"] / counts["write"]
 print(f"{store:<10} {counts['capture']:>8.0f} {1e6 * cap:>10.1f} {1e6 * quantile('capture', 0.5):>10.0f} "
+      f"{1e6 * quantile('capture', 0.9):>10.0f} "
       f"{counts['write']:>7.0f} {written / counts['write'] / 1e6:>8.2f} {1e3 * wr:>9.2f} "
       f"{1e3 * quantile('write', 0.5):>9.2f} {1e6 * cap / 30:>10.2f} {1e6 * wr / 30:>10.0f}")
 PY
@@ -62,7 +63,7 @@ run() {  # run NAME STORE_FLAGS...
   python3 "$work/costs.py" "$work/$name.metrics" "$name" "$frames"
 }
 
-printf '%-10s %8s %10s %10s %7s %8s %9s %9s %10s %10s\n' store captures capture_us cap_p50_us \
+printf '%-10s %8s %10s %10s %10s %7s %8s %9s %9s %10s %10s\n' store captures capture_us cap_p50_us cap_p90_us \
   writes MB_each write_ms write_p50 frame_us@30 writer_us@30
 run directory --snapshot_dir "$snapdir"
 if command -v redis-server >/dev/null; then

@@ -76,8 +76,13 @@ metric() { curl -s "http://127.0.0.1:$1/metrics" | awk -v m="$2" '$1 == m {print
 # the frame's hand-over to the writer (capture) and the store's write.
 cat >"$work/snapshot_costs.py" <<'PY'
 import re, sys
-sums, counts, errors = {}, {}, 0.0
+buckets, sums, counts, errors = {}, {}, {}, 0.0
 for line in sys.stdin:
+    m = re.match(r"posestream_snapshot_seconds_bucket\{(.*)\} (\S+)", line)
+    if m:
+        labels = dict(re.findall(r'(\w+)="([^"]*)"', m.group(1)))
+        key = (labels["phase"], float(labels["le"]))
+        buckets[key] = buckets.get(key, 0.0) + float(m.group(2))
     m = re.match(r'posestream_snapshot_seconds_(sum|count)\{phase="(\w+)"\} (\S+)', line)
     if m:
         table = sums if m.group(1) == "sum" else counts
@@ -85,11 +90,14 @@ for line in sys.stdin:
     m = re.match(r"posestream_snapshot_store_errors_total\{\S*\} (\S+)", line)
     if m:
         errors += float(m.group(1))
-mean = {p: sums.get(p, 0.0) / counts[p] if counts.get(p) else float("nan") for p in ("write", "capture")}
-print(f"{sys.argv[1]}: {counts.get('write', 0):.0f} written, {1e3 * mean['write']:.2f} ms each "
-      f"(writer thread), capture {1e6 * mean['capture']:.1f} us each (frame path); per frame at "
-      f"one snapshot every 30: {1e6 * mean['write'] / 30:.0f} us written, "
-      f"{1e6 * mean['capture'] / 30:.2f} us on the frame path; store errors {errors:.0f}")
+def mean(p):
+    return sums.get(p, 0.0) / counts[p] if counts.get(p) else float("nan")
+def p50(p):  # a bucket's upper bound
+    b = sorted((le, c) for (phase, le), c in buckets.items() if phase == p)
+    return next((le for le, c in b if b and c >= 0.5 * b[-1][1]), float("nan"))
+print(f"{sys.argv[1]}: {counts.get('write', 0):.0f} written, {1e3 * mean('write'):.1f} ms each "
+      f"(p50 <= {1e3 * p50('write'):g} ms; writer thread); capture {1e6 * mean('capture'):.0f} us each "
+      f"(p50 <= {1e6 * p50('capture'):g} us; frame path); store errors {errors:.0f}")
 PY
 snapshot_costs() {
   local label="$1"; shift

@@ -1,5 +1,8 @@
 #include "server/snapshot_writer.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include "absl/strings/str_cat.h"
 #include "server/log.h"
 
@@ -8,7 +11,16 @@ namespace posestream::server {
 SnapshotWriter::SnapshotWriter(SnapshotStore* store, ServerMetrics* metrics,
                                const Options& options)
     : store_(store), metrics_(metrics), options_(options) {
-  thread_ = std::thread([this] { Loop(); });
+  thread_ = std::thread([this] {
+    // Woken by a frame's request, a normal thread would often preempt that
+    // frame's thread on its own core and encode and write megabytes before
+    // the frame's answer went out (a capture's 90th percentile was 2.5-5 ms
+    // on 2 busy cores). SCHED_BATCH takes no such wake-up preemption, and
+    // still gets its fair share of the cores.
+    sched_param none{};
+    pthread_setschedparam(pthread_self(), SCHED_BATCH, &none);
+    Loop();
+  });
 }
 
 SnapshotWriter::~SnapshotWriter() {
