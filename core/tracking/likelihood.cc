@@ -170,6 +170,29 @@ double Likelihood::HeadAndFootAgreement(const Joints2d& px,
   return std::clamp(1 - outside / margin, 0.0, 1.0);
 }
 
+std::optional<Eigen::Vector3d> Likelihood::SilhouetteFootOnFloor(
+    const ImageEvidence& e) const {
+  if (!e.has_person || e.bounds.y + e.bounds.height >= camera_.height() - 1)
+    return std::nullopt;
+  const Eigen::Vector2d foot(e.bounds.x + 0.5 * e.bounds.width,
+                             e.bounds.y + e.bounds.height - 1);
+  return camera_.IntersectGround(foot, 0.0);
+}
+
+double Likelihood::FootPointAgreement(const Joints& world,
+                                      const ImageEvidence& e, double free_mm,
+                                      double scale_mm) const {
+  const std::optional<Eigen::Vector3d> floor = SilhouetteFootOnFloor(e);
+  if (!floor) return 1;
+  const Eigen::Vector2d c = camera_.centre().head<2>();
+  const int lower =
+      world(2, kLAnkle) < world(2, kRAnkle) ? kLAnkle : kRAnkle;
+  const double off = std::abs((world.col(lower).head<2>() - c).norm() -
+                              (floor->head<2>() - c).norm());
+  const double beyond = std::max(0.0, off - free_mm) / scale_mm;
+  return std::exp(-0.5 * beyond * beyond);
+}
+
 LikelihoodTerms Likelihood::Evaluate(const Joints& world,
                                      const ImageEvidence& e) const {
   return Evaluate(world, e, &scratch_);

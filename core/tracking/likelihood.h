@@ -72,6 +72,21 @@ class Likelihood {
   double HeadAndFootAgreement(const Joints2d& pixels,
                               const ImageEvidence& evidence,
                               double margin = 0.1) const;
+  // Where the silhouette meets the floor (world mm, z = 0): the ray through
+  // the bottom centre of its box. None when the box is cut by the frame's
+  // bottom edge (the feet are not seen) or the ray misses the floor.
+  std::optional<Eigen::Vector3d> SilhouetteFootOnFloor(
+      const ImageEvidence& evidence) const;
+  // In [0, 1]: whether a pose (world mm) stands as far from the camera as the
+  // silhouette's foot point, the one depth cue of a single view. 1 while the
+  // lower ankle's horizontal distance from the camera is within free_mm of
+  // the foot point's, then falling as a Gaussian of width scale_mm; 1 when
+  // the foot point is unknown. The overlap terms cannot see an error along
+  // the camera ray; this can (on the tuning seed's hard suite, 240-450 mm in
+  // the median wrong frame, 80 mm for the truth).
+  double FootPointAgreement(const Joints& world, const ImageEvidence& evidence,
+                            double free_mm = 150,
+                            double scale_mm = 300) const;
   // The bottom layer for a pose (world mm), drawing into the Likelihood's own
   // scratch image (not for concurrent calls).
   LikelihoodTerms Evaluate(const Joints& world,

@@ -300,15 +300,11 @@ void ParticleFilter::SetGroundLimit(const ImageEvidence& e) {
   if (options_.algorithm != Algorithm::kIcpf || !options_.ground_constraint ||
       !e.has_person)
     return;
-  const Camera& camera = likelihood_->camera();
   // A box cut by the frame's bottom edge does not show the feet.
-  if (e.bounds.y + e.bounds.height >= camera.height() - 1) return;
-  const Eigen::Vector2d foot(e.bounds.x + 0.5 * e.bounds.width,
-                             e.bounds.y + e.bounds.height - 1);
   const std::optional<Eigen::Vector3d> ground =
-      camera.IntersectGround(foot, 0.0);
+      likelihood_->SilhouetteFootOnFloor(e);
   if (!ground) return;
-  camera_xy_ = camera.centre().head<2>();
+  camera_xy_ = likelihood_->camera().centre().head<2>();
   ground_limit_mm_ =
       (ground->head<2>() - camera_xy_).norm() + options_.ground_slack_mm;
 }

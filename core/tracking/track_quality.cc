@@ -33,12 +33,14 @@ absl::Status TrackMonitor::Options::Validate() const {
 TrackQuality TrackMonitor::Update(bool has_person, double model_on_silhouette,
                                   double silhouette_covered,
                                   double head_foot_agreement,
-                                  bool criteria_fallback) {
+                                  bool criteria_fallback,
+                                  double depth_agreement) {
   TrackQuality q;
   if (has_person) {
     q.confidence = std::sqrt(std::clamp(model_on_silhouette, 0.0, 1.0) *
                              std::clamp(silhouette_covered, 0.0, 1.0)) *
-                   std::clamp(head_foot_agreement, 0.0, 1.0);
+                   std::clamp(head_foot_agreement, 0.0, 1.0) *
+                   std::clamp(depth_agreement, 0.0, 1.0);
     // No pose the model can express passed the image's criteria: the
     // estimate is a guess even where it overlaps.
     if (criteria_fallback) q.confidence *= 0.5;

@@ -21,8 +21,9 @@ const char* TrackStateName(TrackState state);  // tracking|lost|reacquiring
 struct TrackQuality {
   // In [0, 1]: sqrt(model_on_silhouette * silhouette_covered) of the
   // estimate's rendered body, times its head-and-foot agreement with the
-  // silhouette's box, halved when the criteria found no candidate; 0 when the
-  // frame has no silhouette.
+  // silhouette's box, times its depth's agreement with the silhouette's foot
+  // point, halved when the criteria found no candidate; 0 when the frame has
+  // no silhouette.
   double confidence = 0;
   TrackState state = TrackState::kTracking;
   bool reacquired = false;  // this frame ended a loss (REACQUIRING -> TRACKING)
@@ -55,10 +56,11 @@ class TrackMonitor {
   // `model_on_silhouette` and `silhouette_covered` as in LikelihoodTerms, of
   // the frame's estimate, `head_foot_agreement` as
   // Likelihood::HeadAndFootAgreement; `has_person`: the frame has a
-  // silhouette; `criteria_fallback`: no candidate passed the criteria.
+  // silhouette; `criteria_fallback`: no candidate passed the criteria;
+  // `depth_agreement` as Likelihood::FootPointAgreement.
   TrackQuality Update(bool has_person, double model_on_silhouette,
                       double silhouette_covered, double head_foot_agreement,
-                      bool criteria_fallback);
+                      bool criteria_fallback, double depth_agreement = 1);
 
   const TrackMonitorState& state() const { return state_; }
   void Restore(const TrackMonitorState& state) { state_ = state; }

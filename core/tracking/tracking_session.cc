@@ -209,7 +209,8 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   r.quality = monitor_.Update(
       evidence.has_person, fit.model_on_silhouette, fit.silhouette_covered,
       filter_->likelihood().HeadAndFootAgreement(r.joints_2d, evidence),
-      r.estimate.criteria_fallback);
+      r.estimate.criteria_fallback,
+      filter_->likelihood().FootPointAgreement(r.estimate.joints, evidence));
   r.decode_us = costs.decode_us;
   r.evidence_us = costs.evidence_us;
   r.filter_us = (t2 - t1) / 1000;

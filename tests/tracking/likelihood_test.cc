@@ -117,6 +117,27 @@ TEST_F(LikelihoodTest, CriterionOneRejectsAHandOutsideTheSilhouette) {
       lik_->HeadAndFootInBounds(px, e));  // criterion II does not look at hands
 }
 
+// The overlap barely changes when a pose slides along the camera ray; the
+// silhouette's foot point on the floor does.
+TEST_F(LikelihoodTest, TheFootPointTellsADepthError) {
+  ImageEvidence e = EvidenceOf(pose_);
+  ASSERT_TRUE(lik_->SilhouetteFootOnFloor(e).has_value());
+  EXPECT_GT(lik_->FootPointAgreement(pose_, e), 0.95);
+  Eigen::Vector3d ray = pose_.col(kPelvis) - camera_->centre();
+  ray.z() = 0;
+  ray.normalize();
+  Joints farther = pose_;
+  farther.colwise() += 1000 * ray;  // a metre further along the ray
+  EXPECT_LT(lik_->FootPointAgreement(farther, e), 0.1);
+  Joints nearer = pose_;
+  nearer.colwise() -= 600 * ray;
+  EXPECT_LT(lik_->FootPointAgreement(nearer, e), 0.5);
+  // Feet cut off by the frame's bottom edge: no foot point, no verdict.
+  e.bounds.height = camera_->height() - e.bounds.y;
+  EXPECT_FALSE(lik_->SilhouetteFootOnFloor(e).has_value());
+  EXPECT_EQ(lik_->FootPointAgreement(farther, e), 1.0);
+}
+
 TEST_F(LikelihoodTest, CriterionTwoRejectsAPoseShrunkInsideTheSilhouette) {
   const ImageEvidence e = EvidenceOf(pose_);
   Joints2d px;

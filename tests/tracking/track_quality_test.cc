@@ -15,6 +15,8 @@ TEST(TrackQualityTest, ConfidenceComesFromTheImage) {
   EXPECT_NEAR(m.Update(true, 0.81, 1.0, 1.0, false).confidence, 0.9, 1e-12);
   EXPECT_NEAR(m.Update(true, 0.81, 1.0, 0.5, false).confidence, 0.45, 1e-12);
   EXPECT_NEAR(m.Update(true, 0.81, 1.0, 1.0, true).confidence, 0.45, 1e-12);
+  EXPECT_NEAR(m.Update(true, 0.81, 1.0, 1.0, false, 0.5).confidence, 0.45,
+              1e-12);
   EXPECT_EQ(m.Update(false, 1.0, 1.0, 1.0, false).confidence, 0.0);
 }
 
