@@ -1,6 +1,9 @@
 # The tracking service: sessions, limits, the gRPC service, and posestream-server.
 add_library(posestream_server_lib
+  answer_history.cc
   directory_snapshot_store.cc
+  frame_rate_quota.cc
+  limit_refusal.cc
   log.cc
   pose_tracker_service.cc
   process_memory.cc

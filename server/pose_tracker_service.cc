@@ -6,10 +6,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "proto/proto_conversion.h"
+#include "server/limit_refusal.h"
 #include "server/log.h"
 #include "server/process_memory.h"
 #include "server/session_snapshot.h"
 #include "server/status_mapping.h"
+#include "server/stream_holder.h"
 
 namespace posestream::server {
 namespace {
@@ -53,15 +55,57 @@ std::string SessionIdOf(const grpc::CallbackServerContext* ctx) {
 // that stops reading from costing more than a few frames and answers: reads
 // stop when the inbox is full, and work stops while kOutbox answers wait.
 // Finish is always called outside mu_, once (guarded by finished_), because
-// OnDone deletes the reactor.
+// OnDone deletes the reactor; the session is let go of just before (End).
+// Locks: a session's `mu` may be held while taking a reactor's mu_ (Supersede),
+// never the other way round.
 class TrackReactor final
-    : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate> {
+    : public grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>,
+      public StreamHolder {
  public:
-  TrackReactor(PoseTrackerService* service, std::shared_ptr<SessionEntry> entry)
-      : service_(service), entry_(std::move(entry)) {
+  // Takes session `id` for `owner` (over from a stream that still has it), or
+  // ends at once with why not.
+  TrackReactor(PoseTrackerService* service, const std::string& id,
+               const std::string& owner)
+      : service_(service), id_(id) {
     service_->Register(this);
-    reading_ = true;
-    StartRead(&incoming_);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++acting_;  // nothing may finish the stream before it has started
+    }
+    absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
+        service_->sessions_->AcquireStream(id, owner, this);
+    if (entry.ok()) LogLine(absl::StrCat("stream opened on session ", id));
+    Actions first;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      --acting_;  // Plan counts itself
+      if (entry.ok()) {
+        entry_ = std::move(*entry);
+      } else {
+        end_ = ToGrpcStatus(entry.status());
+      }
+      first = Plan();
+    }
+    Act(first);
+  }
+
+  // A newer stream of the owner has the session now (called under the
+  // session's lock): track nothing more, end with ABORTED. A frame being
+  // tracked finishes first; frames received and not started are left to the
+  // new stream, whose client sends them again.
+  std::function<void()> Supersede() override {
+    service_->metrics_->RecordStreamSuperseded();
+    LogLine(absl::StrCat("stream on session ", id_,
+                         " taken over by a newer one"));
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!end_) {
+      end_ = grpc::Status(grpc::StatusCode::ABORTED,
+                          "another stream of this session took over");
+    }
+    const std::optional<grpc::Status> finish = FinishDue();
+    if (!finish) return {};  // something in flight: it finishes by itself
+    // Not End: the session is no longer this stream's to release.
+    return [this, status = *finish] { Finish(status); };
   }
 
   // For draining: claims the finish of a stream that has nothing of its own
@@ -73,6 +117,14 @@ class TrackReactor final
       return false;
     finished_ = true;
     return true;
+  }
+
+  // Lets go of the session, then sends `status`: a client that opens its next
+  // stream as soon as it has the status finds the session free. After
+  // finished_ is set nothing tracks a frame of this stream again.
+  void End(const grpc::Status& status) {
+    if (entry_) service_->sessions_->ReleaseStream(entry_, this);
+    Finish(status);
   }
 
   void OnReadDone(bool ok) override {
@@ -108,9 +160,13 @@ class TrackReactor final
   }
 
   void OnDone() override {
-    LogLine(absl::StrCat("stream on session ", entry_->id,
-                         " ended after frame ", last_index_));
-    service_->sessions_->ReleaseStream(entry_);
+    if (entry_) {
+      LogLine(absl::StrCat("stream on session ", entry_->id,
+                           " ended after frame ", last_index_));
+      // Only when no Finish of ours ran (a server shutdown cancels streams);
+      // otherwise End has let go already, or the session was taken over.
+      service_->sessions_->ReleaseStream(entry_, this);
+    }
     service_->Unregister(this);
     delete this;
   }
@@ -183,7 +239,7 @@ class TrackReactor final
       --acting_;
       finish = FinishDue();
     }
-    if (finish) Finish(*finish);
+    if (finish) End(*finish);
   }
 
   void Work() {
@@ -196,36 +252,54 @@ class TrackReactor final
       if (!inbox_.empty()) next_jpeg = inbox_.front().jpeg();
     }
     v1::PoseEstimate answer;
-    {
+    bool answered = true;
+    if (!service_->AdmitFrame(entry_->owner)) {
+      RefuseOverQuota(frame, &answer);
+    } else {
+      const uint32_t crc = Crc32(frame.jpeg());
       std::lock_guard<std::mutex> session_lock(entry_->mu);
-      if (IsRetry(frame)) {
-        answer.ParseFromString(entry_->last_answer);
+      if (entry_->stream != this) {
+        answered = false;  // taken over: the frame is the new stream's now
+      } else if (const std::string* kept =
+                     entry_->answers.Find(frame.frame_index(), crc)) {
+        // Sent again after a lost answer: the same answer, and the filter
+        // does not step twice.
+        answer.ParseFromString(*kept);
       } else {
-        Track(frame, next_jpeg, &answer);
+        Track(frame, crc, next_jpeg, &answer);
       }
     }
     Actions next;
     {
       std::lock_guard<std::mutex> lock(mu_);
       working_ = false;
-      last_index_ = frame.frame_index();
-      outbox_.push_back(std::move(answer));
+      if (answered) {
+        last_index_ = frame.frame_index();
+        outbox_.push_back(std::move(answer));
+      }
       next = Plan();
     }
     Act(next);
   }
 
-  // The client sent the last tracked frame again, the same bytes (its answer
-  // was lost in a restart or a hand-over): it gets the same answer, and the
-  // filter does not step twice.
-  bool IsRetry(const v1::Frame& frame) const {
-    return !entry_->last_answer.empty() &&
-           frame.frame_index() == entry_->tracker->last_frame_index() &&
-           Crc32(frame.jpeg()) == entry_->last_frame_crc;
+  // The identity has sent more frames than its quota: the frame is refused
+  // before anything is decoded, and the session stays as it was.
+  void RefuseOverQuota(const v1::Frame& frame, v1::PoseEstimate* answer) {
+    answer->set_frame_index(frame.frame_index());
+    answer->mutable_error()->set_code(
+        static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
+    answer->mutable_error()->set_message(absl::StrCat(
+        "identity '", entry_->owner, "' is over its quota of ",
+        service_->frame_quota_->options().frames_per_second,
+        " frames/s; send more slowly"));
+    service_->metrics_->RecordFrameError("RESOURCE_EXHAUSTED");
+    service_->metrics_->RecordLimitRefusal(
+        "max_frames_per_second_per_identity");
   }
 
-  // Tracks `frame` into `answer`; the caller holds the session's lock.
-  void Track(const v1::Frame& frame, const std::string& next_jpeg,
+  // Tracks `frame` (its JPEG's CRC-32 `crc`) into `answer`; the caller holds
+  // the session's lock.
+  void Track(const v1::Frame& frame, uint32_t crc, const std::string& next_jpeg,
              v1::PoseEstimate* answer) {
     // A session may use the workers that no other frame is using now.
     const int busy = ++service_->frames_in_work_;
@@ -237,8 +311,8 @@ class TrackReactor final
     entry_->last_used = std::chrono::steady_clock::now();
     if (result.ok()) {
       wire::FillEstimate(*result, answer);
-      answer->SerializeToString(&entry_->last_answer);
-      entry_->last_frame_crc = Crc32(frame.jpeg());
+      entry_->answers.Add(
+          {frame.frame_index(), crc, answer->SerializeAsString()});
       // The sessions-by-state gauge reads this without the session's lock; it
       // is refreshed by the reaper and at create and close, never from here:
       // counting takes the manager's lock, which is taken before a session's
@@ -258,13 +332,16 @@ class TrackReactor final
   }
 
   PoseTrackerService* service_;
+  const std::string id_;  // the session's, as the client named it
+  // Null when the session was refused; set before any other thread can see
+  // the reactor (gRPC binds it after Track returns).
   std::shared_ptr<SessionEntry> entry_;
   std::mutex mu_;
   bool reading_ = false, working_ = false, writing_ = false;
   bool client_done_ = false, finished_ = false;
   int acting_ = 0;  // threads between a Plan and the end of its Act
   std::optional<grpc::Status> end_;  // a failure that ends the stream
-  int64_t last_index_ = -1;          // of the last frame tracked, for the log
+  int64_t last_index_ = -1;          // of the last frame answered, for the log
   v1::Frame incoming_;               // the outstanding read's target
   std::deque<v1::Frame> inbox_;      // received, waiting to be tracked
   std::deque<v1::PoseEstimate> outbox_;  // answers waiting to be written
@@ -284,13 +361,20 @@ PoseTrackerService::PoseTrackerService(SessionManager* sessions,
                                        WorkerPool* creators,
                                        int max_pending_creates,
                                        ServerMetrics* metrics,
-                                       const TokenAuthenticator* authenticator)
+                                       const TokenAuthenticator* authenticator,
+                                       FrameRateQuota* frame_quota)
     : sessions_(sessions),
       workers_(workers),
       creators_(creators),
       max_pending_creates_(max_pending_creates),
       metrics_(metrics),
-      authenticator_(authenticator) {}
+      authenticator_(authenticator),
+      frame_quota_(frame_quota) {}
+
+bool PoseTrackerService::AdmitFrame(const std::string& identity) {
+  return frame_quota_ == nullptr ||
+         frame_quota_->TryTake(identity, FrameRateQuota::Clock::now());
+}
 
 absl::StatusOr<std::string> PoseTrackerService::Identify(
     const grpc::CallbackServerContext* ctx) const {
@@ -322,6 +406,7 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
   if (pending_creates_.fetch_add(1) >= max_pending_creates_) {
     pending_creates_.fetch_sub(1);
     LogLine("CreateSession refused: too many creations waiting");
+    metrics_->RecordLimitRefusal("max_pending_creates");
     return FinishUnary(
         ctx, grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                           absl::StrCat(max_pending_creates_,
@@ -348,7 +433,10 @@ grpc::Status PoseTrackerService::CreateNow(
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
       sessions_->Create(request, owner);
   if (!entry.ok()) {
-    LogLine(absl::StrCat("CreateSession refused: ", entry.status().ToString()));
+    LogLine(absl::StrCat("CreateSession refused: ", entry.status().message()));
+    if (const std::optional<std::string> limit =
+            RefusingLimit(entry.status()))
+      metrics_->RecordLimitRefusal(*limit);
     return ToGrpcStatus(entry.status());
   }
   DescribeSession(**entry, response);
@@ -373,11 +461,7 @@ grpc::ServerBidiReactor<v1::Frame, v1::PoseEstimate>* PoseTrackerService::Track(
     return new RefusedStream(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                                           "metadata x-session-id is required"));
   }
-  absl::StatusOr<std::shared_ptr<SessionEntry>> entry =
-      sessions_->AcquireStream(id, *who);
-  if (!entry.ok()) return new RefusedStream(ToGrpcStatus(entry.status()));
-  LogLine(absl::StrCat("stream opened on session ", id));
-  return new TrackReactor(this, std::move(*entry));
+  return new TrackReactor(this, id, *who);
 }
 
 grpc::ServerUnaryReactor* PoseTrackerService::GetSession(
@@ -432,7 +516,7 @@ void PoseTrackerService::BeginDrain() {
   }
   // Claimed reactors cannot reach OnDone before their Finish, so they are alive
   // here.
-  for (TrackReactor* r : waiting) r->Finish(TrackReactor::Unavailable());
+  for (TrackReactor* r : waiting) r->End(TrackReactor::Unavailable());
 }
 
 int PoseTrackerService::open_streams() const {

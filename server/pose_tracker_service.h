@@ -9,6 +9,7 @@
 #include <set>
 
 #include "posestream/v1/tracker.grpc.pb.h"
+#include "server/frame_rate_quota.h"
 #include "server/server_metrics.h"
 #include "server/session_manager.h"
 #include "server/token_authenticator.h"
@@ -19,8 +20,9 @@ namespace posestream::server {
 class TrackReactor;
 
 // DESIGN §6 on gRPC's callback API. Frames are processed on a bounded worker
-// pool; each stream has one frame in flight (the next is read only after its
-// answer is written), so no client can make the server queue frames.
+// pool; each stream has a few frames in flight at most (TrackReactor), so no
+// client can make the server queue frames. A session has one stream at a
+// time; a newer stream of its owner takes over (the older ends ABORTED).
 // Sessions are created on their own pool (`creators`, normally one thread):
 // learning a background takes tens of milliseconds, which on gRPC's threads
 // held up the frames of running sessions.
@@ -29,11 +31,13 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   // `authenticator` (may be null: every caller is the anonymous identity "")
   // checks the bearer token of every call. At most `max_pending_creates`
   // CreateSession calls wait or run at once; more are refused with
-  // RESOURCE_EXHAUSTED.
+  // RESOURCE_EXHAUSTED. `frame_quota` (may be null: none) bounds each
+  // identity's frames per second; frames over it are refused.
   PoseTrackerService(SessionManager* sessions, WorkerPool* workers,
                      WorkerPool* creators, int max_pending_creates,
                      ServerMetrics* metrics,
-                     const TokenAuthenticator* authenticator = nullptr);
+                     const TokenAuthenticator* authenticator = nullptr,
+                     FrameRateQuota* frame_quota = nullptr);
   ~PoseTrackerService() override;
 
   grpc::ServerUnaryReactor* CreateSession(
@@ -68,6 +72,9 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   absl::StatusOr<std::string> Identify(
       const grpc::CallbackServerContext* ctx) const;
 
+  // Takes one frame of `identity`'s quota; false when it is over it.
+  bool AdmitFrame(const std::string& identity);
+
   // The body of CreateSession, run on the creators' pool.
   grpc::Status CreateNow(const v1::CreateSessionRequest& request,
                          const std::string& owner, v1::Session* response);
@@ -79,6 +86,7 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   std::atomic<int> pending_creates_{0};
   ServerMetrics* metrics_;
   const TokenAuthenticator* authenticator_;
+  FrameRateQuota* frame_quota_;
   std::atomic<bool> draining_{false};
   std::atomic<int> frames_in_work_{0};  // frames being processed now
   mutable std::mutex mu_;

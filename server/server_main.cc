@@ -19,6 +19,16 @@ ABSL_FLAG(std::string, model_dir, "models",
           "directory of *.model files; a model's name is its file name");
 ABSL_FLAG(int, max_sessions, 16,
           "sessions held at once; more get RESOURCE_EXHAUSTED");
+ABSL_FLAG(int, max_sessions_per_identity, 8,
+          "sessions one identity (--auth_token_file) may hold; more get "
+          "RESOURCE_EXHAUSTED");
+ABSL_FLAG(double, max_frames_per_second_per_identity, 240,
+          "frames per second one identity (--auth_token_file) may send over "
+          "all its streams, with a burst of one second's worth; frames over "
+          "it are refused with RESOURCE_EXHAUSTED (0: no quota)");
+ABSL_FLAG(int, answers_kept, 16,
+          "answers kept per session for frames a client sends again after "
+          "losing their answers");
 ABSL_FLAG(absl::Duration, session_ttl, absl::Seconds(300),
           "an idle session is dropped after this");
 ABSL_FLAG(int, max_message_bytes, 8 << 20, "largest gRPC message accepted");
@@ -99,6 +109,11 @@ int main(int argc, char** argv) {
   ps::TrackerServer::Options o;
   o.address = absl::GetFlag(FLAGS_address);
   o.sessions.max_sessions = absl::GetFlag(FLAGS_max_sessions);
+  o.sessions.max_sessions_per_identity =
+      absl::GetFlag(FLAGS_max_sessions_per_identity);
+  o.sessions.answers_kept = absl::GetFlag(FLAGS_answers_kept);
+  o.frame_quota.frames_per_second =
+      absl::GetFlag(FLAGS_max_frames_per_second_per_identity);
   o.sessions.session_ttl =
       absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_session_ttl));
   o.sessions.max_background_frames = absl::GetFlag(FLAGS_max_background_frames);

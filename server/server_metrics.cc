@@ -111,6 +111,17 @@ ServerMetrics::ServerMetrics()
                           .Help("Calls refused for a missing or unknown token")
                           .Register(*registry_)
                           .Add({});
+  limit_refusals_ = &prometheus::BuildCounter()
+                         .Name("posestream_limit_refusals_total")
+                         .Help("Calls and frames refused by a limit, by the "
+                               "limit's flag")
+                         .Register(*registry_);
+  superseded_ = &prometheus::BuildCounter()
+                     .Name("posestream_streams_superseded_total")
+                     .Help("Track streams taken over by a newer stream of "
+                           "their session")
+                     .Register(*registry_)
+                     .Add({});
   sessions_ = &prometheus::BuildGauge()
                    .Name("posestream_active_sessions")
                    .Help("Sessions held")
@@ -286,6 +297,10 @@ void ServerMetrics::RecordFrameError(const std::string& reason) {
   errors_->Add({{"reason", reason}}).Increment();
 }
 void ServerMetrics::RecordUnauthenticated() { unauthenticated_->Increment(); }
+void ServerMetrics::RecordLimitRefusal(const std::string& limit) {
+  limit_refusals_->Add({{"limit", limit}}).Increment();
+}
+void ServerMetrics::RecordStreamSuperseded() { superseded_->Increment(); }
 void ServerMetrics::SetActiveSessions(int n) { sessions_->Set(n); }
 void ServerMetrics::SetSessionsByTrackState(const std::array<int, 3>& count) {
   for (int i = 0; i < 3; ++i) sessions_by_state_[i]->Set(count[i]);

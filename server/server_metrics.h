@@ -38,6 +38,11 @@ class ServerMetrics {
   // `reason` is the gRPC status code's name, e.g. INVALID_ARGUMENT.
   void RecordFrameError(const std::string& reason);
   void RecordUnauthenticated();
+  // A call or frame refused by a limit, named by its flag (e.g.
+  // "max_sessions_per_identity").
+  void RecordLimitRefusal(const std::string& limit);
+  // A Track stream taken over by a newer stream of its session.
+  void RecordStreamSuperseded();
   void SetActiveSessions(int n);
   // Sessions by the track state of their last answer (core::TrackState
   // order: tracking, lost, reacquiring).
@@ -69,6 +74,8 @@ class ServerMetrics {
   prometheus::Counter* frames_;
   prometheus::Family<prometheus::Counter>* errors_;
   prometheus::Counter* unauthenticated_;
+  prometheus::Family<prometheus::Counter>* limit_refusals_;
+  prometheus::Counter* superseded_;
   prometheus::Gauge* sessions_;
   prometheus::Gauge* streams_;
   prometheus::Counter* evaluated_;

@@ -6,6 +6,7 @@
 #include "absl/strings/str_format.h"
 #include "core/formats/jpeg_decoder.h"
 #include "proto/proto_conversion.h"
+#include "server/limit_refusal.h"
 #include "server/log.h"
 #include "server/redis_snapshot_store.h"
 #include "server/server_metrics.h"
@@ -42,6 +43,11 @@ absl::Status SessionManager::Options::Validate() const {
   if (snapshot_every_frames < 0)
     return absl::InvalidArgumentError(
         "snapshot_every_frames must not be negative");
+  if (max_sessions_per_identity < 1 || max_sessions_per_identity > 100000)
+    return absl::InvalidArgumentError(
+        "max_sessions_per_identity must be in 1..100000");
+  if (answers_kept < 1 || answers_kept > 1024)
+    return absl::InvalidArgumentError("answers_kept must be in 1..1024");
   if (session_threads < 0 || session_threads > 64)
     return absl::InvalidArgumentError("session_threads must be in 0..64");
   if (!snapshot_dir.empty() && !snapshot_store.empty())
@@ -174,17 +180,14 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-      return absl::ResourceExhaustedError(
-          absl::StrCat("the server holds its limit of ", options_.max_sessions,
-                       " sessions"));
-    }
+    if (absl::Status s = RoomFor(owner); !s.ok()) return s;
   }
   core::Algorithm algorithm;
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> tracker =
       BuildTracker(request, &algorithm);
   if (!tracker.ok()) return tracker.status();
   auto entry = std::make_shared<SessionEntry>();
+  entry->answers = AnswerHistory(options_.answers_kept);
   entry->request_fingerprint = std::move(fingerprint);
   entry->owner = owner;
   entry->model_crc = model_crc_.at(request.motion_model());
@@ -192,10 +195,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   entry->tracker = std::move(*tracker);
   entry->last_used = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
-  if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "the server holds its limit of ", options_.max_sessions, " sessions"));
-  }
+  if (absl::Status s = RoomFor(owner); !s.ok()) return s;
   if (request.session_id().empty()) {
     std::random_device rd;
     do {
@@ -214,6 +214,26 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   }
   sessions_[entry->id] = entry;
   return entry;
+}
+
+absl::Status SessionManager::RoomFor(const std::string& owner) const {
+  if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
+    return LimitRefusal(
+        "max_sessions",
+        absl::StrCat("the server holds its limit of ", options_.max_sessions,
+                     " sessions"));
+  }
+  if (owner.empty()) return absl::OkStatus();
+  int held = 0;
+  for (const auto& [id, entry] : sessions_) held += entry->owner == owner;
+  if (held >= options_.max_sessions_per_identity) {
+    return LimitRefusal(
+        "max_sessions_per_identity",
+        absl::StrCat("identity '", owner, "' holds its limit of ",
+                     options_.max_sessions_per_identity,
+                     " sessions; close one first"));
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Get(
@@ -309,22 +329,26 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Take(
 }
 
 absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::AcquireStream(
-    const std::string& id, const std::string& owner) {
+    const std::string& id, const std::string& owner, StreamHolder* stream) {
   absl::StatusOr<std::shared_ptr<SessionEntry>> entry = Get(id, owner);
   if (!entry.ok()) return entry.status();
-  std::lock_guard<std::mutex> lock((*entry)->mu);
-  if ((*entry)->streaming) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("session '", id, "' already has an active stream"));
+  std::function<void()> end_superseded;
+  {
+    std::lock_guard<std::mutex> lock((*entry)->mu);
+    if ((*entry)->stream != nullptr)
+      end_superseded = (*entry)->stream->Supersede();
+    (*entry)->stream = stream;
+    (*entry)->last_used = std::chrono::steady_clock::now();
   }
-  (*entry)->streaming = true;
-  (*entry)->last_used = std::chrono::steady_clock::now();
+  if (end_superseded) end_superseded();
   return entry;
 }
 
-void SessionManager::ReleaseStream(const std::shared_ptr<SessionEntry>& entry) {
+void SessionManager::ReleaseStream(const std::shared_ptr<SessionEntry>& entry,
+                                   const StreamHolder* stream) {
   std::lock_guard<std::mutex> lock(entry->mu);
-  entry->streaming = false;
+  if (entry->stream != stream) return;  // taken over: not ours to release
+  entry->stream = nullptr;
   entry->last_used = std::chrono::steady_clock::now();
 }
 
@@ -335,7 +359,7 @@ int SessionManager::ReapIdle(std::chrono::steady_clock::time_point now) {
     bool idle;
     {
       std::lock_guard<std::mutex> entry_lock(it->second->mu);
-      idle = !it->second->streaming &&
+      idle = it->second->stream == nullptr &&
              now - it->second->last_used > options_.session_ttl;
     }
     if (idle) {
@@ -381,9 +405,12 @@ SnapshotWriter::Encoder SessionManager::CaptureSnapshot(
     uint32_t last_frame_crc;
     core::SessionState state;
   };
+  // Only the last answer: the frames before it were answered before the
+  // server stopped taking them (a drain answers what it tracked).
+  const AnswerHistory::Answer* last = entry->answers.newest();
   auto c = std::make_shared<const Capture>(
-      Capture{entry, entry->last_answer, entry->last_frame_crc,
-              entry->tracker->ExportState()});
+      Capture{entry, last ? last->answer : std::string(),
+              last ? last->jpeg_crc : 0u, entry->tracker->ExportState()});
   return [c] {
     snapshot::v1::SessionSnapshot s;
     s.set_session_id(c->entry->id);
@@ -490,15 +517,18 @@ absl::Status SessionManager::RestoreSnapshot(const std::string& id,
   entry->owner = s->owner();  // its identity goes with it
   entry->model_crc = s->model_crc32();
   entry->request_fingerprint = s->create_request();
-  entry->last_answer = s->last_answer();
-  entry->last_frame_crc = s->last_frame_crc32();
+  entry->answers = AnswerHistory(options_.answers_kept);
+  if (!s->last_answer().empty()) {
+    entry->answers.Add({state->last_frame_index, s->last_frame_crc32(),
+                        s->last_answer()});
+  }
   entry->track_state = static_cast<int>((*tracker)->monitor_state().state);
   entry->algorithm = algorithm;
   entry->tracker = std::move(*tracker);
   entry->last_used = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   if (static_cast<int>(sessions_.size()) >= options_.max_sessions)
-    return absl::ResourceExhaustedError("the session limit is reached");
+    return LimitRefusal("max_sessions", "the session limit is reached");
   if (!sessions_.emplace(entry->id, entry).second)
     return absl::AlreadyExistsError("a session of that id is live");
   LogLine(absl::StrCat("session ", entry->id, " restored at frame ",

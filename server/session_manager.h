@@ -14,30 +14,31 @@
 #include "core/tracking/motion_model.h"
 #include "core/tracking/tracking_session.h"
 #include "posestream/v1/tracker.pb.h"
+#include "server/answer_history.h"
 #include "server/snapshot_store.h"
 #include "server/snapshot_writer.h"
+#include "server/stream_holder.h"
 
 namespace posestream::server {
 
 class ServerMetrics;
 
-// One client session: its tracker and counters. `mu` guards the tracker; one
-// stream at a time holds `streaming`. The first four fields never change once
-// the entry is in the manager's map: the snapshot writer reads them without
-// the lock.
+// One client session: its tracker and counters. `mu` guards the tracker, the
+// answers and `stream`. The first four fields never change once the entry is
+// in the manager's map: the snapshot writer reads them without the lock.
 struct SessionEntry {
   std::string id;
   std::string request_fingerprint;  // the CreateSessionRequest, for idempotency
   std::string owner;  // identity of the creator ("" without authentication)
   uint32_t model_crc = 0;  // ModelFingerprint of its motion model
-  // The answer to the last tracked frame (a serialized v1::PoseEstimate),
-  // sent again when a client retries that frame after a lost answer.
-  std::string last_answer;
-  uint32_t last_frame_crc = 0;  // CRC-32 of that frame's JPEG
+  // The answers to the last tracked frames, sent again when a client resends
+  // such a frame after losing its answer.
+  AnswerHistory answers;
   core::Algorithm algorithm = core::Algorithm::kIcpf;
   std::mutex mu;
   std::unique_ptr<core::TrackingSession> tracker;
-  bool streaming = false;
+  // The stream that may track frames now; null when none has the session.
+  StreamHolder* stream = nullptr;
   std::chrono::steady_clock::time_point last_used;
   // The track state of the last answer (a core::TrackState), readable
   // without the session's lock, for the sessions-by-state gauge.
@@ -48,6 +49,12 @@ class SessionManager {
  public:
   struct Options {
     int max_sessions = 16;
+    // Sessions one identity may hold; the anonymous identity "" (a server
+    // without tokens) is bounded by max_sessions only.
+    int max_sessions_per_identity = 8;
+    // Answers kept per session for frames sent again (AnswerHistory): at least
+    // the frames a client has in flight (posestream's --window, 4 by default).
+    int answers_kept = 16;
     std::chrono::milliseconds session_ttl{300000};
     int max_background_frames = 120;
     int max_particles = 5000;
@@ -102,11 +109,13 @@ class SessionManager {
       const std::string& id, const std::string& owner = "");
   absl::StatusOr<std::shared_ptr<SessionEntry>> Close(
       const std::string& id, const std::string& owner = "");
-  // Claims the session for a stream; FAILED_PRECONDITION when another stream
-  // has it.
+  // Gives the session to `stream`. A stream that still has it is superseded
+  // (StreamHolder::Supersede), and ended when it has nothing in flight.
   absl::StatusOr<std::shared_ptr<SessionEntry>> AcquireStream(
-      const std::string& id, const std::string& owner = "");
-  void ReleaseStream(const std::shared_ptr<SessionEntry>& entry);
+      const std::string& id, const std::string& owner, StreamHolder* stream);
+  // Lets go of the session if `stream` still has it.
+  void ReleaseStream(const std::shared_ptr<SessionEntry>& entry,
+                     const StreamHolder* stream);
   // Drops sessions idle (and not streaming) for longer than the TTL; returns
   // how many.
   int ReapIdle(std::chrono::steady_clock::time_point now);
@@ -141,6 +150,8 @@ class SessionManager {
   const Options& options() const { return options_; }
 
  private:
+  // OK when `owner` may create one more session; the caller holds mu_.
+  absl::Status RoomFor(const std::string& owner) const;
   // Makes session `id` live from its snapshot's bytes.
   absl::Status RestoreSnapshot(const std::string& id, const std::string& bytes);
   // Restores session `id` from the store when it is not live and has a

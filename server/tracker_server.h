@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "absl/status/statusor.h"
+#include "server/frame_rate_quota.h"
 #include "server/pose_tracker_service.h"
 #include "server/session_manager.h"
 #include "server/token_authenticator.h"
@@ -39,6 +40,8 @@ class TrackerServer {
     int create_nice = 0;
     // CreateSession calls waiting or running at once; more are refused.
     int max_pending_creates = 8;
+    // Frames per second per identity (with authentication).
+    FrameRateQuota::Options frame_quota;
     int max_message_bytes = 8 << 20;  // gRPC receive limit per message
     std::chrono::milliseconds reap_interval{5000};
     // Keepalive enforcement: pings more often than this without data count as
@@ -82,6 +85,7 @@ class TrackerServer {
   bool snapshots_ = false;  // sessions have a snapshot store
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<TokenAuthenticator> authenticator_;
+  std::unique_ptr<FrameRateQuota> frame_quota_;
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<WorkerPool> workers_;
   std::unique_ptr<WorkerPool> creators_;

@@ -3,10 +3,14 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "client/connection.h"
 #include "client/health_check.h"
 #include "core/support/text_file.h"
@@ -227,6 +231,130 @@ TEST_F(SecurityTest, TokensAreRequiredAndSessionsBelongToTheirCreator) {
                 "posestream_unauthenticated_calls_total 3"),
             std::string::npos)
       << server_->metrics().Text();
+}
+
+// Per-identity limits (issue 21): Alice takes every session she may and
+// floods frames on two streams; Bob still gets a session, and every one of
+// his frames is answered as the offline tracker answers it, while hers beyond
+// the quota are refused without being decoded.
+TEST_F(SecurityTest, OneIdentityCannotStarveAnother) {
+  TrackerServer::Options o;
+  o.auth_token_file = File("tokens");
+  o.sessions.max_sessions = 4;
+  o.sessions.max_sessions_per_identity = 2;
+  o.frame_quota.frames_per_second = 2;
+  o.frame_quota.burst = 10;
+  Start(o);
+  auto alice = Connect(Token("alice.token"));
+  auto bob = Connect(Token("bob.token"));
+  const auto create = [](client::Connection& c, const std::string& id) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
+    c.Prepare(&ctx, id);
+    v1::Session s;
+    return c.tracker()->CreateSession(&ctx, Request(id), &s);
+  };
+  ASSERT_TRUE(create(*alice, "alice-1").ok());
+  ASSERT_TRUE(create(*alice, "alice-2").ok());
+  const grpc::Status third = create(*alice, "alice-3");
+  EXPECT_EQ(third.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(third.error_message().find(
+                "identity 'alice' holds its limit of 2 sessions"),
+            std::string::npos)
+      << third.error_message();
+  // The server holds 2 of its 4: Bob is not locked out.
+  const grpc::Status bobs = create(*bob, "bob-1");
+  ASSERT_TRUE(bobs.ok()) << bobs.error_message();
+
+  // Alice sends frames as fast as they are answered, on both her sessions.
+  // They are not JPEGs, so the ones admitted cost little too (an error each).
+  constexpr int kFlood = 300;
+  std::atomic<int> admitted{0}, over_quota{0}, other{0};
+  const auto flood = [&](const std::string& id) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+    alice->Prepare(&ctx, id);
+    auto rw = alice->tracker()->Track(&ctx);
+    for (int f = 0; f < kFlood; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg("not a JPEG");
+      v1::PoseEstimate e;
+      if (!rw->Write(frame) || !rw->Read(&e)) break;
+      const int code = e.error().code();
+      (code == grpc::StatusCode::RESOURCE_EXHAUSTED  ? over_quota
+       : code == grpc::StatusCode::INVALID_ARGUMENT ? admitted
+                                                    : other)++;
+    }
+    rw->WritesDone();
+    EXPECT_TRUE(rw->Finish().ok());
+  };
+  const auto start = std::chrono::steady_clock::now();
+  std::thread flood1(flood, "alice-1"), flood2(flood, "alice-2");
+  // Meanwhile Bob tracks 8 frames, within his own burst of 10.
+  auto offline = Offline();
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+    bob->Prepare(&ctx, "bob-1");
+    auto rw = bob->tracker()->Track(&ctx);
+    for (int f = 0; f < 8; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg(TestData().frames[f]);
+      ASSERT_TRUE(rw->Write(frame));
+      v1::PoseEstimate e;
+      ASSERT_TRUE(rw->Read(&e));
+      ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
+    }
+    rw->WritesDone();
+    EXPECT_TRUE(rw->Finish().ok());
+  }
+  flood1.join();
+  flood2.join();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  std::printf("alice: %d frames admitted, %d over her quota in %.2f s\n",
+              admitted.load(), over_quota.load(), seconds);
+  EXPECT_EQ(admitted + over_quota + other, 2 * kFlood);
+  EXPECT_EQ(other, 0);
+  // Her burst and her rate over the whole run, over both streams.
+  EXPECT_LE(admitted, 10 + 2 * seconds + 1) << seconds << " s";
+  EXPECT_GT(over_quota, 0);
+  const std::string metrics = server_->metrics().Text();
+  EXPECT_NE(metrics.find("posestream_limit_refusals_total{limit=\""
+                         "max_sessions_per_identity\"} 1"),
+            std::string::npos)
+      << metrics;
+  EXPECT_NE(metrics.find(absl::StrCat(
+                "posestream_limit_refusals_total{limit=\""
+                "max_frames_per_second_per_identity\"} ",
+                over_quota.load())),
+            std::string::npos)
+      << metrics;
+}
+
+// Without tokens every caller is the one anonymous identity: the per-identity
+// limits do not apply (there is no one to be fair between), only the server's.
+TEST_F(SecurityTest, PerIdentityLimitsLeaveTheAnonymousIdentityAlone) {
+  TrackerServer::Options o;
+  o.sessions.max_sessions = 3;
+  o.sessions.max_sessions_per_identity = 1;
+  Start(o);
+  auto anonymous = Connect({});
+  for (const std::string id : {"a", "b", "c"}) {
+    grpc::ClientContext ctx;
+    anonymous->Prepare(&ctx, id);
+    v1::Session s;
+    EXPECT_TRUE(anonymous->tracker()->CreateSession(&ctx, Request(id), &s).ok())
+        << id;
+  }
+  TrackerServer::Options bad;
+  bad.address = "127.0.0.1:0";
+  bad.sessions.max_sessions_per_identity = 0;
+  EXPECT_EQ(TrackerServer::Start(bad, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST_F(SecurityTest, TlsServesOnlyClientsThatVerifyIt) {

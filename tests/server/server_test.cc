@@ -3,8 +3,10 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
@@ -20,6 +22,7 @@
 #include "server/tracker_server.h"
 #include "tests/server/loopback_http.h"
 #include "tests/server/service_test_data.h"
+#include "tests/server/tcp_relay.h"
 
 namespace posestream::server {
 namespace {
@@ -186,11 +189,15 @@ TEST_F(ServerTest, BadFramesGetErrorsAndLeaveTheFilterAsItWas) {
             std::string::npos);
   // The last frame again, the same bytes: a retry after a lost answer gets
   // that answer again, and the filter does not step.
-  const v1::PoseEstimate first = Send(s, 0, frames[0]);
-  EXPECT_TRUE(first.has_error());  // not the last frame: no retry
+  // So does an earlier frame whose answer is still kept; other bytes under a
+  // kept index are a new frame that does not follow.
   const v1::PoseEstimate retried = Send(s, 1, frames[1]);
   ASSERT_FALSE(retried.has_error()) << retried.error().message();
   EXPECT_EQ(retried.frame_index(), 1);
+  const v1::PoseEstimate first = Send(s, 0, frames[0]);
+  ASSERT_FALSE(first.has_error()) << first.error().message();
+  EXPECT_EQ(first.frame_index(), 0);
+  EXPECT_TRUE(Send(s, 0, frames[3]).has_error());
   for (int f = 2; f < 5; ++f)
     ExpectSame(Send(s, f, frames[f]), *offline->ProcessJpeg(f, frames[f]));
   EXPECT_TRUE(Close(s).ok());
@@ -202,13 +209,20 @@ TEST_F(ServerTest, StreamLevelFailures) {
   unknown.rw->Write(f);
   EXPECT_EQ(Close(unknown).error_code(), grpc::StatusCode::NOT_FOUND);
 
+  // A second stream of the session's owner takes over: it is served, and the
+  // first ends with ABORTED.
   const std::string id = Create("busy");
   Stream first = Open(id);
   Send(first, 0, TestData().frames[0]);
   Stream second = Open(id);
-  second.rw->Write(f);
-  EXPECT_EQ(Close(second).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  EXPECT_TRUE(Close(first).ok());
+  const v1::PoseEstimate taken_over = Send(second, 1, TestData().frames[1]);
+  EXPECT_FALSE(taken_over.has_error()) << taken_over.error().message();
+  v1::PoseEstimate none;
+  EXPECT_FALSE(first.rw->Read(&none));
+  const grpc::Status first_end = first.rw->Finish();
+  EXPECT_EQ(first_end.error_code(), grpc::StatusCode::ABORTED)
+      << first_end.error_message();
+  EXPECT_TRUE(Close(second).ok());
 
   grpc::ClientContext ctx;
   v1::Session s;
@@ -312,26 +326,149 @@ TEST_F(ServerTest, ReconnectingContinuesTheSession) {
     s.ctx->TryCancel();  // the client goes away mid-stream
     s.rw->Finish();
   }
-  // The cancelled stream's end reaches the server asynchronously: until then
-  // the session is still busy (FAILED_PRECONDITION), so retry for a bounded
-  // time.
-  v1::Frame f;
-  f.set_frame_index(5);
-  f.set_jpeg(frames[5]);
-  v1::PoseEstimate e;
+  // The cancelled stream's end reaches the server asynchronously; a stream
+  // opened at once takes over from it if it is still there.
   Stream s = Open(id);
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    if (s.rw->Write(f) && s.rw->Read(&e)) break;
-    const grpc::Status st = s.rw->Finish();
-    ASSERT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
-        << st.error_message();
-    std::this_thread::sleep_for(milliseconds(20));
-    s = Open(id);
-  }
-  ExpectSame(e, *offline->ProcessJpeg(5, frames[5]));
-  for (int k = 6; k < 10; ++k)
+  for (int k = 5; k < 10; ++k)
     ExpectSame(Send(s, k, frames[k]), *offline->ProcessJpeg(k, frames[k]));
   EXPECT_TRUE(Close(s).ok());
+}
+
+// A client that ends a stream normally (every answer read, status OK) and at
+// once opens the next one on the same session is served, however busy the
+// machine: the finished stream lets go of the session before its status goes
+// out (issue 21: refused with FAILED_PRECONDITION in 3 of 4 runs under load,
+// as the server let go only in OnDone). Two threads spin beside it.
+TEST_F(ServerTest, BackToBackStreamsUnderACpuHogAreNeverRefused) {
+  const std::string id = Create("back-to-back", 10);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> hogs;
+  for (int i = 0; i < 2; ++i) {
+    hogs.emplace_back([&stop] {
+      volatile uint64_t spins = 0;
+      while (!stop.load(std::memory_order_relaxed)) spins = spins + 1;
+    });
+  }
+  constexpr int kStreams = 200;
+  int refused = 0;
+  std::string first_refusal;
+  for (int k = 0; k < kStreams; ++k) {
+    Stream s = Open(id);
+    v1::Frame f;
+    f.set_frame_index(k);
+    f.set_jpeg(TestData().frames[k % TestData().frames.size()]);
+    v1::PoseEstimate e;
+    const bool answered = s.rw->Write(f) && s.rw->Read(&e);
+    const grpc::Status st = Close(s);
+    if (!answered || !st.ok()) {
+      if (refused++ == 0)
+        first_refusal = absl::StrCat("stream ", k, ": ", st.error_code(), " ",
+                                     st.error_message());
+    } else {
+      EXPECT_FALSE(e.has_error()) << e.error().message();
+    }
+  }
+  stop = true;
+  for (std::thread& t : hogs) t.join();
+  std::printf("back-to-back streams refused: %d of %d\n", refused, kStreams);
+  EXPECT_EQ(refused, 0) << first_refusal;
+}
+
+// A network drop: the client's connection goes silent mid-stream (no FIN, no
+// RST, no HTTP/2 goodbye), so the server still holds the old stream. A client
+// that reconnects at once is served, and the frames it never got answers for
+// are not lost: it sends them again, the ones the session had tracked get
+// their answers again (the filter does not step twice), and tracking goes on
+// from the first frame the session had not tracked.
+TEST_F(ServerTest, ADroppedConnectionIsTakenOverAtOnceAndLosesNoFrame) {
+  const std::string id = Create("dropped");
+  auto offline = Offline();
+  const auto& frames = TestData().frames;
+  std::vector<core::FrameResult> expected;
+  for (int f = 0; f < 10; ++f)
+    expected.push_back(*offline->ProcessJpeg(f, frames[f]));
+  TcpRelay relay(server_->port());
+  auto lossy = v1::PoseTracker::NewStub(
+      grpc::CreateChannel("127.0.0.1:" + std::to_string(relay.port()),
+                          grpc::InsecureChannelCredentials()));
+  grpc::ClientContext lossy_ctx;
+  lossy_ctx.AddMetadata("x-session-id", id);
+  lossy_ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+  auto lossy_rw = lossy->Track(&lossy_ctx);
+  for (int f = 0; f < 5; ++f) {
+    v1::Frame frame;
+    frame.set_frame_index(f);
+    frame.set_jpeg(frames[f]);
+    ASSERT_TRUE(lossy_rw->Write(frame));
+    v1::PoseEstimate e;
+    ASSERT_TRUE(lossy_rw->Read(&e));
+    ExpectSame(e, expected[f]);
+  }
+  // Two more frames go out and are tracked; then the network goes silent
+  // before the client has read their answers.
+  for (int f = 5; f < 7; ++f) {
+    v1::Frame frame;
+    frame.set_frame_index(f);
+    frame.set_jpeg(frames[f]);
+    ASSERT_TRUE(lossy_rw->Write(frame));
+  }
+  v1::GetSessionRequest get;
+  get.set_session_id(id);
+  v1::Session info;
+  const auto give_up = std::chrono::steady_clock::now() + TestDeadline(30);
+  do {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub_->GetSession(&ctx, get, &info).ok());
+    if (info.last_frame_index() == 6) break;
+    std::this_thread::sleep_for(milliseconds(5));
+  } while (std::chrono::steady_clock::now() < give_up);
+  ASSERT_EQ(info.last_frame_index(), 6);
+  relay.Freeze();
+  // At once, on a new connection: every frame without an answer, and on.
+  Stream s = Open(id);
+  for (int f = 5; f < 10; ++f) ExpectSame(Send(s, f, frames[f]), expected[f]);
+  EXPECT_TRUE(Close(s).ok());
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(stub_->GetSession(&ctx, get, &info).ok());
+  EXPECT_EQ(info.frames_processed(), 10);  // 5 and 6 were tracked once
+  EXPECT_NE(server_->metrics().Text().find(
+                "posestream_streams_superseded_total 1"),
+            std::string::npos);
+  lossy_ctx.TryCancel();  // completes locally; the relay is silent
+  lossy_rw->Finish();
+}
+
+// A session keeps the answers of its last `answers_kept` tracked frames: a
+// frame sent again within them gets its answer again, an older one is a frame
+// that does not follow.
+TEST_F(ServerTest, AnswersAreKeptForTheLastFramesOnly) {
+  TrackerServer::Options o;
+  o.sessions.answers_kept = 2;
+  server_.reset();
+  StartLocalService(o);
+  const std::string id = Create("kept");
+  const auto& frames = TestData().frames;
+  Stream s = Open(id);
+  std::vector<v1::PoseEstimate> answers;
+  for (int f = 0; f < 5; ++f) answers.push_back(Send(s, f, frames[f]));
+  const v1::PoseEstimate again = Send(s, 3, frames[3]);
+  ASSERT_FALSE(again.has_error()) << again.error().message();
+  EXPECT_EQ(again.SerializeAsString(), answers[3].SerializeAsString());
+  const v1::PoseEstimate gone = Send(s, 2, frames[2]);
+  EXPECT_TRUE(gone.has_error());
+  EXPECT_NE(gone.error().message().find("does not follow"), std::string::npos)
+      << gone.error().message();
+  EXPECT_TRUE(Close(s).ok());
+  for (int kept : {0, 100001}) {
+    TrackerServer::Options bad;
+    bad.address = "127.0.0.1:0";
+    bad.sessions.answers_kept = kept;
+    EXPECT_EQ(TrackerServer::Start(bad, {{"walking", TestData().model}})
+                  .status()
+                  .code(),
+              absl::StatusCode::kInvalidArgument)
+        << kept;
+  }
 }
 
 TEST_F(ServerTest, IdleSessionIsReaped) {
