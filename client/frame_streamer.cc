@@ -122,9 +122,16 @@ StreamResult StreamFrames(Connection& connection, const std::string& session_id,
     // INTERNAL never comes from posestream-server (it reports errors per
     // frame): it is a proxy whose upstream died mid-stream (nginx: "upstream
     // prematurely closed"), the same case.
+    // FAILED_PRECONDITION: a server from before issue 21 still held the
+    // session's previous stream (it let go only after the client had that
+    // stream's status, or, after a drop, once it noticed); it lets go by
+    // itself, so try again. ABORTED is not retried: another stream of this
+    // session took it over (DESIGN §6), and two clients that retried would
+    // take the session from each other in turn.
     const absl::StatusCode code = result.status.code();
     if ((code != absl::StatusCode::kUnavailable &&
-         code != absl::StatusCode::kInternal) ||
+         code != absl::StatusCode::kInternal &&
+         code != absl::StatusCode::kFailedPrecondition) ||
         result.reconnects >= options.max_reconnects)
       break;
     ++result.reconnects;

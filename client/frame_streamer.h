@@ -20,8 +20,9 @@ struct StreamOptions {
   // Frames to send; more than the video repeats it with indices that keep
   // increasing (long load tests). 0: the video once.
   int total_frames = 0;
-  // Times an UNAVAILABLE stream is reopened (with backoff from 0.1 to 2 s),
-  // going on from the first unanswered frame.
+  // Times a stream that ended UNAVAILABLE, INTERNAL (a proxy's) or
+  // FAILED_PRECONDITION (an older server's busy session) is reopened, with
+  // backoff from 0.1 to 2 s, going on from the first unanswered frame.
   int max_reconnects = 10;
   std::chrono::seconds reconnect_wait{5};  // per reconnect, for a server
   std::function<void(int done, int total)>
@@ -38,12 +39,12 @@ struct FrameOutcome {
 struct StreamResult {
   std::vector<FrameOutcome> frames;  // answers in order, also when it failed
   double seconds = 0;                // wall time of the whole stream
-  int reconnects = 0;                // streams reopened after UNAVAILABLE
+  int reconnects = 0;                // streams reopened (see max_reconnects)
   absl::Status status;  // the last stream's: OK when every frame was answered
 };
 
 // Streams frames to a session (metadata x-session-id) and collects one
-// answer per frame, reconnecting after UNAVAILABLE (see max_reconnects).
+// answer per frame, reconnecting when that can help (see max_reconnects).
 StreamResult StreamFrames(Connection& connection, const std::string& session_id,
                           const JpegFrames& frames,
                           const StreamOptions& options);
