@@ -2,7 +2,8 @@
 # scripts/fuzz) each is a fuzzer; otherwise each replays its corpus in CTest,
 # so that the seeds and every crash reproducer kept in corpus/ stay tested.
 set(POSESTREAM_FUZZ_TARGETS
-  fuzz_jpeg fuzz_cal fuzz_pose_csv fuzz_motion_model fuzz_snapshot fuzz_session_frames)
+  fuzz_jpeg fuzz_cal fuzz_pose_csv fuzz_motion_model fuzz_snapshot fuzz_session_frames
+  fuzz_tracked_frames)
 foreach(target IN LISTS POSESTREAM_FUZZ_TARGETS)
   if(POSESTREAM_FUZZ)
     add_executable(${target} ${target}.cc)

@@ -85,6 +85,20 @@ int main(int argc, char** argv) {
         Record(2, frame) + Record(3, frame.substr(0, frame.size() / 3)) +
             Record(1, frame));
 
+  // fuzz_tracked_frames: 12-byte records that say how to make each frame
+  // (see its header): the walk in order, then one of each paint and edit.
+  std::string walk_in_order, every_change;
+  for (int f = 1; f <= 4; ++f)
+    walk_in_order += std::string{static_cast<char>(f), 1, 80, 0, 0, 0, 0, 0,
+                                 0, 0, 0, 0};
+  for (int k = 1; k <= 4; ++k) {
+    every_change += std::string{static_cast<char>(4 + k), 1, 60,
+                                static_cast<char>(k), 64, 64, 32, 48,
+                                static_cast<char>(3 + k), 1, 0x20, 5};
+  }
+  Write(dir, "fuzz_tracked_frames", "walk_in_order.bin", walk_in_order);
+  Write(dir, "fuzz_tracked_frames", "every_change.bin", every_change);
+
   snapshot::v1::SessionSnapshot s;
   s.set_session_id("seed");
   core::SessionState state;
