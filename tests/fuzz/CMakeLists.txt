@@ -3,7 +3,7 @@
 # so that the seeds and every crash reproducer kept in corpus/ stay tested.
 set(POSESTREAM_FUZZ_TARGETS
   fuzz_jpeg fuzz_cal fuzz_pose_csv fuzz_motion_model fuzz_snapshot fuzz_session_frames
-  fuzz_tracked_frames)
+  fuzz_tracked_frames fuzz_service_messages)
 foreach(target IN LISTS POSESTREAM_FUZZ_TARGETS)
   if(POSESTREAM_FUZZ)
     add_executable(${target} ${target}.cc)
@@ -17,6 +17,7 @@ foreach(target IN LISTS POSESTREAM_FUZZ_TARGETS)
   target_link_libraries(${target} PRIVATE posestream_core posestream_core_synth)
 endforeach()
 target_link_libraries(fuzz_snapshot PRIVATE posestream_server_lib)
+target_link_libraries(fuzz_service_messages PRIVATE posestream_server_lib)
 
 if(NOT POSESTREAM_FUZZ)
   add_executable(make_fuzz_seeds make_seed_corpus.cc)

@@ -13,6 +13,7 @@
 #include "core/synth/synth_motion.h"
 #include "core/synth/synth_scene.h"
 #include "core/tracking/motion_model.h"
+#include "posestream/v1/tracker.pb.h"
 #include "server/session_snapshot.h"
 
 namespace {
@@ -98,6 +99,30 @@ int main(int argc, char** argv) {
   }
   Write(dir, "fuzz_tracked_frames", "walk_in_order.bin", walk_in_order);
   Write(dir, "fuzz_tracked_frames", "every_change.bin", every_change);
+
+  // fuzz_service_messages: [call][length: 2 bytes][payload] records (see its
+  // header). A session created, tracked, read and closed; then calls that are
+  // refused: too many particles, a frame that is not a JPEG, an unknown
+  // session.
+  const auto call = [](int call, const std::string& payload) {
+    return std::string{static_cast<char>(call),
+                       static_cast<char>(payload.size() & 0xff),
+                       static_cast<char>(payload.size() >> 8)} +
+           payload;
+  };
+  Write(dir, "fuzz_service_messages", "create_track_close.bin",
+        call(0, "") + call(1, std::string(3, '\0')) + call(2, "f0") +
+            call(3, "f0"));
+  v1::CreateSessionRequest too_many;
+  too_many.mutable_tracker()->set_num_particles(100000);
+  v1::Frame not_jpeg;
+  not_jpeg.set_jpeg("not a JPEG");
+  const std::string bad_frame = not_jpeg.SerializeAsString();
+  Write(dir, "fuzz_service_messages", "refusals.bin",
+        call(4, too_many.SerializeAsString()) + call(0, "") +
+            call(1, std::string(1, static_cast<char>(bad_frame.size())) +
+                        bad_frame + std::string(1, '\0')) +
+            call(5, std::string(1, '\0')));
 
   snapshot::v1::SessionSnapshot s;
   s.set_session_id("seed");
