@@ -26,8 +26,10 @@ bool FrameRateQuota::TryTake(const std::string& identity,
   auto [it, fresh] = buckets_.try_emplace(identity, Bucket{burst_, now});
   Bucket& b = it->second;
   if (!fresh && now > b.refilled) {
-    const double seconds = std::chrono::duration<double>(now - b.refilled).count();
-    b.tokens = std::min(burst_, b.tokens + seconds * options_.frames_per_second);
+    const double seconds =
+        std::chrono::duration<double>(now - b.refilled).count();
+    b.tokens =
+        std::min(burst_, b.tokens + seconds * options_.frames_per_second);
     b.refilled = now;
   }
   if (b.tokens < 1) return false;

@@ -95,8 +95,8 @@ class TrackReactor final
   // new stream, whose client sends them again.
   std::function<void()> Supersede() override {
     service_->metrics_->RecordStreamSuperseded();
-    LogLine(absl::StrCat("stream on session ", id_,
-                         " taken over by a newer one"));
+    LogLine(
+        absl::StrCat("stream on session ", id_, " taken over by a newer one"));
     std::lock_guard<std::mutex> lock(mu_);
     if (!end_) {
       end_ = grpc::Status(grpc::StatusCode::ABORTED,
@@ -288,10 +288,10 @@ class TrackReactor final
     answer->set_frame_index(frame.frame_index());
     answer->mutable_error()->set_code(
         static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
-    answer->mutable_error()->set_message(absl::StrCat(
-        "identity '", entry_->owner, "' is over its quota of ",
-        service_->frame_quota_->options().frames_per_second,
-        " frames/s; send more slowly"));
+    answer->mutable_error()->set_message(
+        absl::StrCat("identity '", entry_->owner, "' is over its quota of ",
+                     service_->frame_quota_->options().frames_per_second,
+                     " frames/s; send more slowly"));
     service_->metrics_->RecordFrameError("RESOURCE_EXHAUSTED");
     service_->metrics_->RecordLimitRefusal(
         "max_frames_per_second_per_identity");
@@ -356,13 +356,10 @@ class RefusedStream final
   void OnDone() override { delete this; }
 };
 
-PoseTrackerService::PoseTrackerService(SessionManager* sessions,
-                                       WorkerPool* workers,
-                                       WorkerPool* creators,
-                                       int max_pending_creates,
-                                       ServerMetrics* metrics,
-                                       const TokenAuthenticator* authenticator,
-                                       FrameRateQuota* frame_quota)
+PoseTrackerService::PoseTrackerService(
+    SessionManager* sessions, WorkerPool* workers, WorkerPool* creators,
+    int max_pending_creates, ServerMetrics* metrics,
+    const TokenAuthenticator* authenticator, FrameRateQuota* frame_quota)
     : sessions_(sessions),
       workers_(workers),
       creators_(creators),
@@ -434,8 +431,7 @@ grpc::Status PoseTrackerService::CreateNow(
       sessions_->Create(request, owner);
   if (!entry.ok()) {
     LogLine(absl::StrCat("CreateSession refused: ", entry.status().message()));
-    if (const std::optional<std::string> limit =
-            RefusingLimit(entry.status()))
+    if (const std::optional<std::string> limit = RefusingLimit(entry.status()))
       metrics_->RecordLimitRefusal(*limit);
     return ToGrpcStatus(entry.status());
   }

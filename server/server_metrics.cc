@@ -113,13 +113,15 @@ ServerMetrics::ServerMetrics()
                           .Add({});
   limit_refusals_ = &prometheus::BuildCounter()
                          .Name("posestream_limit_refusals_total")
-                         .Help("Calls and frames refused by a limit, by the "
-                               "limit's flag")
+                         .Help(
+                             "Calls and frames refused by a limit, by the "
+                             "limit's flag")
                          .Register(*registry_);
   superseded_ = &prometheus::BuildCounter()
                      .Name("posestream_streams_superseded_total")
-                     .Help("Track streams taken over by a newer stream of "
-                           "their session")
+                     .Help(
+                         "Track streams taken over by a newer stream of "
+                         "their session")
                      .Register(*registry_)
                      .Add({});
   sessions_ = &prometheus::BuildGauge()

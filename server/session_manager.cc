@@ -218,10 +218,9 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
 
 absl::Status SessionManager::RoomFor(const std::string& owner) const {
   if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-    return LimitRefusal(
-        "max_sessions",
-        absl::StrCat("the server holds its limit of ", options_.max_sessions,
-                     " sessions"));
+    return LimitRefusal("max_sessions",
+                        absl::StrCat("the server holds its limit of ",
+                                     options_.max_sessions, " sessions"));
   }
   if (owner.empty()) return absl::OkStatus();
   int held = 0;
@@ -519,8 +518,8 @@ absl::Status SessionManager::RestoreSnapshot(const std::string& id,
   entry->request_fingerprint = s->create_request();
   entry->answers = AnswerHistory(options_.answers_kept);
   if (!s->last_answer().empty()) {
-    entry->answers.Add({state->last_frame_index, s->last_frame_crc32(),
-                        s->last_answer()});
+    entry->answers.Add(
+        {state->last_frame_index, s->last_frame_crc32(), s->last_answer()});
   }
   entry->track_state = static_cast<int>((*tracker)->monitor_state().state);
   entry->algorithm = algorithm;

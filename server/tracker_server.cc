@@ -157,8 +157,8 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
   t->frame_quota_ = std::make_unique<FrameRateQuota>(options.frame_quota);
   t->service_ = std::make_unique<PoseTrackerService>(
       t->sessions_.get(), t->workers_.get(), t->creators_.get(),
-      options.max_pending_creates, t->metrics_.get(),
-      t->authenticator_.get(), t->frame_quota_.get());
+      options.max_pending_creates, t->metrics_.get(), t->authenticator_.get(),
+      t->frame_quota_.get());
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

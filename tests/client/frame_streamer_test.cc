@@ -51,8 +51,8 @@ class FrameStreamerTest : public testing::Test {
     builder.RegisterService(tracker_.get());
     server_ = builder.BuildAndStart();
     ASSERT_GT(port, 0);
-    connection_ = std::move(
-        *Connection::Open("127.0.0.1:" + std::to_string(port), {}));
+    connection_ =
+        std::move(*Connection::Open("127.0.0.1:" + std::to_string(port), {}));
   }
   StreamResult Stream() {
     JpegFrames frames;

@@ -71,10 +71,10 @@ Service& TheService() {
     for (std::size_t f = 0; f < walk.size(); ++f) seq.Append(f, walk[f].joints);
     const core::SceneRenderer renderer(*core::Camera::Create(cal), 7);
     core::SynthRng rng(3);
-    s->frame_jpeg = Jpeg(renderer.RenderPerson(walk[1], body,
-                                               core::SynthAppearance::FromSeed(1),
-                                               rng),
-                         50);
+    s->frame_jpeg =
+        Jpeg(renderer.RenderPerson(walk[1], body,
+                                   core::SynthAppearance::FromSeed(1), rng),
+             50);
     server::TrackerServer::Options o;
     o.address = "127.0.0.1:0";
     o.workers = 1;
@@ -88,9 +88,9 @@ Service& TheService() {
     o.sessions.jpeg.max_width = o.sessions.jpeg.max_height = 1024;
     s->server = std::move(*server::TrackerServer::Start(
         o, {{"walking", *core::TrainMotionModel({seq})}}));
-    s->stub = v1::PoseTracker::NewStub(grpc::CreateChannel(
-        absl::StrCat("127.0.0.1:", s->server->port()),
-        grpc::InsecureChannelCredentials()));
+    s->stub = v1::PoseTracker::NewStub(
+        grpc::CreateChannel(absl::StrCat("127.0.0.1:", s->server->port()),
+                            grpc::InsecureChannelCredentials()));
     v1::CreateSessionRequest& r = s->request;
     *r.mutable_camera() = wire::ToProto(cal);
     r.set_motion_model("walking");
@@ -120,14 +120,14 @@ void CheckStatus(const grpc::Status& st) {
   Check(!(st.error_code() == grpc::StatusCode::INTERNAL &&
           st.error_message() == "internal error"),
         "the server ended a call with its own INTERNAL");
-  Check(st.error_code() != grpc::StatusCode::UNKNOWN,
-        "a call ended UNKNOWN");
+  Check(st.error_code() != grpc::StatusCode::UNKNOWN, "a call ended UNKNOWN");
 }
 
 std::unique_ptr<grpc::ClientContext> Context(const std::string& session) {
   auto ctx = std::make_unique<grpc::ClientContext>();
   ctx->AddMetadata("x-session-id", session);
-  ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+  ctx->set_deadline(std::chrono::system_clock::now() +
+                    std::chrono::seconds(20));
   return ctx;
 }
 
@@ -198,9 +198,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   std::size_t at = 0;
   for (int k = 0; k < kMaxCalls && at + 3 <= in.size(); ++k) {
     const uint8_t call = data[at];
-    const std::size_t n =
-        std::min<std::size_t>(data[at + 1] | (data[at + 2] << 8),
-                              in.size() - at - 3);
+    const std::size_t n = std::min<std::size_t>(
+        data[at + 1] | (data[at + 2] << 8), in.size() - at - 3);
     const std::string_view payload = in.substr(at + 3, n);
     at += 3 + n;
     const std::string session = absl::StrCat("f", (call / 4) % kSessions);

@@ -78,7 +78,8 @@ const cv::Mat& WalkImage(World& w, std::size_t frame) {
 // What the record's paint byte asks for, drawn over `image`.
 void Paint(const uint8_t* r, const World& w, cv::Mat* image) {
   const cv::Rect box(r[4] * image->cols / 256, r[5] * image->rows / 256,
-                     1 + r[6] * image->cols / 256, 1 + r[7] * image->rows / 256);
+                     1 + r[6] * image->cols / 256,
+                     1 + r[7] * image->rows / 256);
   const cv::Rect roi = box & cv::Rect(0, 0, image->cols, image->rows);
   switch (r[3] % 7) {
     case 0:
@@ -90,8 +91,8 @@ void Paint(const uint8_t* r, const World& w, cv::Mat* image) {
       w.background.copyTo(*image);
       break;
     case 3: {  // the camera knocked: the whole frame shifted
-      const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, int{r[4]} - 128,
-                             0, 1, int{r[5]} - 128);
+      const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, int{r[4]} - 128, 0,
+                             1, int{r[5]} - 128);
       cv::warpAffine(image->clone(), *image, shift, image->size());
       break;
     }

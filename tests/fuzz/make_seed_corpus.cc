@@ -90,12 +90,13 @@ int main(int argc, char** argv) {
   // (see its header): the walk in order, then one of each paint and edit.
   std::string walk_in_order, every_change;
   for (int f = 1; f <= 4; ++f)
-    walk_in_order += std::string{static_cast<char>(f), 1, 80, 0, 0, 0, 0, 0,
-                                 0, 0, 0, 0};
+    walk_in_order +=
+        std::string{static_cast<char>(f), 1, 80, 0, 0, 0, 0, 0, 0, 0, 0, 0};
   for (int k = 1; k <= 4; ++k) {
-    every_change += std::string{static_cast<char>(4 + k), 1, 60,
-                                static_cast<char>(k), 64, 64, 32, 48,
-                                static_cast<char>(3 + k), 1, 0x20, 5};
+    const char walk = static_cast<char>(4 + k), paint = static_cast<char>(k),
+               edit = static_cast<char>(3 + k);
+    const char record[] = {walk, 1, 60, paint, 64, 64, 32, 48, edit, 1, 32, 5};
+    every_change.append(record, sizeof(record));
   }
   Write(dir, "fuzz_tracked_frames", "walk_in_order.bin", walk_in_order);
   Write(dir, "fuzz_tracked_frames", "every_change.bin", every_change);

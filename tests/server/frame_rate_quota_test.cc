@@ -45,9 +45,11 @@ TEST(FrameRateQuotaTest, TheAnonymousIdentityAndAZeroRateHaveNoQuota) {
 
 TEST(FrameRateQuotaTest, OptionsOutOfRangeAreRefused) {
   EXPECT_TRUE(FrameRateQuota::Options{}.Validate().ok());
-  EXPECT_FALSE((FrameRateQuota::Options{.frames_per_second = -1}).Validate().ok());
+  EXPECT_FALSE(
+      (FrameRateQuota::Options{.frames_per_second = -1}).Validate().ok());
   EXPECT_FALSE((FrameRateQuota::Options{.burst = -1}).Validate().ok());
-  EXPECT_FALSE((FrameRateQuota::Options{.frames_per_second = 1e9}).Validate().ok());
+  EXPECT_FALSE(
+      (FrameRateQuota::Options{.frames_per_second = 1e9}).Validate().ok());
 }
 
 }  // namespace

@@ -282,7 +282,7 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnother) {
       v1::PoseEstimate e;
       if (!rw->Write(frame) || !rw->Read(&e)) break;
       const int code = e.error().code();
-      (code == grpc::StatusCode::RESOURCE_EXHAUSTED  ? over_quota
+      (code == grpc::StatusCode::RESOURCE_EXHAUSTED ? over_quota
        : code == grpc::StatusCode::INVALID_ARGUMENT ? admitted
                                                     : other)++;
     }
@@ -327,10 +327,9 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnother) {
                          "max_sessions_per_identity\"} 1"),
             std::string::npos)
       << metrics;
-  EXPECT_NE(metrics.find(absl::StrCat(
-                "posestream_limit_refusals_total{limit=\""
-                "max_frames_per_second_per_identity\"} ",
-                over_quota.load())),
+  EXPECT_NE(metrics.find(absl::StrCat("posestream_limit_refusals_total{limit=\""
+                                      "max_frames_per_second_per_identity\"} ",
+                                      over_quota.load())),
             std::string::npos)
       << metrics;
 }

@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
-#include <optional>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -431,9 +431,9 @@ TEST_F(ServerTest, ADroppedConnectionIsTakenOverAtOnceAndLosesNoFrame) {
   grpc::ClientContext ctx;
   ASSERT_TRUE(stub_->GetSession(&ctx, get, &info).ok());
   EXPECT_EQ(info.frames_processed(), 10);  // 5 and 6 were tracked once
-  EXPECT_NE(server_->metrics().Text().find(
-                "posestream_streams_superseded_total 1"),
-            std::string::npos);
+  EXPECT_NE(
+      server_->metrics().Text().find("posestream_streams_superseded_total 1"),
+      std::string::npos);
   lossy_ctx.TryCancel();  // completes locally; the relay is silent
   lossy_rw->Finish();
 }
