@@ -34,9 +34,7 @@ PoseAudit AuditPoses(const PoseSequence& poses,
                      const PoseAuditOptions& options) {
   PoseAudit audit;
   audit.frames_checked = static_cast<int>(poses.size());
-  auto head_rise = [](const Joints& p) {
-    return p(2, kHead) - p(2, kThorax);
-  };
+  auto head_rise = [](const Joints& p) { return p(2, kHead) - p(2, kThorax); };
   // Median bone lengths; the head's only over the frames where it is above
   // the thorax, since a marker on the chest in most frames would make the
   // wrong length the median.
@@ -133,18 +131,16 @@ int RepairPoses(PoseSequence* poses, const PoseAudit& audit,
   std::array<std::optional<Eigen::Vector3d>, kNumJoints> median_offset;
   for (int j = 1; j < kNumJoints; ++j) {
     if (offsets[j][0].empty()) continue;
-    median_offset[j] = Eigen::Vector3d(Median(offsets[j][0]),
-                                       Median(offsets[j][1]),
-                                       Median(offsets[j][2]));
+    median_offset[j] = Eigen::Vector3d(
+        Median(offsets[j][0]), Median(offsets[j][1]), Median(offsets[j][2]));
   }
   // Parents come before their children in HumanEva-15 order: rebuilding a
   // frame's joints in index order lets a rebuilt parent carry its child.
   std::vector<PoseFault> order = audit.faults;
-  std::stable_sort(order.begin(), order.end(),
-                   [](const PoseFault& a, const PoseFault& b) {
-                     return a.frame != b.frame ? a.frame < b.frame
-                                               : a.joint < b.joint;
-                   });
+  std::stable_sort(
+      order.begin(), order.end(), [](const PoseFault& a, const PoseFault& b) {
+        return a.frame != b.frame ? a.frame < b.frame : a.joint < b.joint;
+      });
   int rebuilt = 0;
   for (const PoseFault& f : order) {
     const auto it = row_of.find(f.frame);

@@ -11,7 +11,7 @@ namespace posestream::core {
 namespace {
 
 // How far the left ankle is ahead of the right (mm), along the horizontal
-// forward axis of the truth's hips (left to right hip, turned -90 degrees).
+// forward axis of the truth's hips (z x (left to right hip)).
 double LeftFootAhead(const Joints& j, const Eigen::Vector2d& forward) {
   return (j.col(kLAnkle) - j.col(kRAnkle)).head<2>().dot(forward);
 }

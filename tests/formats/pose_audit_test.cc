@@ -53,8 +53,8 @@ TEST(PoseAuditTest, FindsTheHeadOnTheChestAndRebuildsIt) {
   // it (the head nods as the person walks).
   double worst = 0;
   for (std::size_t i = 0; i < poses.size(); ++i)
-    worst = std::max(worst, (poses.poses[i].col(kHead) -
-                             truth.poses[i].col(kHead)).norm());
+    worst = std::max(
+        worst, (poses.poses[i].col(kHead) - truth.poses[i].col(kHead)).norm());
   EXPECT_LT(worst, 40);  // mm
 }
 
