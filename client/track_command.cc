@@ -217,7 +217,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
     return truth_frames ? static_cast<double>(k) / truth_frames : 0.0;
   };
   int leg_phase_known = 0;
-  metrics.LegPhaseAgreement(&leg_phase_known);
+  const double leg_phase_agrees = metrics.LegPhaseAgreement(&leg_phase_known);
   const std::string json = absl::StrFormat(
       "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": "
       "\"%s\",\n  \"init\": \"%s\",\n"
@@ -249,7 +249,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       core::MeanStdJson(rot[1]), core::MeanStdJson(rot[2]),
       core::MeanStdJson(metrics.Mpjpe()), core::MeanStdJson(floor.JointError()),
       core::MeanStdJson(floor.MaxJointError()), leg_phase_known,
-      metrics.LegPhaseAgreement(), joints_json,
+      leg_phase_agrees, joints_json,
       metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint),
       fraction(truth_both), evaluated / frames, pruned / frames,
       frames / loop_s, 1e3 * evidence_s / frames, 1e3 * filter_s / frames,

@@ -167,22 +167,12 @@ absl::Status GenerateDataset(
 
   for (std::size_t ci = 0; ci < o.cameras.size(); ++ci) {
     const std::string& cam_name = o.cameras[ci];
-    absl::StatusOr<Calibration> cal = SynthCalibration(cam_name, o.seed);
-    if (!cal.ok()) return cal.status();
-    if (absl::Status s =
-            WriteCalFile(CalibrationPath(o.out_dir, subject, cam_name), *cal);
-        !s.ok())
-      return s;
-    absl::StatusOr<Camera> camera = Camera::Create(*cal);
-    if (!camera.ok()) return camera.status();
-    const SceneRenderer scene(*camera, Rng::Derive(o.seed, 300));
-    const cv::Size size(camera->width(), camera->height());
-
-    if (absl::Status s = internal::WriteBackgroundVideo(
-            o.out_dir, cam_name, ci, o.seed, o.background_frames, o.fps,
-            o.jpeg_quality, scene, progress);
-        !s.ok())
-      return s;
+    absl::StatusOr<SceneRenderer> camera_scene = internal::SetUpCamera(
+        o.out_dir, cam_name, ci, {subject}, o.seed, o.background_frames, o.fps,
+        o.jpeg_quality, progress);
+    if (!camera_scene.ok()) return camera_scene.status();
+    const SceneRenderer& scene = *camera_scene;
+    const cv::Size size(scene.camera().width(), scene.camera().height());
     for (std::size_t ti = 0; ti < trials.size(); ++ti) {
       const Trial& t = trials[ti];
       if (t.number == 3 && !o.training_videos) continue;

@@ -384,23 +384,13 @@ absl::Status GenerateHardDataset(
 
   for (std::size_t ci = 0; ci < o.cameras.size(); ++ci) {
     const std::string& cam_name = o.cameras[ci];
-    absl::StatusOr<Calibration> cal = SynthCalibration(cam_name, o.seed);
-    if (!cal.ok()) return cal.status();
-    for (const std::string& subject : subjects) {
-      if (absl::Status s =
-              WriteCalFile(CalibrationPath(o.out_dir, subject, cam_name), *cal);
-          !s.ok())
-        return s;
-    }
-    absl::StatusOr<Camera> camera = Camera::Create(*cal);
-    if (!camera.ok()) return camera.status();
-    const SceneRenderer scene(*camera, Rng::Derive(o.seed, 300));
-    const cv::Size size(camera->width(), camera->height());
-    if (absl::Status s = internal::WriteBackgroundVideo(
-            o.out_dir, cam_name, ci, o.seed, o.background_frames, o.fps,
-            o.jpeg_quality, scene, progress);
-        !s.ok())
-      return s;
+    absl::StatusOr<SceneRenderer> camera_scene = internal::SetUpCamera(
+        o.out_dir, cam_name, ci, subjects, o.seed, o.background_frames, o.fps,
+        o.jpeg_quality, progress);
+    if (!camera_scene.ok()) return camera_scene.status();
+    const SceneRenderer& scene = *camera_scene;
+    const Camera& camera = scene.camera();
+    const cv::Size size(camera.width(), camera.height());
 
     struct Planned {
       std::string subject, action;
@@ -454,7 +444,7 @@ absl::Status GenerateHardDataset(
       const OccluderCase& c = o.occluder;
       const Eigen::Vector3d mid =
           (*s1_occl)[c.start + c.frames / 2].joints.col(kPelvis);
-      Eigen::Vector2d toward = camera->centre().head<2>() - mid.head<2>();
+      Eigen::Vector2d toward = camera.centre().head<2>() - mid.head<2>();
       const double range = toward.norm();
       toward.normalize();
       const Eigen::Vector2d lateral(-toward.y(), toward.x());
@@ -463,7 +453,7 @@ absl::Status GenerateHardDataset(
       // the panel's own depth.
       const double depth = range - c.distance;
       const double reach =
-          depth * (camera->width() / 2.0) / camera->calibration().fx * 1.1 +
+          depth * (camera.width() / 2.0) / camera.calibration().fx * 1.1 +
           c.panel.width / 2;
       for (int f = c.start; f < c.start + c.frames; ++f) {
         Panel p = c.panel;
@@ -479,7 +469,7 @@ absl::Status GenerateHardDataset(
       // (d) Exit: past the right edge of C1 and C3, the left edge of C2.
       WalkOptions w = HardSuiteWalk(o, Rng::Derive(o.seed, 15), o.frames);
       const bool right = ci % 2 == 0;
-      const Eigen::Vector2d out = OutsidePoint(*camera, o.exit.beyond, right);
+      const Eigen::Vector2d out = OutsidePoint(camera, o.exit.beyond, right);
       const Eigen::Vector2d in = o.exit.start_fraction * out;
       w.start_position = in;
       w.start_heading = std::atan2(out.y() - in.y(), out.x() - in.x());
@@ -530,7 +520,7 @@ absl::Status GenerateHardDataset(
         std::vector<double> visible;
         for (std::size_t f = 0; f < s.poses.size(); ++f) {
           visible.push_back(
-              VisibleFraction(*camera, BuildPersonSolids(s.poses[f], *p.body),
+              VisibleFraction(camera, BuildPersonSolids(s.poses[f], *p.body),
                               s.occluders[f] ? &*s.occluders[f] : nullptr));
           // The exit is where the picture's edge takes some of the person.
           if (p.action == "Exit" && visible.back() < 1) s.events[f] = "exit";

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/formats/humaneva.h"
 #include "core/formats/video_writer.h"
+#include "core/synth/synth.h"
 
 namespace posestream::core::internal {
 namespace fs = std::filesystem;
@@ -26,20 +27,32 @@ absl::Status WriteVideo(const std::string& path, int count, cv::Size size,
   return absl::OkStatus();
 }
 
-absl::Status WriteBackgroundVideo(
+absl::StatusOr<SceneRenderer> SetUpCamera(
     const std::string& out_dir, const std::string& camera_name,
-    std::size_t camera_index, uint64_t seed, int frames, double fps,
-    int quality, const SceneRenderer& scene,
+    std::size_t camera_index, const std::vector<std::string>& subjects,
+    uint64_t seed, int background_frames, double fps, int quality,
     const std::function<void(const std::string&)>& progress) {
+  absl::StatusOr<Calibration> cal = SynthCalibration(camera_name, seed);
+  if (!cal.ok()) return cal.status();
+  for (const std::string& subject : subjects) {
+    if (absl::Status s = WriteCalFile(
+            CalibrationPath(out_dir, subject, camera_name), *cal);
+        !s.ok())
+      return s;
+  }
+  absl::StatusOr<Camera> camera = Camera::Create(*cal);
+  if (!camera.ok()) return camera.status();
+  SceneRenderer scene(*camera, Rng::Derive(seed, 300));
   SynthRng rng(Rng::Derive(seed, 400 + camera_index));
   const std::string path = BackgroundVideoPath(out_dir, camera_name);
   const cv::Size size(scene.background().cols, scene.background().rows);
-  if (absl::Status s = WriteVideo(path, frames, size, fps, quality,
-                                  [&](int) { return scene.RenderEmpty(rng); });
+  if (absl::Status s =
+          WriteVideo(path, background_frames, size, fps, quality,
+                     [&](int) { return scene.RenderEmpty(rng); });
       !s.ok())
     return s;
   if (progress) progress(path);
-  return absl::OkStatus();
+  return scene;
 }
 
 PoseSequence ToSequence(const std::vector<WalkFrame>& walk) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "core/formats/pose_csv.h"
 #include "core/synth/synth_motion.h"
 #include "core/synth/synth_scene.h"
@@ -20,17 +21,18 @@ absl::Status WriteVideo(const std::string& path, int count, cv::Size size,
                         const std::function<cv::Mat(int)>& make);
 absl::Status MakeDirs(const std::string& dir);
 PoseSequence ToSequence(const std::vector<WalkFrame>& walk);
-// The empty scene seen by camera `camera_name` (the `camera_index`-th of the
-// dataset, whose noise stream it selects), `frames` long, at
-// ROOT/Background/Background_1_(camera).avi; `progress` (optional) is told the
-// path. Both suites write the same backgrounds for the same seed.
-absl::Status WriteBackgroundVideo(const std::string& out_dir,
-                                  const std::string& camera_name,
-                                  std::size_t camera_index, uint64_t seed,
-                                  int frames, double fps, int quality,
-                                  const SceneRenderer& scene,
-                                  const std::function<void(const std::string&)>&
-                                      progress);
+// Sets up one camera of a dataset, as both suites do: its calibration from the
+// seed, written for every subject, and the empty scene it sees, written as a
+// background video `background_frames` long at
+// ROOT/Background/Background_1_(camera).avi (the `camera_index`-th camera's
+// noise stream, so both suites write the same backgrounds for the same seed).
+// `progress` (optional) is told the video's path. Returns the scene renderer,
+// which holds the camera.
+absl::StatusOr<SceneRenderer> SetUpCamera(
+    const std::string& out_dir, const std::string& camera_name,
+    std::size_t camera_index, const std::vector<std::string>& subjects,
+    uint64_t seed, int background_frames, double fps, int quality,
+    const std::function<void(const std::string&)>& progress);
 
 }  // namespace posestream::core::internal
 
