@@ -117,6 +117,26 @@ ABSL_FLAG(double, ground_slack_mm, 500,
 ABSL_FLAG(
     double, min_survivors, 0.8,
     "track: ICPF re-draws while fewer than this fraction of particles pass");
+ABSL_FLAG(bool, adaptive_particles,
+          posestream::core::ParticleFilter::Options().adaptive.enabled,
+          "track, replay: adapt the particle count to the posterior's spread "
+          "(KLD-sampling), at most --particles");
+ABSL_FLAG(int, min_particles,
+          posestream::core::ParticleFilter::Options().adaptive.min_particles,
+          "track, replay: the adaptive count's floor");
+ABSL_FLAG(double, kld_epsilon,
+          posestream::core::ParticleFilter::Options().adaptive.epsilon,
+          "track: KLD-sampling's bound on the KL distance");
+ABSL_FLAG(double, kld_root_bin_mm,
+          posestream::core::ParticleFilter::Options().adaptive.root_bin_mm,
+          "track: KLD-sampling's bin on the floor position (mm)");
+ABSL_FLAG(double, kld_heading_bin_rad,
+          posestream::core::ParticleFilter::Options().adaptive.heading_bin_rad,
+          "track: KLD-sampling's bin on the heading (rad)");
+ABSL_FLAG(double, kld_g_bin_fraction,
+          posestream::core::ParticleFilter::Options().adaptive.g_bin_fraction,
+          "track: KLD-sampling's bin on each PCA coefficient, as a fraction of "
+          "its bound (0: not binned)");
 ABSL_FLAG(int, max_extra_rounds, 8,
           "track: at most this many ICPF re-draw rounds per frame");
 // replay / load
@@ -333,6 +353,12 @@ int RunTrackCommand() {
   o.filter.likelihood.limb_outside_share =
       absl::GetFlag(FLAGS_limb_outside_share);
   o.filter.ground_slack_mm = absl::GetFlag(FLAGS_ground_slack_mm);
+  o.filter.adaptive.enabled = absl::GetFlag(FLAGS_adaptive_particles);
+  o.filter.adaptive.min_particles = absl::GetFlag(FLAGS_min_particles);
+  o.filter.adaptive.epsilon = absl::GetFlag(FLAGS_kld_epsilon);
+  o.filter.adaptive.root_bin_mm = absl::GetFlag(FLAGS_kld_root_bin_mm);
+  o.filter.adaptive.heading_bin_rad = absl::GetFlag(FLAGS_kld_heading_bin_rad);
+  o.filter.adaptive.g_bin_fraction = absl::GetFlag(FLAGS_kld_g_bin_fraction);
   o.reseed_fraction = absl::GetFlag(FLAGS_reseed_fraction);
   o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);
   o.monitor.good_above = absl::GetFlag(FLAGS_good_above);
@@ -374,6 +400,8 @@ absl::Status ReadSource(posestream::client::ReplaySource* s) {
   s->tracker.set_algorithm(posestream::wire::AlgorithmToProto(*algorithm));
   s->tracker.set_num_particles(absl::GetFlag(FLAGS_particles));
   s->tracker.set_seed(absl::GetFlag(FLAGS_seed));
+  s->tracker.set_fixed_particle_count(!absl::GetFlag(FLAGS_adaptive_particles));
+  s->tracker.set_min_particles(absl::GetFlag(FLAGS_min_particles));
   if (absl::GetFlag(FLAGS_window) < 1)
     return absl::InvalidArgumentError("--window must be at least 1");
   return absl::OkStatus();

@@ -110,7 +110,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "effective_sample_size,particles_evaluated,particles_pruned,extra_rounds,"
       "criteria_fallback,"
       "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms,confidence,"
-      "track_state,floor_joint_error_mm,floor_max_joint_error_mm\n";
+      "track_state,floor_joint_error_mm,floor_max_joint_error_mm,"
+      "particles_used\n";
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0,
           evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
@@ -191,7 +192,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
         truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result->evidence_us,
         1e-3 * result->filter_us, result->quality.confidence,
         core::TrackStateName(state));
-    per_frame += row + floor_columns + "\n";
+    per_frame += row + floor_columns +
+                 absl::StrFormat(",%d\n", est.particles_used);
   }
   const double loop_s = std::chrono::duration<double>(
                             std::chrono::steady_clock::now() - loop_start)

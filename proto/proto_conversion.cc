@@ -85,6 +85,12 @@ absl::StatusOr<core::ParticleFilter::Options> FilterOptionsFromProto(
   }
   if (c.num_particles() > 0) o.num_particles = c.num_particles();
   if (c.seed() != 0) o.seed = c.seed();
+  if (c.fixed_particle_count()) o.adaptive.enabled = false;
+  if (c.min_particles() < 0 || c.min_particles() > max_particles) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("min_particles must be in 0..", max_particles));
+  }
+  if (c.min_particles() > 0) o.adaptive.min_particles = c.min_particles();
   // proto3 booleans default to false: a config that sets neither constraint
   // means both.
   if (c.limb_constraint() || c.joint_constraint()) {
@@ -138,6 +144,7 @@ void FillEstimate(const core::FrameResult& r, v1::PoseEstimate* out) {
   s->set_filter_us(r.filter_us);
   s->set_total_us(r.total_us);
   s->set_particles_reseeded(r.estimate.particles_reseeded);
+  s->set_particles_used(r.estimate.particles_used);
   out->set_confidence(r.quality.confidence);
   out->set_track_state(TrackStateToProto(r.quality.state));
 }

@@ -5,6 +5,7 @@ add_library(posestream_server_lib
   frame_rate_quota.cc
   limit_refusal.cc
   log.cc
+  particle_budget.cc
   pose_tracker_service.cc
   process_memory.cc
   redis_snapshot_store.cc

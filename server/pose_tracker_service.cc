@@ -135,6 +135,7 @@ class TrackReactor final
       if (finished_) return;
       if (ok) {
         inbox_.push_back(std::move(incoming_));
+        arrivals_.push_back(std::chrono::steady_clock::now());
         incoming_.Clear();
       } else {
         client_done_ = true;  // the client half-closed or went away
@@ -245,10 +246,13 @@ class TrackReactor final
   void Work() {
     v1::Frame frame;
     std::string next_jpeg;
+    std::chrono::steady_clock::time_point arrived;
     {
       std::lock_guard<std::mutex> lock(mu_);
       frame = std::move(inbox_.front());
       inbox_.pop_front();
+      arrived = arrivals_.front();
+      arrivals_.pop_front();
       if (!inbox_.empty()) next_jpeg = inbox_.front().jpeg();
     }
     v1::PoseEstimate answer;
@@ -266,7 +270,7 @@ class TrackReactor final
         // does not step twice.
         answer.ParseFromString(*kept);
       } else {
-        Track(frame, crc, next_jpeg, &answer);
+        Track(frame, crc, next_jpeg, arrived, &answer);
       }
     }
     Actions next;
@@ -297,9 +301,10 @@ class TrackReactor final
         "max_frames_per_second_per_identity");
   }
 
-  // Tracks `frame` (its JPEG's CRC-32 `crc`) into `answer`; the caller holds
-  // the session's lock.
+  // Tracks `frame` (its JPEG's CRC-32 `crc`, received at `arrived`) into
+  // `answer`; the caller holds the session's lock.
   void Track(const v1::Frame& frame, uint32_t crc, const std::string& next_jpeg,
+             std::chrono::steady_clock::time_point arrived,
              v1::PoseEstimate* answer) {
     // A session may use the workers that no other frame is using now.
     const int busy = ++service_->frames_in_work_;
@@ -309,6 +314,16 @@ class TrackReactor final
         frame.frame_index(), frame.jpeg(), next_jpeg);
     --service_->frames_in_work_;
     entry_->last_used = std::chrono::steady_clock::now();
+    if (entry_->budget) {
+      const int cap = entry_->budget->cap();
+      if (result.ok() && cap < entry_->budget->max_particles())
+        service_->metrics_->RecordShedding(entry_->budget->max_particles() -
+                                           cap);
+      const double latency_ms =
+          std::chrono::duration<double, std::milli>(entry_->last_used - arrived)
+              .count();
+      entry_->tracker->SetParticleCap(entry_->budget->AfterFrame(latency_ms));
+    }
     if (result.ok()) {
       wire::FillEstimate(*result, answer);
       entry_->answers.Add(
@@ -344,6 +359,8 @@ class TrackReactor final
   int64_t last_index_ = -1;          // of the last frame answered, for the log
   v1::Frame incoming_;               // the outstanding read's target
   std::deque<v1::Frame> inbox_;      // received, waiting to be tracked
+  // When each inbox frame arrived, for the latency budget.
+  std::deque<std::chrono::steady_clock::time_point> arrivals_;
   std::deque<v1::PoseEstimate> outbox_;  // answers waiting to be written
   v1::PoseEstimate on_wire_;             // the answer being written
 };

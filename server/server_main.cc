@@ -42,6 +42,12 @@ ABSL_FLAG(
 ABSL_FLAG(int, max_background_frames, 120,
           "most background JPEGs in CreateSession");
 ABSL_FLAG(int, max_particles, 5000, "most particles a session may ask for");
+ABSL_FLAG(double, frame_budget_ms, 0,
+          "latency budget (ms, arrival to answer): a session whose answers "
+          "come later sheds particles, down to --budget_min_particles, and "
+          "takes them back when it is in time again (0: off)");
+ABSL_FLAG(int, budget_min_particles, 100,
+          "the fewest particles the frame budget leaves a session");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
 ABSL_FLAG(int, create_nice, 0,
           "nice value (0..19) of the thread that creates sessions; above 0 a "
@@ -119,6 +125,8 @@ int main(int argc, char** argv) {
   o.sessions.max_background_frames = absl::GetFlag(FLAGS_max_background_frames);
   o.sessions.max_particles = absl::GetFlag(FLAGS_max_particles);
   o.sessions.session_threads = absl::GetFlag(FLAGS_session_threads);
+  o.sessions.budget.frame_budget_ms = absl::GetFlag(FLAGS_frame_budget_ms);
+  o.sessions.budget.min_particles = absl::GetFlag(FLAGS_budget_min_particles);
   o.sessions.snapshot_dir = absl::GetFlag(FLAGS_snapshot_dir);
   o.sessions.snapshot_store = absl::GetFlag(FLAGS_snapshot_store);
   o.sessions.snapshot_key_prefix = absl::GetFlag(FLAGS_snapshot_key_prefix);

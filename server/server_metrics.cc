@@ -150,6 +150,18 @@ ServerMetrics::ServerMetrics()
                          "a track was lost")
                    .Register(*registry_)
                    .Add({});
+  frames_shed_ = &prometheus::BuildCounter()
+                      .Name("posestream_frames_shed_total")
+                      .Help("Frames tracked with fewer particles than their "
+                            "session's count because the server was behind "
+                            "its frame budget")
+                      .Register(*registry_)
+                      .Add({});
+  particles_shed_ = &prometheus::BuildCounter()
+                         .Name("posestream_particles_shed_total")
+                         .Help("Particles left out of those frames, summed")
+                         .Register(*registry_)
+                         .Add({});
   reacquisitions_ = &prometheus::BuildCounter()
                          .Name("posestream_reacquisitions_total")
                          .Help("Lost tracks found again (REACQUIRING -> "
@@ -293,6 +305,11 @@ void ServerMetrics::RecordFrame(const core::FrameResult& r) {
   evidence_->Observe(1e-6 * r.evidence_us);
   filter_->Observe(1e-6 * r.filter_us);
   total_->Observe(1e-6 * r.total_us);
+}
+
+void ServerMetrics::RecordShedding(int particles) {
+  frames_shed_->Increment();
+  particles_shed_->Increment(particles);
 }
 
 void ServerMetrics::RecordFrameError(const std::string& reason) {

@@ -37,6 +37,9 @@ class ServerMetrics {
   void RecordFrame(const core::FrameResult& result);
   // `reason` is the gRPC status code's name, e.g. INVALID_ARGUMENT.
   void RecordFrameError(const std::string& reason);
+  // A frame tracked under the frame budget's cap, `particles` below its
+  // session's count.
+  void RecordShedding(int particles);
   void RecordUnauthenticated();
   // A call or frame refused by a limit, named by its flag (e.g.
   // "max_sessions_per_identity").
@@ -81,6 +84,8 @@ class ServerMetrics {
   prometheus::Counter* evaluated_;
   prometheus::Counter* pruned_;
   prometheus::Counter* reseeded_;
+  prometheus::Counter* frames_shed_;
+  prometheus::Counter* particles_shed_;
   prometheus::Counter* reacquisitions_;
   prometheus::Family<prometheus::Counter>* frames_by_state_;
   std::array<prometheus::Gauge*, 3> sessions_by_state_{};

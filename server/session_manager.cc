@@ -71,6 +71,7 @@ absl::Status SessionManager::Options::Validate() const {
   if (max_pending_snapshots < 1 || max_pending_snapshots > 1000000)
     return absl::InvalidArgumentError(
         "max_pending_snapshots must be in 1..1000000");
+  if (absl::Status s = budget.Validate(); !s.ok()) return s;
   return jpeg.Validate();
 }
 
@@ -193,6 +194,10 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   entry->model_crc = model_crc_.at(request.motion_model());
   entry->algorithm = algorithm;
   entry->tracker = std::move(*tracker);
+  if (options_.budget.enabled()) {
+    entry->budget.emplace(options_.budget,
+                          entry->tracker->filter().options().num_particles);
+  }
   entry->last_used = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   if (absl::Status s = RoomFor(owner); !s.ok()) return s;
@@ -524,6 +529,10 @@ absl::Status SessionManager::RestoreSnapshot(const std::string& id,
   entry->track_state = static_cast<int>((*tracker)->monitor_state().state);
   entry->algorithm = algorithm;
   entry->tracker = std::move(*tracker);
+  if (options_.budget.enabled()) {
+    entry->budget.emplace(options_.budget,
+                          entry->tracker->filter().options().num_particles);
+  }
   entry->last_used = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   if (static_cast<int>(sessions_.size()) >= options_.max_sessions)

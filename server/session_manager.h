@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "core/tracking/tracking_session.h"
 #include "posestream/v1/tracker.pb.h"
 #include "server/answer_history.h"
+#include "server/particle_budget.h"
 #include "server/snapshot_store.h"
 #include "server/snapshot_writer.h"
 #include "server/stream_holder.h"
@@ -43,6 +45,8 @@ struct SessionEntry {
   // The track state of the last answer (a core::TrackState), readable
   // without the session's lock, for the sessions-by-state gauge.
   std::atomic<int> track_state{0};
+  // The latency budget's particle cap (--frame_budget_ms); empty when off.
+  std::optional<ParticleBudget> budget;
 };
 
 class SessionManager {
@@ -58,6 +62,8 @@ class SessionManager {
     std::chrono::milliseconds session_ttl{300000};
     int max_background_frames = 120;
     int max_particles = 5000;
+    // Sessions shed particles while their answers come later than this.
+    ParticleBudget::Options budget;
     // Threads one session's filter may use (0: as many as the server has
     // workers); the service lends them to a session only while fewer
     // sessions are busy than there are workers.

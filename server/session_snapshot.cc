@@ -128,6 +128,7 @@ void FillSnapshotState(const core::SessionState& state,
                               fs.particles.data() + fs.particles.size());
   f->mutable_weights()->Add(fs.weights.data(),
                             fs.weights.data() + fs.weights.size());
+  f->set_next_particles(fs.next_particles);
 }
 
 absl::StatusOr<core::SessionState> SessionStateOf(
@@ -162,6 +163,9 @@ absl::StatusOr<core::SessionState> SessionStateOf(
   fs.particles = Eigen::Map<const Eigen::MatrixXd>(f.particles().data(),
                                                    f.rows(), f.cols());
   fs.weights = Eigen::Map<const Eigen::VectorXd>(f.weights().data(), f.cols());
+  if (f.next_particles() < 0 || f.next_particles() > 100000)
+    return absl::DataLossError("snapshot: next particle count out of range");
+  fs.next_particles = f.next_particles();
   return state;
 }
 

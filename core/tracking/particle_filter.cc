@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "absl/strings/str_cat.h"
+#include "core/tracking/kld_sampling.h"
 
 namespace posestream::core {
 namespace {
@@ -65,6 +66,17 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError(
         "reseed_samples must be in 1..1000 and reseed_headings in 1..64");
   }
+  if (adaptive.min_particles < 1 ||
+      !(adaptive.epsilon > 0 && adaptive.epsilon <= 1) ||
+      !(adaptive.z >= 0 && adaptive.z <= 10) ||
+      !(adaptive.root_bin_mm > 0 && adaptive.root_bin_mm <= 1e5) ||
+      !(adaptive.heading_bin_rad > 0 && adaptive.heading_bin_rad <= 7) ||
+      !(adaptive.g_bin_fraction >= 0 && adaptive.g_bin_fraction <= 10)) {
+    return absl::InvalidArgumentError(
+        "adaptive particles: min_particles must be at least 1, epsilon in (0, "
+        "1], z in [0, 10], root_bin_mm in (0, 1e5], heading_bin_rad in (0, "
+        "7] and g_bin_fraction in [0, 10]");
+  }
   return likelihood.Validate();
 }
 
@@ -92,6 +104,7 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
   scratch_.resize(options_.threads);
   team_ = std::make_unique<ThreadTeam>(options_.threads);
   active_threads_ = options_.threads;
+  particle_cap_ = next_count_ = options_.num_particles;
   particle_rngs_.assign(options_.num_particles, Rng(0));
   joints_.resize(options_.num_particles);
   alive_.resize(options_.num_particles);
@@ -107,17 +120,20 @@ FilterState ParticleFilter::ExportState() const {
   s.rng = rng_.SaveState();
   s.particles = particles_;
   s.weights = weights_;
+  s.next_particles = next_count_;
   return s;
 }
 
 absl::Status ParticleFilter::RestoreState(const FilterState& s) {
-  if (s.particles.rows() != particles_.rows() ||
-      s.particles.cols() != particles_.cols() ||
-      s.weights.size() != weights_.size()) {
+  const int max = options_.num_particles;
+  if (s.particles.rows() != particles_.rows() || s.particles.cols() < 1 ||
+      s.particles.cols() > max || s.weights.size() != s.particles.cols() ||
+      s.next_particles < 0 || s.next_particles > max) {
     return absl::InvalidArgumentError(absl::StrCat(
         "filter state is ", s.particles.rows(), "x", s.particles.cols(),
-        " with ", s.weights.size(), " weights; this filter is ",
-        particles_.rows(), "x", particles_.cols()));
+        " with ", s.weights.size(), " weights (next ", s.next_particles,
+        "); this filter has ", particles_.rows(), " rows and at most ", max,
+        " particles"));
   }
   if (!s.particles.allFinite() || !s.weights.allFinite() ||
       (s.weights.array() < 0).any())
@@ -127,11 +143,17 @@ absl::Status ParticleFilter::RestoreState(const FilterState& s) {
   rng_.RestoreState(s.rng);
   particles_ = s.particles;
   weights_ = s.weights;
+  next_count_ = s.next_particles > 0 ? s.next_particles
+                                     : static_cast<int>(s.particles.cols());
   return absl::OkStatus();
 }
 
 void ParticleFilter::SetActiveThreads(int threads) {
   active_threads_ = std::clamp(threads, 1, options_.threads);
+}
+
+void ParticleFilter::SetParticleCap(int particles) {
+  particle_cap_ = std::clamp(particles, 1, options_.num_particles);
 }
 
 Joints ParticleFilter::JointsOf(const Eigen::VectorXd& p) const {
@@ -152,7 +174,9 @@ absl::Status ParticleFilter::InitFromJoints(const Joints& world_joints) {
       RotationFromOrientation(s->orientation).col(1);
   const Eigen::Vector2d forward = forward3.head<2>().normalized();
   const int d = dims();
-  for (int i = 0; i < options_.num_particles; ++i) {
+  const int n = particle_cap_;
+  particles_.resize(particles_.rows(), n);
+  for (int i = 0; i < n; ++i) {
     auto p = particles_.col(i);
     p.segment<3>(kRx) = s->root;
     const Eigen::Vector2d v =
@@ -165,7 +189,8 @@ absl::Status ParticleFilter::InitFromJoints(const Joints& world_joints) {
     for (int k = 0; k < d; ++k)
       p(kG + d + k) = g[k] - dyn.g_velocity[k] * rng_.Normal();
   }
-  weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
+  weights_.setConstant(n, 1.0 / n);
+  next_count_ = n;
   initialised_ = true;
   return absl::OkStatus();
 }
@@ -250,12 +275,14 @@ absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
   // Several hypotheses are kept (the tenth of the particle count that the
   // silhouette explains best), so that a heading or depth the first frame
   // cannot tell apart is decided by the frames that follow.
-  const int keep =
-      std::max(1, std::min<int>(options_.num_particles / 10,
-                                static_cast<int>(candidates.size())));
-  for (int i = 0; i < options_.num_particles; ++i)
+  const int n = particle_cap_;
+  particles_.resize(particles_.rows(), n);
+  const int keep = std::max(
+      1, std::min<int>(n / 10, static_cast<int>(candidates.size())));
+  for (int i = 0; i < n; ++i)
     SeedParticle(candidates[i % keep], 40, 0.1, particles_.col(i));
-  weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
+  weights_.setConstant(n, 1.0 / n);
+  next_count_ = n;
   initialised_ = true;
   return absl::OkStatus();
 }
@@ -265,7 +292,7 @@ void ParticleFilter::RequestReseed(double fraction) {
 }
 
 int ParticleFilter::Reseed(const ImageEvidence& e, Eigen::VectorXd* cost) {
-  const int n = options_.num_particles;
+  const int n = particle_count();
   const int count = static_cast<int>(std::lround(reseed_fraction_ * n));
   if (count == 0 || !e.has_person) return 0;
   const int samples = static_cast<int>(model_.sample_g.cols());
@@ -343,12 +370,17 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
 }
 
 std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0) {
+  return SystematicResample(weights, static_cast<int>(weights.size()), u0);
+}
+
+std::vector<int> SystematicResample(const Eigen::VectorXd& weights, int count,
+                                    double u0) {
   const int n = static_cast<int>(weights.size());
-  std::vector<int> index(n);
-  const double step = 1.0 / n;
+  std::vector<int> index(std::max(0, count));
+  const double step = 1.0 / count;
   double u = u0, cumulative = n > 0 ? weights[0] : 0;
   int j = 0;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < count; ++i) {
     while (u > cumulative && j < n - 1) cumulative += weights[++j];
     index[i] = j;
     u += step;
@@ -356,14 +388,41 @@ std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0) {
   return index;
 }
 
-void ParticleFilter::Resample() {
-  const int n = options_.num_particles;
+void ParticleFilter::Resample(int count) {
   const std::vector<int> index =
-      SystematicResample(weights_, rng_.Uniform() / n);
-  Eigen::MatrixXd next(particles_.rows(), n);
-  for (int i = 0; i < n; ++i) next.col(i) = particles_.col(index[i]);
+      SystematicResample(weights_, count, rng_.Uniform() / count);
+  Eigen::MatrixXd next(particles_.rows(), count);
+  for (int i = 0; i < count; ++i) next.col(i) = particles_.col(index[i]);
   particles_.swap(next);
-  weights_.setConstant(n, 1.0 / n);
+  weights_.setConstant(count, 1.0 / count);
+}
+
+int ParticleFilter::AdaptiveCount() const {
+  const int n = particle_count();
+  const Options::Adaptive& a = options_.adaptive;
+  const int d = dims();
+  OccupiedBins bins;
+  std::vector<int64_t> cell(3 + d);
+  int binned_axes = 3;
+  for (int i = 0; i < n; ++i) {
+    if (!alive_[i]) continue;
+    const auto p = particles_.col(i);
+    cell[0] = static_cast<int64_t>(std::floor(p(kRx) / a.root_bin_mm));
+    cell[1] = static_cast<int64_t>(std::floor(p(kRy) / a.root_bin_mm));
+    cell[2] = static_cast<int64_t>(
+        std::floor((p(kOz) + std::numbers::pi) / a.heading_bin_rad));
+    binned_axes = 3;
+    if (a.g_bin_fraction > 0) {
+      for (int k = 0; k < d; ++k) {
+        const double width = a.g_bin_fraction * model_.g_bound[k];
+        if (width > 0)
+          cell[binned_axes++] =
+              static_cast<int64_t>(std::floor(p(kG + k) / width));
+      }
+    }
+    bins.Add(std::span<const int64_t>(cell.data(), binned_axes));
+  }
+  return KldSampleCount(bins.Count(), a.epsilon, a.z);
 }
 
 bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
@@ -381,7 +440,7 @@ bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
 
 void ParticleFilter::RunSwarm(const ImageEvidence& e, Eigen::VectorXd* cost,
                               Estimate* est) {
-  const int n = options_.num_particles, d = dims();
+  const int n = particle_count(), d = dims();
   const int moved = 3 + 3 + d;  // r, o and g move; the previous-frame rows stay
   auto pack = [&](const Eigen::VectorXd& p) {
     Eigen::VectorXd x(moved);
@@ -435,9 +494,9 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   if (!initialised_) return est;
   steps =
       std::max(0, steps);  // 0: weigh the current particles without predicting
-  const int n = options_.num_particles;
+  const int n = std::clamp(next_count_, 1, particle_cap_);
   SetGroundLimit(e);
-  Resample();
+  Resample(n);
   parents_ = particles_;
   // Each particle draws from its own stream, derived from the seed, the step
   // and its index, so the team's size cannot change any result.
@@ -449,7 +508,8 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
       Predict(particles_.col(i), &particle_rngs_[i]);
     alive_[i] = PassesCriteria(particles_.col(i), e, &joints_[i]);
   });
-  int survivors = static_cast<int>(std::count(alive_.begin(), alive_.end(), 1));
+  int survivors =
+      static_cast<int>(std::count(alive_.begin(), alive_.begin() + n, 1));
   est.particles_pruned = n - survivors;
   const int wanted =
       static_cast<int>(std::ceil(options_.min_survivors_fraction * n));
@@ -496,7 +556,7 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
       alive_[i] = WithinGroundLimit(particles_.col(i));
       within += alive_[i];
     }
-    if (within == 0) std::fill(alive_.begin(), alive_.end(), 1);
+    if (within == 0) std::fill(alive_.begin(), alive_.begin() + n, 1);
     for (int i = 0; i < n; ++i) {
       if (alive_[i]) joints_[i] = JointsOf(particles_.col(i));
     }
@@ -509,6 +569,14 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   }
   EvaluateAll(which, joints_, e, &cost);
   est.particles_evaluated += static_cast<int>(which.size());
+  // Decided on this step's predictions, before a re-seed replaces any; a
+  // re-seed means the track is lost, and a search needs every particle.
+  const Options::Adaptive& adaptive = options_.adaptive;
+  next_count_ = particle_cap_;
+  if (adaptive.enabled && reseed_fraction_ == 0) {
+    next_count_ = std::clamp(AdaptiveCount(), adaptive.min_particles,
+                             options_.num_particles);
+  }
   if (options_.algorithm == Algorithm::kApsopf) RunSwarm(e, &cost, &est);
   est.particles_reseeded = Reseed(e, &cost);
   reseed_fraction_ = 0;
@@ -521,6 +589,7 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   est.g = summary.g;
   est.joints = summary.joints;
   est.effective_sample_size = summary.effective_sample_size;
+  est.particles_used = n;
   return est;
 }
 
@@ -542,7 +611,7 @@ Estimate ParticleFilter::CurrentEstimate() const {
   const int d = dims();
   Eigen::VectorXd mean = particles_ * weights_;
   double s = 0, c = 0;
-  for (int i = 0; i < options_.num_particles; ++i) {
+  for (int i = 0; i < particle_count(); ++i) {
     s += weights_[i] * std::sin(particles_(kOz, i));
     c += weights_[i] * std::cos(particles_(kOz, i));
   }
@@ -553,6 +622,7 @@ Estimate ParticleFilter::CurrentEstimate() const {
   est.state.local = model_.Reconstruct(est.g);
   est.joints = JointsFromState(est.state);
   est.effective_sample_size = 1.0 / weights_.squaredNorm();
+  est.particles_used = particle_count();
   return est;
 }
 

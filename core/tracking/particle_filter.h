@@ -26,6 +26,9 @@ const char* AlgorithmName(Algorithm a);
 // the index of the particle each of the N new particles copies. A particle of
 // weight w is copied floor(N w) or ceil(N w) times.
 std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0);
+// The same drawing `count` new particles (u0 in [0, 1/count)).
+std::vector<int> SystematicResample(const Eigen::VectorXd& weights, int count,
+                                    double u0);
 
 // One frame's answer (DESIGN §4, Estimate).
 struct Estimate {
@@ -39,6 +42,7 @@ struct Estimate {
   bool criteria_fallback =
       false;  // no candidate survived: the criteria were skipped this frame
   int particles_reseeded = 0;  // replaced by silhouette-driven hypotheses
+  int particles_used = 0;      // this step's particle count (adaptive)
 };
 
 // The part of a filter that changes while it tracks: with the same options,
@@ -50,6 +54,8 @@ struct FilterState {
   Rng::State rng;
   Eigen::MatrixXd particles;  // one column per particle
   Eigen::VectorXd weights;    // normalised
+  // The next step's particle count (adaptive); 0: as many as now.
+  int next_particles = 0;
 };
 
 // ICPF, CONDENSATION and APSOPF behind one interface. The particles are one
@@ -101,6 +107,23 @@ class ParticleFilter {
     // draws from its own random stream. A server with several sessions leaves
     // it at 1 and shares its worker pool instead.
     int threads = 1;
+    // Adaptive particle count by KLD-sampling (kld_sampling.h): after each
+    // step, the predicted particles that passed the criteria are binned on a
+    // grid over the root's floor position, the heading and the PCA
+    // coefficients, and the next step uses as many particles as KLD-sampling
+    // asks for that many occupied bins, between min_particles and
+    // num_particles (then the maximum). A re-seed (after a loss) always asks
+    // for the maximum.
+    struct Adaptive {
+      bool enabled = false;
+      int min_particles = 100;
+      double epsilon = 0.05;  // the KL bound
+      double z = 2.326;       // upper quantile for delta = 0.01
+      double root_bin_mm = 100;
+      double heading_bin_rad = 0.2;
+      // Of each component's bound (3 sqrt(lambda)); 0 leaves g unbinned.
+      double g_bin_fraction = 0.25;
+    } adaptive;
     Likelihood::Options likelihood;
     absl::Status Validate() const;
   };
@@ -128,6 +151,13 @@ class ParticleFilter {
   // server lowers it while other sessions want the cores. Results do not
   // depend on it.
   void SetActiveThreads(int threads);
+  // An upper bound on the particles of the next steps (clamped to
+  // 1..num_particles), below which even the adaptive count stays: a server
+  // sheds particles this way when it falls behind its frame budget.
+  void SetParticleCap(int particles);
+  int particle_cap() const { return particle_cap_; }
+  // The particle count of the current set.
+  int particle_count() const { return static_cast<int>(particles_.cols()); }
 
   // Advances `steps` frames (a gap of k frames is k steps; 0 weighs the
   // particles where they are, for the frame a filter was initialised on) and
@@ -135,8 +165,8 @@ class ParticleFilter {
   Estimate Step(const ImageEvidence& evidence, int steps = 1);
 
   FilterState ExportState() const;
-  // Refuses a state of another particle count or state size, or with
-  // non-finite numbers.
+  // Refuses a state of more particles than num_particles, of another state
+  // size, or with non-finite numbers.
   absl::Status RestoreState(const FilterState& state);
 
   // The estimate of the current particle set without stepping.
@@ -151,7 +181,10 @@ class ParticleFilter {
                  std::unique_ptr<Likelihood> likelihood);
   int dims() const { return model_.dims(); }
   void Predict(Eigen::Ref<Eigen::VectorXd> particle, Rng* rng) const;
-  void Resample();
+  // Resamples the current set into `count` particles.
+  void Resample(int count);
+  // The next step's particle count from this step's surviving predictions.
+  int AdaptiveCount() const;
   bool PassesCriteria(const Eigen::VectorXd& particle,
                       const ImageEvidence& evidence, Joints* joints) const;
   // The ground constraint's limit for this frame's evidence (sets
@@ -189,11 +222,13 @@ class ParticleFilter {
   MotionModel model_;
   std::unique_ptr<Likelihood> likelihood_;
   Rng rng_;
-  Eigen::MatrixXd particles_;          // rows: 8 + 2d, cols: N
+  Eigen::MatrixXd particles_;  // rows: 8 + 2d, cols: this step's N
   Eigen::VectorXd weights_;            // normalised
   std::vector<RenderedBody> scratch_;  // one per team member
   std::unique_ptr<ThreadTeam> team_;
   int active_threads_ = 1;
+  int particle_cap_ = 0;   // at most num_particles
+  int next_count_ = 0;     // particles of the next step (adaptive)
   uint64_t steps_taken_ = 0;  // labels the particles' random streams
   // Per-step working sets, kept so that a step allocates nothing.
   std::vector<Rng> particle_rngs_;

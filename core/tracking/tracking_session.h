@@ -79,6 +79,8 @@ class TrackingSession {
 
   // Threads (at most SessionConfig::filter.threads) the next frames use.
   void SetActiveThreads(int threads) { filter_->SetActiveThreads(threads); }
+  // At most this many particles in the next frames (ParticleFilter's cap).
+  void SetParticleCap(int particles) { filter_->SetParticleCap(particles); }
   SessionState ExportState() const;
   // Continues from an exported state of a session made with the same config
   // and background.

@@ -206,6 +206,52 @@ TEST(ParticleFilterTest, GroundBoundPrunesPositionsBehindTheFootPoint) {
   EXPECT_EQ(pruned(true), 100);
 }
 
+// KLD-sampling: on a track started at the true pose the posterior is tight,
+// so the count falls below the maximum (not below the floor); a re-seed asks
+// for every particle again; the cap bounds it; a state of fewer particles is
+// exported and restored exactly.
+TEST(ParticleFilterTest, AdaptiveCountFollowsThePosteriorAndTheCap) {
+  const Fixture& d = Data();
+  ParticleFilter::Options o;
+  o.num_particles = 400;
+  o.adaptive.enabled = true;
+  o.adaptive.min_particles = 60;
+  o.adaptive.root_bin_mm = 200;
+  o.adaptive.heading_bin_rad = 0.4;
+  o.adaptive.g_bin_fraction = 0.5;
+  auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+  ASSERT_TRUE(filter->InitFromJoints(d.truth.poses[0]).ok());
+  std::vector<ImageEvidence> e;
+  for (int f = 0; f < 14; ++f) e.push_back(*d.extractor->Extract(d.frames[f]));
+  int fewest = o.num_particles;
+  for (int f = 0; f < 8; ++f) {
+    const Estimate est = filter->Step(e[f], f == 0 ? 0 : 1);
+    EXPECT_EQ(est.particles_used, filter->particle_count());
+    EXPECT_GE(est.particles_used, f == 0 ? 400 : 60);
+    EXPECT_LE(est.particles_used, 400);
+    fewest = std::min(fewest, est.particles_used);
+  }
+  EXPECT_LT(fewest, 400) << "a tight posterior kept every particle";
+  // Exported with fewer particles, restored into a new filter: the same.
+  const FilterState saved = filter->ExportState();
+  auto copy = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+  ASSERT_TRUE(copy->RestoreState(saved).ok());
+  for (int f = 8; f < 11; ++f) {
+    const Estimate a = filter->Step(e[f]), b = copy->Step(e[f]);
+    EXPECT_TRUE(a.joints == b.joints) << f;
+    EXPECT_EQ(a.particles_used, b.particles_used);
+  }
+  filter->RequestReseed(0.3);
+  filter->Step(e[11]);
+  EXPECT_EQ(filter->Step(e[12]).particles_used, 400);
+  filter->SetParticleCap(50);  // below the adaptive floor: the cap wins
+  EXPECT_EQ(filter->Step(e[13]).particles_used, 50);
+  // Without adaptation the count never moves.
+  o.adaptive.enabled = false;
+  const auto fixed = RunFilter(o, 6);
+  for (const Estimate& est : fixed) EXPECT_EQ(est.particles_used, 400);
+}
+
 TEST(ParticleFilterTest, SystematicResamplingCopiesInProportionToWeight) {
   Eigen::VectorXd w(5);
   w << 0.5, 0.0, 0.25, 0.2, 0.05;

@@ -1,0 +1,42 @@
+#include "server/particle_budget.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace posestream::server {
+
+absl::Status ParticleBudget::Options::Validate() const {
+  if (!(frame_budget_ms >= 0 && frame_budget_ms <= 60000))
+    return absl::InvalidArgumentError(
+        "frame_budget_ms must be in 0..60000 (0: off)");
+  if (min_particles < 1 || min_particles > 100000)
+    return absl::InvalidArgumentError(
+        "the budget's min_particles must be in 1..100000");
+  if (!(shed_factor > 0 && shed_factor < 1) || !(recover_factor > 1) ||
+      !(recover_below > 0 && recover_below <= 1)) {
+    return absl::InvalidArgumentError(
+        "the budget's shed_factor must be in (0, 1), recover_factor above 1 "
+        "and recover_below in (0, 1]");
+  }
+  return absl::OkStatus();
+}
+
+ParticleBudget::ParticleBudget(const Options& options, int max_particles)
+    : options_(options),
+      max_(std::max(1, max_particles)),
+      floor_(std::clamp(options.min_particles, 1, max_)),
+      cap_(max_) {}
+
+int ParticleBudget::AfterFrame(double latency_ms) {
+  if (!options_.enabled()) return cap_;
+  if (latency_ms > options_.frame_budget_ms) {
+    cap_ = std::max(floor_, static_cast<int>(std::floor(cap_ * options_.shed_factor)));
+  } else if (latency_ms < options_.recover_below * options_.frame_budget_ms) {
+    // At least one more, so that a small cap still grows.
+    cap_ = std::min(max_, std::max(cap_ + 1, static_cast<int>(std::ceil(
+                                                  cap_ * options_.recover_factor))));
+  }
+  return cap_;
+}
+
+}  // namespace posestream::server
