@@ -26,6 +26,8 @@ absl::Status BackgroundModel::Options::Validate() const {
   }
   if (min_area < 0)
     return absl::InvalidArgumentError("min_area must not be negative");
+  if (!(max_box_fill > 0 && max_box_fill <= 1))
+    return absl::InvalidArgumentError("max_box_fill must be in (0, 1]");
   if (search_margin_px < 0)
     return absl::InvalidArgumentError("search_margin_px must not be negative");
   return absl::OkStatus();
@@ -213,13 +215,24 @@ absl::StatusOr<Silhouette> BackgroundModel::ExtractIn(
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids,
                                                    8, CV_32S);
-    int best = 0, best_area = 0;
+    // The largest component, and the largest that is not a solid object.
+    int best = 0, best_area = 0, person = 0, person_area = 0;
     for (int i = 1; i < n; ++i) {
       const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+      const double box = static_cast<double>(stats.at<int>(i, cv::CC_STAT_WIDTH)) *
+                         stats.at<int>(i, cv::CC_STAT_HEIGHT);
       if (area > best_area) {
         best = i;
         best_area = area;
       }
+      if (area <= options_.max_box_fill * box && area > person_area) {
+        person = i;
+        person_area = area;
+      }
+    }
+    if (person > 0 && person_area >= options_.min_area) {
+      best = person;
+      best_area = person_area;
     }
     s.mask = cv::Mat::zeros(frame.size(), CV_8U);
     if (best > 0 && best_area >= options_.min_area) {

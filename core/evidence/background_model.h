@@ -39,6 +39,11 @@ class BackgroundModel {
     int close_size = 7;
     // A component smaller than this (px) is not a person.
     int min_area = 200;
+    // A component that fills more than this share of its bounding box is a
+    // solid object (a panel, a door, a box), not a person, whose limbs leave
+    // most of their box empty (a walker fills 0.4-0.65 of it): the largest
+    // other component is taken when there is one. 1 turns the test off.
+    double max_box_fill = 0.8;
     // With a previous silhouette's box, only that box grown by this margin
     // (px) is searched; the whole frame is searched when the person is not
     // found well inside it. 0 always searches the whole frame.

@@ -111,6 +111,39 @@ void OpenWalkingC1(std::vector<cv::Mat>* background,
   video->emplace(std::move(*reader));
 }
 
+// A solid board larger than the person, apart from them, is not taken for
+// the person; with the test off (max_box_fill 1) the largest component wins.
+TEST(BackgroundModelTest, ASolidObjectLargerThanThePersonIsNotThePerson) {
+  std::vector<cv::Mat> background;
+  std::optional<VideoReader> video;
+  OpenWalkingC1(&background, &video);
+  cv::Mat frame;
+  ASSERT_TRUE(video->Read(&frame));
+  std::vector<cv::Mat> learn(background.begin(), background.begin() + 20);
+  const auto person = (*BackgroundModel::Create({}, learn))->Extract(frame);
+  ASSERT_TRUE(person.ok() && person->area > 0);
+  // A board larger than the person's box, on the roomier side of the frame,
+  // 20 px clear of them.
+  const cv::Rect& p = person->bounds;
+  const bool left = p.x > 640 - p.br().x;
+  const int w = std::min(2 * p.width, (left ? p.x : 640 - p.br().x) - 30);
+  const int h = std::min(400, 2 * p.height);
+  const int x = left ? 10 : 630 - w;
+  ASSERT_GT(w * h, 2 * p.area());
+  cv::rectangle(frame, cv::Rect(x, 40, w, h), cv::Scalar(150, 110, 70), cv::FILLED);
+  const auto chosen = (*BackgroundModel::Create({}, learn))->Extract(frame);
+  ASSERT_TRUE(chosen.ok());
+  EXPECT_EQ(chosen->bounds, person->bounds);
+  BackgroundModel::Options off;
+  off.max_box_fill = 1;
+  const auto largest = (*BackgroundModel::Create(off, learn))->Extract(frame);
+  ASSERT_TRUE(largest.ok());
+  EXPECT_EQ(largest->bounds, cv::Rect(x, 40, w, h));
+  off.max_box_fill = 0;
+  EXPECT_FALSE(BackgroundModel::Create(off, learn).ok());
+}
+
+
 TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
   std::vector<cv::Mat> background;
   std::optional<VideoReader> video;
