@@ -4,7 +4,9 @@
 work="$(mktemp -d)"
 mkdir -p "$work/models"
 cp "$1" "$work/models/walking.model"
-"$build/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 >"$work/server.log" 2>&1 &
+# shellcheck disable=SC2086  # extra flags, word-split on purpose
+"$build/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 ${POSESTREAM_SERVER_FLAGS:-} \
+  >"$work/server.log" 2>&1 &
 pid=$!
 trap 'kill -TERM $pid 2>/dev/null || true; rm -rf "$work"' EXIT
 port=""

@@ -94,7 +94,7 @@ absl::Status RunReplay(const ReplayOptions& o) {
   std::map<int, int> errors_by_code;
   std::string per_frame =
       "frame,joint_error_mm,max_joint_error_mm,position_error_mm,mpjpe_mm,"
-      "latency_ms,error_code,confidence,track_state\n";
+      "latency_ms,error_code,confidence,track_state,particles_used\n";
   // Answers by the track state the server gave them (a refused frame has
   // none).
   std::map<std::string, int> frames_by_state;
@@ -109,7 +109,7 @@ absl::Status RunReplay(const ReplayOptions& o) {
     if (f.estimate.has_error()) {
       ++errors_by_code[f.estimate.error().code()];
       joint_err.push_back(NAN);
-      absl::StrAppendFormat(&per_frame, "%d,,,,,%.3f,%d,,\n", f.frame_index,
+      absl::StrAppendFormat(&per_frame, "%d,,,,,%.3f,%d,,,\n", f.frame_index,
                             f.latency_ms, f.estimate.error().code());
       continue;
     }
@@ -118,7 +118,8 @@ absl::Status RunReplay(const ReplayOptions& o) {
     absl::AsciiStrToLower(&state);
     ++frames_by_state[state];
     const std::string quality =
-        absl::StrFormat("%.4f,%s", f.estimate.confidence(), state);
+        absl::StrFormat("%.4f,%s,%d", f.estimate.confidence(), state,
+                        f.estimate.stats().particles_used());
     poses.Append(f.frame_index, est);
     const core::Joints* t = truth ? truth->Find(f.frame_index) : nullptr;
     if (t) {
