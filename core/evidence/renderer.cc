@@ -10,12 +10,21 @@
 namespace posestream::core {
 namespace {
 
-// A function object rather than a function, so that std::sort inlines it.
-struct XThenY {
-  bool operator()(const cv::Point2f& a, const cv::Point2f& b) const {
-    return a.x < b.x || (a.x == b.x && a.y < b.y);
+bool XThenY(const cv::Point2f& a, const cv::Point2f& b) {
+  return a.x < b.x || (a.x == b.x && a.y < b.y);
+}
+
+// Puts a few points in XThenY order by insertion. std::sort does the same for
+// 16 points but moves each run with a call to memmove; points that compare
+// equal are equal, so the order is the same.
+void SortXThenY(cv::Point2f* points, int n) {
+  for (int i = 1; i < n; ++i) {
+    const cv::Point2f p = points[i];
+    int j = i;
+    for (; j > 0 && XThenY(p, points[j - 1]); --j) points[j] = points[j - 1];
+    points[j] = p;
   }
-};
+}
 
 // Convex hull of `n` points already in XThenY order by Andrew's monotone
 // chain, counter-clockwise in image coordinates, into `hull` (room for n + 1);
@@ -58,7 +67,7 @@ cv::Rect FillConvex(const cv::Point2f* hull, int n, BitMask* mask,
   right->assign(y1 - y0 + 1, -1e30);
   for (int i = 0; i < n; ++i) {
     const cv::Point2f& p = hull[i];
-    const cv::Point2f& q = hull[(i + 1) % n];
+    const cv::Point2f& q = hull[i + 1 < n ? i + 1 : 0];  // no division
     const int ya =
         std::max(y0, static_cast<int>(std::ceil(std::min(p.y, q.y))));
     const int yb =
@@ -192,7 +201,7 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
       }
     }
     if (!visible) continue;
-    std::sort(projected.data(), projected.data() + 2 * n, XThenY());
+    SortXThenY(projected.data(), 2 * n);
     const int hull_size = ConvexHull(projected.data(), 2 * n, hull.data());
     const cv::Rect r = FillConvex(hull.data(), hull_size, &out->mask,
                                   &out->span_left, &out->span_right);
