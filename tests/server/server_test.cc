@@ -541,6 +541,39 @@ TEST_F(ServerTest, MetricsAreServedAsPrometheusText) {
             std::string::npos);
 }
 
+// A budget no frame can meet: every answer after the first is tracked with
+// fewer particles, down to the floor, and says so; nothing is dropped; the
+// shedding is counted. Without a budget every frame keeps the session's count.
+TEST_F(ServerTest, AFrameBudgetShedsParticlesDownToItsFloorAndDropsNothing) {
+  TrackerServer::Options o;
+  o.sessions.budget.frame_budget_ms = 1e-3;
+  o.sessions.budget.min_particles = 20;
+  server_.reset();
+  StartLocalService(o);
+  const std::string id = Create("budgeted", 60);
+  const std::vector<v1::PoseEstimate> answers =
+      StreamFrames(*stub_, id, 0, 12);
+  ASSERT_EQ(answers.size(), 12u);
+  EXPECT_EQ(answers[0].stats().particles_used(), 60);
+  EXPECT_EQ(answers[1].stats().particles_used(), 42);  // 0.7 x 60
+  for (std::size_t f = 0; f < answers.size(); ++f) {
+    EXPECT_FALSE(answers[f].has_error()) << f;
+    EXPECT_GE(answers[f].stats().particles_used(), 20) << f;
+  }
+  EXPECT_EQ(answers.back().stats().particles_used(), 20);
+  const std::string text = server_->metrics().Text();
+  EXPECT_NE(text.find("posestream_frames_shed_total 11"), std::string::npos)
+      << text;
+  // Without one (the default) nothing is shed.
+  server_.reset();
+  StartLocalService();
+  const std::string plain = Create("unbudgeted", 60);
+  for (const v1::PoseEstimate& e : StreamFrames(*stub_, plain, 0, 4))
+    EXPECT_EQ(e.stats().particles_used(), 60);
+  EXPECT_NE(server_->metrics().Text().find("posestream_frames_shed_total 0"),
+            std::string::npos);
+}
+
 TEST_F(ServerTest, RefusesOversizedMessagesAndTooManyBackgroundFrames) {
   TrackerServer::Options o;
   o.max_message_bytes = 64 * 1024;
