@@ -66,6 +66,12 @@ posestream_test(server/particle_budget_test posestream_server_lib)
 # Needs the source tree: it checks deploy/grafana's dashboard against /metrics.
 posestream_test(server/dashboard_test posestream_server_lib posestream_client_lib)
 target_compile_definitions(dashboard_test PRIVATE POSESTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# A short hostile-client soak (bench/hostile_soak.sh is the long one); it needs
+# the bench library of the hostile clients.
+if(TARGET posestream_hostile_clients)
+  posestream_test(server/hostile_clients_test posestream_server_lib posestream_hostile_clients)
+  set_tests_properties(hostile_clients_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
+endif()
 set_tests_properties(humaneva_test silhouette_test cli_test particle_filter_test client_test
   server_test security_test snapshot_test redis_snapshot_test fault_test dashboard_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 
