@@ -11,7 +11,7 @@
 # /metrics; exits 1 when a bar fails. The directory is kept (its path is printed).
 # Knobs (environment): SOAK_QUOTA (frames/s per identity, 75), SOAK_MAX_SESSIONS
 # (16), SOAK_PER_IDENTITY (8), SOAK_HOSTILE (extra flags for the hostile tool),
-# SOAK_HOSTILE_NICE (0), SOAK_SERVER_PREFIX (e.g. a sanitizer's environment).
+# SOAK_HOSTILE_NICE (0), SOAK_BASELINE=1 (no hostile clients), SOAK_SERVER_PREFIX (e.g. a sanitizer's environment).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
@@ -28,7 +28,7 @@ mkdir -p "$work/models" "$work/tokens"
 
 if [ -z "$model" ]; then
   "$build/client/posestream" train --ground_truth "$dataset/S1/Mocap_Data/Walking_3.csv" \
-    --dataset "$dataset" --cameras C1 --out "$work/models/walking.model" >"$work/train.log" 2>&1
+    --dataset "$dataset" --cameras C1,C2,C3 --out "$work/models/walking.model" >"$work/train.log" 2>&1
 else
   cp "$model" "$work/models/walking.model"
 fi
@@ -62,13 +62,16 @@ idle=$(rss)
 ( while kill -0 "$pid" 2>/dev/null; do echo "$(date +%s) $(rss)"; sleep 1; done ) >"$work/rss.txt" 2>/dev/null &
 
 # The hostile clients start first and stop after the well-behaved ones.
-hostile_seconds=$(( minutes * 60 + 20 ))
-nice -n "${SOAK_HOSTILE_NICE:-0}" "$build/bench/posestream_hostile_clients" --server "127.0.0.1:$port" \
+hostile_seconds=$(python3 -c "print(round($minutes * 60 + 20))")
+if [ "${SOAK_BASELINE:-0}" = 1 ]; then  # the well-behaved load alone, to compare
+  echo '{}' >"$work/hostile.json"; sleep "$hostile_seconds" &
+else nice -n "${SOAK_HOSTILE_NICE:-0}" "$build/bench/posestream_hostile_clients" --server "127.0.0.1:$port" \
   --dataset "$dataset" --model walking --token_dir "$work/tokens" --duration "${hostile_seconds}s" \
   --max_frame_bytes "$max_frame" --json "$work/hostile.json" ${SOAK_HOSTILE:-} >"$work/hostile.log" 2>&1 &
+fi
 hostile=$!
 sleep 5
-frames=$(( minutes * 60 * 60 ))
+frames=$(python3 -c "print(round($minutes * 3600))")
 loads=()
 for i in 0 1 2 3; do
   "$build/client/posestream" load --server "127.0.0.1:$port" --dataset "$dataset" --camera C1 --model walking \
