@@ -105,6 +105,9 @@ ABSL_FLAG(double, limb_outside_share, 0,
 ABSL_FLAG(double, reseed_fraction, 0.3,
           "track: share of the particles re-seeded from the silhouette in "
           "each frame the track is LOST (0: no re-acquisition)");
+ABSL_FLAG(int, smoothing_lag, 0,
+          "track: answer frame t after frame t+K has been tracked, smoothed "
+          "over the particles' ancestry (K frames of latency; 0: at once)");
 ABSL_FLAG(double, lost_below, 0.45,
           "track: confidence under which a frame counts as bad (LOST after "
           "4 in a row)");
@@ -360,6 +363,7 @@ int RunTrackCommand() {
   o.filter.adaptive.heading_bin_rad = absl::GetFlag(FLAGS_kld_heading_bin_rad);
   o.filter.adaptive.g_bin_fraction = absl::GetFlag(FLAGS_kld_g_bin_fraction);
   o.reseed_fraction = absl::GetFlag(FLAGS_reseed_fraction);
+  o.smoothing_lag = absl::GetFlag(FLAGS_smoothing_lag);
   o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);
   o.monitor.good_above = absl::GetFlag(FLAGS_good_above);
   o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -79,6 +80,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   config.evidence = o.evidence;
   config.reseed_fraction = o.reseed_fraction;
   config.monitor = o.monitor;
+  config.smoothing_lag = o.smoothing_lag;
   if (o.init == "ground_truth")
     config.initial_pose = trial->ground_truth->poses.front();
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> session =
@@ -111,34 +113,24 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "criteria_fallback,"
       "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms,confidence,"
       "track_state,floor_joint_error_mm,floor_max_joint_error_mm,"
-      "particles_used\n";
+      "particles_used,lag_frames\n";
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0,
           evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
   // The state against the truth: is a bad answer flagged, a good one not?
   int64_t frames_by_state[3] = {0, 0, 0}, above_300 = 0, above_300_flagged = 0,
           below_100 = 0, below_100_tracking = 0;
-  // frames/s is by the wall clock over the whole loop (decode included): with
-  // a look-ahead, evidence and filter overlap and their times do not add up.
-  const auto loop_start = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < video->jpeg.size(); ++i) {
-    const int64_t f = video->indices[i];
-    if (o.init == "ground_truth" && f < first_truth) continue;
-    // With more than one thread, the next frame's evidence is made beside
-    // this frame's filter step (the answers are the same).
-    const std::string_view next =
-        o.filter.threads > 1 && i + 1 < video->jpeg.size()
-            ? std::string_view(video->jpeg[i + 1])
-            : std::string_view();
-    absl::StatusOr<core::FrameResult> result =
-        (*session)->ProcessJpeg(f, video->jpeg[i], next);
-    if (!result.ok())
-      return absl::Status(
-          result.status().code(),
-          absl::StrCat("frame ", f, ": ", result.status().message()));
-    const core::Estimate& est = result->estimate;
-    evidence_s += 1e-6 * result->evidence_us;
-    filter_s += 1e-6 * result->filter_us;
+  // One answer: its accuracy, its row. With a smoothing lag answers come
+  // K frames after their frame (and the last K at the end), in frame order.
+  struct TruthPasses {
+    bool limb = false, joint = false;
+  };
+  std::map<int64_t, TruthPasses> truth_passes;
+  auto answer = [&](const core::FrameResult& result) -> absl::Status {
+    const int64_t f = result.frame_index;
+    const core::Estimate& est = result.estimate;
+    evidence_s += 1e-6 * result.evidence_us;
+    filter_s += 1e-6 * result.filter_us;
     evaluated += est.particles_evaluated;
     pruned += est.particles_pruned;
     poses.Append(f, est.joints);
@@ -146,8 +138,13 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
     const core::Joints* truth =
         trial->ground_truth ? trial->ground_truth->Find(f) : nullptr;
     bool limb_ok = false, joint_ok = false;
+    if (truth) {
+      limb_ok = truth_passes[f].limb;
+      joint_ok = truth_passes[f].joint;
+      truth_passes.erase(f);
+    }
     std::string floor_columns = ",,";
-    const core::TrackState state = result->quality.state;
+    const core::TrackState state = result.quality.state;
     ++frames_by_state[static_cast<int>(state)];
     if (truth) {
       const core::FrameMeasures m = core::MeasureFrame(est.joints, *truth);
@@ -158,11 +155,6 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       } else if (m.mpjpe < 100) {
         ++below_100;
         below_100_tracking += state == core::TrackState::kTracking;
-      }
-      core::Joints2d px;
-      if (lik.ProjectJoints(*truth, &px)) {
-        limb_ok = lik.LimbsInside(px, (*session)->last_evidence());
-        joint_ok = lik.HeadAndFootInBounds(px, (*session)->last_evidence());
       }
       absl::StatusOr<core::Joints> best =
           core::BestExpressiblePose(*model, *truth);
@@ -189,12 +181,57 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
         &row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f,%.4f,%s",
         est.effective_sample_size, est.particles_evaluated,
         est.particles_pruned, est.extra_rounds, est.criteria_fallback,
-        truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result->evidence_us,
-        1e-3 * result->filter_us, result->quality.confidence,
+        truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result.evidence_us,
+        1e-3 * result.filter_us, result.quality.confidence,
         core::TrackStateName(state));
-    per_frame += row + floor_columns +
-                 absl::StrFormat(",%d\n", est.particles_used);
+    absl::StrAppendFormat(&row, "%s,%d,%d\n", floor_columns,
+                          est.particles_used, result.lag_frames);
+    per_frame += row;
+    return absl::OkStatus();
+  };
+  // frames/s is by the wall clock over the whole loop (decode included): with
+  // a look-ahead, evidence and filter overlap and their times do not add up.
+  const auto loop_start = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < video->jpeg.size(); ++i) {
+    const int64_t f = video->indices[i];
+    if (o.init == "ground_truth" && f < first_truth) continue;
+    // With more than one thread, the next frame's evidence is made beside
+    // this frame's filter step (the answers are the same).
+    const std::string_view next =
+        o.filter.threads > 1 && i + 1 < video->jpeg.size()
+            ? std::string_view(video->jpeg[i + 1])
+            : std::string_view();
+    absl::StatusOr<core::FrameResult> tracked =
+        (*session)->ProcessJpeg(f, video->jpeg[i], next);
+    if (!tracked.ok())
+      return absl::Status(
+          tracked.status().code(),
+          absl::StrCat("frame ", f, ": ", tracked.status().message()));
+    // Whether the truth passes the criteria is a matter of this frame's
+    // evidence, so it is judged now, even when the answer comes later.
+    const core::Joints* frame_truth =
+        trial->ground_truth ? trial->ground_truth->Find(f) : nullptr;
+    if (frame_truth) {
+      core::Joints2d px;
+      TruthPasses& passes = truth_passes[f];
+      if (lik.ProjectJoints(*frame_truth, &px)) {
+        passes.limb = lik.LimbsInside(px, (*session)->last_evidence());
+        passes.joint = lik.HeadAndFootInBounds(px, (*session)->last_evidence());
+      }
+    }
+    if (o.smoothing_lag == 0) {
+      if (absl::Status s = answer(*tracked); !s.ok()) return s;
+    } else {
+      for (const core::FrameResult& r : (*session)->TakeSmoothed()) {
+        if (absl::Status s = answer(r); !s.ok()) return s;
+      }
+    }
   }
+  // The last frames of the video are answered with what followed them.
+  for (const core::FrameResult& r : (*session)->FlushSmoothed()) {
+    if (absl::Status s = answer(r); !s.ok()) return s;
+  }
+
   const double loop_s = std::chrono::duration<double>(
                             std::chrono::steady_clock::now() - loop_start)
                             .count();
@@ -222,7 +259,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   const double leg_phase_agrees = metrics.LegPhaseAgreement(&leg_phase_known);
   const std::string json = absl::StrFormat(
       "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": "
-      "\"%s\",\n  \"init\": \"%s\",\n"
+      "\"%s\",\n  \"init\": \"%s\",\n  \"smoothing_lag\": %d,\n"
       "  \"particles\": %d,\n  \"seed\": %d,\n  \"frames\": %d,\n  "
       "\"frames_with_truth\": %d,\n"
       "  \"joint_error_mm\": %s,\n  \"max_joint_error_mm\": %s,\n  "
@@ -244,7 +281,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "\"flagged_above_300mm\": %.4f, \"frames_mpjpe_below_100mm\": %d, "
       "\"tracking_below_100mm\": %.4f}\n}\n",
       id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints,
-      o.init, filter_options.num_particles, filter_options.seed, poses.size(),
+      o.init, o.smoothing_lag, filter_options.num_particles, filter_options.seed, poses.size(),
       metrics.count(), core::MeanStdJson(metrics.JointError()),
       core::MeanStdJson(metrics.MaxJointError()),
       core::MeanStdJson(metrics.PositionError()), core::MeanStdJson(rot[0]),

@@ -65,7 +65,8 @@ posestream_core_library(evidence
 
 posestream_core_library(tracking
   SOURCES tracking/likelihood.cc tracking/metrics.cc tracking/motion_model.cc
-          tracking/kld_sampling.cc tracking/particle_filter.cc
+          tracking/fixed_lag_smoother.cc tracking/kld_sampling.cc
+          tracking/particle_filter.cc
           tracking/representation_floor.cc
           tracking/track_quality.cc tracking/tracking_session.cc
   USES evidence formats concurrency geometry support)

@@ -47,6 +47,7 @@ posestream_test(tracking/particle_filter_test posestream_core_tracking posestrea
 posestream_test(tracking/metrics_test posestream_core_tracking posestream_core_synth)
 posestream_test(tracking/track_quality_test posestream_core_tracking)
 posestream_test(tracking/kld_sampling_test posestream_core_tracking)
+posestream_test(tracking/fixed_lag_smoother_test posestream_core_tracking posestream_core_formats)
 posestream_test(synth/synth_motion_test posestream_core_synth)
 posestream_test(synth/synth_test posestream_core_synth)
 posestream_test(proto/proto_test posestream_proto)
@@ -66,7 +67,7 @@ posestream_test(server/particle_budget_test posestream_server_lib)
 # Needs the source tree: it checks deploy/grafana's dashboard against /metrics.
 posestream_test(server/dashboard_test posestream_server_lib posestream_client_lib)
 target_compile_definitions(dashboard_test PRIVATE POSESTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-set_tests_properties(humaneva_test silhouette_test cli_test particle_filter_test client_test
+set_tests_properties(humaneva_test silhouette_test cli_test particle_filter_test fixed_lag_smoother_test client_test
   server_test security_test snapshot_test redis_snapshot_test fault_test dashboard_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 
 add_test(NAME npz_to_csv_test

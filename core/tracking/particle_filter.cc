@@ -109,6 +109,7 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
   joints_.resize(options_.num_particles);
   alive_.resize(options_.num_particles);
   candidates_.resize(options_.threads);
+  ancestors_.assign(options_.num_particles, -1);
 }
 
 ParticleFilter::~ParticleFilter() = default;
@@ -145,6 +146,7 @@ absl::Status ParticleFilter::RestoreState(const FilterState& s) {
   weights_ = s.weights;
   next_count_ = s.next_particles > 0 ? s.next_particles
                                      : static_cast<int>(s.particles.cols());
+  ancestors_.assign(s.particles.cols(), -1);
   return absl::OkStatus();
 }
 
@@ -318,6 +320,7 @@ int ParticleFilter::Reseed(const ImageEvidence& e, Eigen::VectorXd* cost) {
     joints_[i] = JointsOf(particles_.col(i));
     (*cost)[i] = k < keep ? h.cost
                           : likelihood_->Evaluate(joints_[i], e).cost;
+    ancestors_[i] = -1;  // a new lineage
   }
   return count;
 }
@@ -389,8 +392,9 @@ std::vector<int> SystematicResample(const Eigen::VectorXd& weights, int count,
 }
 
 void ParticleFilter::Resample(int count) {
-  const std::vector<int> index =
-      SystematicResample(weights_, count, rng_.Uniform() / count);
+  resampled_from_ = SystematicResample(weights_, count, rng_.Uniform() / count);
+  ancestors_ = resampled_from_;
+  const std::vector<int>& index = resampled_from_;
   Eigen::MatrixXd next(particles_.rows(), count);
   for (int i = 0; i < count; ++i) next.col(i) = particles_.col(index[i]);
   particles_.swap(next);
@@ -526,10 +530,12 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
           const int i = pruned[k];
           Eigen::VectorXd& candidate = candidates_[member];
           Rng& rng = particle_rngs_[i];
-          candidate = parents_.col(static_cast<int>(rng.Next() % n));
+          const int parent = static_cast<int>(rng.Next() % n);
+          candidate = parents_.col(parent);
           for (int s = 0; s < steps; ++s) Predict(candidate, &rng);
           if (PassesCriteria(candidate, e, &joints_[i])) {
             particles_.col(i) = candidate;
+            ancestors_[i] = resampled_from_[parent];
             alive_[i] = 2;  // survived in this round
           }
         });
@@ -607,13 +613,18 @@ void ParticleFilter::EvaluateAll(const std::vector<int>& which,
 }
 
 Estimate ParticleFilter::CurrentEstimate() const {
+  return EstimateOf(particles_, weights_);
+}
+
+Estimate ParticleFilter::EstimateOf(const Eigen::MatrixXd& particles,
+                                    const Eigen::VectorXd& weights) const {
   Estimate est;
   const int d = dims();
-  Eigen::VectorXd mean = particles_ * weights_;
+  Eigen::VectorXd mean = particles * weights;
   double s = 0, c = 0;
-  for (int i = 0; i < particle_count(); ++i) {
-    s += weights_[i] * std::sin(particles_(kOz, i));
-    c += weights_[i] * std::cos(particles_(kOz, i));
+  for (Eigen::Index i = 0; i < particles.cols(); ++i) {
+    s += weights[i] * std::sin(particles(kOz, i));
+    c += weights[i] * std::cos(particles(kOz, i));
   }
   mean(kOz) = std::atan2(s, c);
   est.g = mean.segment(kG, d);
@@ -621,8 +632,8 @@ Estimate ParticleFilter::CurrentEstimate() const {
   est.state.orientation = mean.segment<3>(kOx);
   est.state.local = model_.Reconstruct(est.g);
   est.joints = JointsFromState(est.state);
-  est.effective_sample_size = 1.0 / weights_.squaredNorm();
-  est.particles_used = particle_count();
+  est.effective_sample_size = 1.0 / weights.squaredNorm();
+  est.particles_used = static_cast<int>(particles.cols());
   return est;
 }
 

@@ -171,6 +171,17 @@ class ParticleFilter {
 
   // The estimate of the current particle set without stepping.
   Estimate CurrentEstimate() const;
+  // The estimate (state and joints only) of any particle set in this filter's
+  // layout with normalised weights: a smoother's view of a past frame.
+  Estimate EstimateOf(const Eigen::MatrixXd& particles,
+                      const Eigen::VectorXd& weights) const;
+  // The particles and normalised weights after the last Step.
+  const Eigen::MatrixXd& particles() const { return particles_; }
+  const Eigen::VectorXd& weights() const { return weights_; }
+  // For a smoother's ancestry: for each particle after the last Step, the
+  // column of the particles before it that it descends from (its resampled
+  // parent, or the parent a re-draw drew from), -1 for a re-seeded particle.
+  const std::vector<int>& ancestors() const { return ancestors_; }
   const Options& options() const { return options_; }
   const Likelihood& likelihood() const { return *likelihood_; }
   // Joints (world mm) of a state vector laid out as one particle column.
@@ -236,6 +247,8 @@ class ParticleFilter {
   std::vector<Joints> joints_;
   std::vector<char> alive_;  // 0 pruned, 1 alive, 2 alive since this round
   std::vector<Eigen::VectorXd> candidates_;  // one per team member
+  std::vector<int> resampled_from_;  // this step's systematic resampling
+  std::vector<int> ancestors_;       // see ancestors()
   bool initialised_ = false;
   double reseed_fraction_ = 0;
   double ground_limit_mm_ = 0;  // of the pelvis's horizontal camera distance

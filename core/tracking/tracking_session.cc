@@ -58,6 +58,9 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
   if (absl::Status s = config.monitor.Validate(); !s.ok()) return s;
   if (!(config.reseed_fraction >= 0 && config.reseed_fraction <= 1))
     return absl::InvalidArgumentError("reseed_fraction must be in [0, 1]");
+  FixedLagSmoother::Options smoothing;
+  smoothing.lag = config.smoothing_lag;
+  if (absl::Status s = smoothing.Validate(); !s.ok()) return s;
   if (config.initial_pose && !StateFromJoints(*config.initial_pose).ok()) {
     return absl::InvalidArgumentError(
         "initial pose is degenerate or not finite");
@@ -76,7 +79,11 @@ TrackingSession::TrackingSession(const SessionConfig& config,
       extractor_(std::move(extractor)),
       filter_(std::move(filter)),
       monitor_(config.monitor),
-      side_decoder_(config.jpeg) {}
+      side_decoder_(config.jpeg) {
+  if (config.smoothing_lag > 0) {
+    smoother_ = *FixedLagSmoother::Create({.lag = config.smoothing_lag});
+  }
+}
 
 SessionState TrackingSession::ExportState() const {
   SessionState s;
@@ -106,6 +113,11 @@ absl::Status TrackingSession::RestoreState(const SessionState& s) {
   last_frame_index_ = s.last_frame_index;
   last_evidence_ = ImageEvidence();
   lookahead_.reset();
+  // The particle history is not in a snapshot: the held answers cannot be
+  // smoothed on, and smoothing starts afresh.
+  held_.clear();
+  smoothed_.clear();
+  if (smoother_) smoother_->Clear();
   last_evidence_.bounds = s.last_silhouette;
   last_evidence_.has_person = s.last_silhouette.area() > 0;
   return absl::OkStatus();
@@ -218,7 +230,48 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   last_frame_index_ = frame_index;
   last_evidence_ = std::move(evidence);
   ++frames_processed_;
+  if (smoother_) Smooth(r);
   return r;
+}
+
+void TrackingSession::Smooth(const FrameResult& live) {
+  smoother_->Record(filter_->particles(), filter_->weights(),
+                    filter_->ancestors());
+  held_.push_back(live);
+  const int lag = config_.smoothing_lag;
+  while (static_cast<int>(held_.size()) > lag) {
+    smoothed_.push_back(Smoothed(std::move(held_.front()), lag));
+    held_.pop_front();
+  }
+}
+
+FrameResult TrackingSession::Smoothed(FrameResult held, int back) const {
+  const Estimate s = filter_->EstimateOf(smoother_->Particles(back),
+                                         smoother_->SmoothedWeights(back));
+  held.estimate.state = s.state;
+  held.estimate.g = s.g;
+  held.estimate.joints = s.joints;
+  for (int j = 0; j < kNumJoints; ++j) {
+    held.joints_2d.col(j) = camera_.Project(s.joints.col(j))
+                                .value_or(Eigen::Vector2d::Zero());
+  }
+  held.lag_frames = back;
+  return held;
+}
+
+std::vector<FrameResult> TrackingSession::TakeSmoothed() {
+  std::vector<FrameResult> out;
+  out.swap(smoothed_);
+  return out;
+}
+
+std::vector<FrameResult> TrackingSession::FlushSmoothed() {
+  std::vector<FrameResult> out = TakeSmoothed();
+  // held_[k] was tracked held_.size() - 1 - k steps before the last.
+  const int n = static_cast<int>(held_.size());
+  for (int k = 0; k < n; ++k) out.push_back(Smoothed(held_[k], n - 1 - k));
+  held_.clear();
+  return out;
 }
 
 }  // namespace posestream::core

@@ -2,6 +2,7 @@
 #define POSESTREAM_CORE_TRACKING_TRACKING_SESSION_H_
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 #include "core/evidence/image_evidence.h"
 #include "core/formats/jpeg_decoder.h"
 #include "core/geometry/camera.h"
+#include "core/tracking/fixed_lag_smoother.h"
 #include "core/tracking/motion_model.h"
 #include "core/tracking/particle_filter.h"
 #include "core/tracking/track_quality.h"
@@ -33,13 +35,24 @@ struct SessionConfig {
   // The share of the particles re-seeded from the silhouette in every frame
   // the track is LOST (sensor resetting; 0 turns re-acquisition off).
   double reseed_fraction = 0.3;
+  // Fixed-lag smoothing (FixedLagSmoother): frame t is answered once frame
+  // t + smoothing_lag has been tracked, from the particles of t weighed by
+  // what came after. 0 (the default, for live streams) answers at once. The
+  // filter itself runs the same either way.
+  int smoothing_lag = 0;  // tracked frames, 0..FixedLagSmoother::kMaxLag
 };
 
 struct FrameResult {
   int64_t frame_index = 0;
   Estimate estimate;
   Joints2d joints_2d = Joints2d::Zero();  // the estimate projected, px
+  // The frame's own verdict (of the filtered estimate, the one that decides on
+  // re-seeding); a smoothed answer keeps it.
   TrackQuality quality;
+  // How many tracked frames after this one the answer waited for and used:
+  // 0 filtered, SessionConfig::smoothing_lag when smoothed (fewer for the
+  // last frames of a video, answered by FlushSmoothed).
+  int lag_frames = 0;
   int64_t decode_us = 0, evidence_us = 0, filter_us = 0, total_us = 0;
 };
 
@@ -77,6 +90,17 @@ class TrackingSession {
                                           std::string_view jpeg,
                                           std::string_view next_jpeg = {});
 
+  // With SessionConfig::smoothing_lag K > 0, ProcessJpeg's answer is the
+  // filtered one (kept for its stats and verdict), and each tracked frame's
+  // answer is also held until K more frames have been tracked. TakeSmoothed
+  // returns the held answers that are final now (at most one per tracked
+  // frame), oldest first; call it after every ProcessJpeg. FlushSmoothed, at
+  // the end of a video, answers every frame still held, each smoothed over
+  // the frames seen after it. With K = 0 both return nothing.
+  std::vector<FrameResult> TakeSmoothed();
+  std::vector<FrameResult> FlushSmoothed();
+  int smoothing_lag() const { return config_.smoothing_lag; }
+
   // Threads (at most SessionConfig::filter.threads) the next frames use.
   void SetActiveThreads(int threads) { filter_->SetActiveThreads(threads); }
   // At most this many particles in the next frames (ParticleFilter's cap).
@@ -113,6 +137,11 @@ class TrackingSession {
   absl::StatusOr<FrameResult> Track(int64_t frame_index, ImageEvidence evidence,
                                     const PreparedFrame& costs,
                                     int64_t start_ns);
+  // Records the step just taken and moves the answers that are final now to
+  // smoothed_.
+  void Smooth(const FrameResult& live);
+  // A held answer with its pose from the particles `back` steps ago.
+  FrameResult Smoothed(FrameResult held, int back) const;
 
   SessionConfig config_;
   Camera camera_;
@@ -120,6 +149,9 @@ class TrackingSession {
   std::unique_ptr<EvidenceExtractor> extractor_;
   std::unique_ptr<ParticleFilter> filter_;
   TrackMonitor monitor_;
+  std::unique_ptr<FixedLagSmoother> smoother_;  // null when smoothing_lag 0
+  std::deque<FrameResult> held_;      // tracked, not yet answered; oldest first
+  std::vector<FrameResult> smoothed_;  // final, not yet taken
   ImageEvidence last_evidence_;
   int64_t frames_processed_ = 0, frames_failed_ = 0, last_frame_index_ = -1;
   // The look-ahead: the next frame's evidence, made beside a filter step.

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "core/formats/humaneva.h"
 #include "core/formats/pose_csv.h"
@@ -132,6 +133,65 @@ TEST(CliTest, TrainRefusesImpossiblePosesUnlessAskedToRepair) {
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(text.find("trained_from motion"), std::string::npos);
   EXPECT_NE(text.find("joints repaired"), std::string::npos);
+}
+
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// `track --smoothing_lag K` answers every frame (the last K too), keyed by the
+// true frame index, says the lag in metadata and in every row, and refuses a
+// lag out of range as a usage error.
+TEST(CliTest, TrackWithASmoothingLagAnswersEveryFrame) {
+  const std::string model = testing::TempDir() + "/smoothing.model";
+  CliRun r = Cli("train --ground_truth " +
+                 Quote(MotionPath(kDataset, "S1", "Walking", 3)) + " --out " +
+                 Quote(model));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string common =
+      "track --dataset " + Quote(kDataset) + " --model " + Quote(model) +
+      " --init ground_truth --particles 40 --max_frames 25 --out ";
+  const std::string plain = testing::TempDir() + "/track_lag0";
+  const std::string lagged = testing::TempDir() + "/track_lag3";
+  r = Cli(common + Quote(plain));
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = Cli(common + Quote(lagged) + " --smoothing_lag 3");
+  ASSERT_EQ(r.code, 0) << r.output;
+
+  const std::vector<std::string> a = Lines(plain + "/poses.csv"),
+                                 b = Lines(lagged + "/poses.csv");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 10u);
+  int differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    // The same frames in the same order; the poses themselves move.
+    EXPECT_EQ(a[i].substr(0, a[i].find(',')), b[i].substr(0, b[i].find(',')));
+    differ += a[i] != b[i];
+  }
+  EXPECT_GT(differ, 0);
+  // The last frame has nothing after it: it is the filter's answer.
+  EXPECT_EQ(a.back(), b.back());
+
+  const std::vector<std::string> rows = Lines(lagged + "/per_frame.csv");
+  ASSERT_EQ(rows.size(), a.size());
+  EXPECT_EQ(rows[0].substr(rows[0].rfind(',') + 1), "lag_frames");
+  const auto lag_of = [&](std::size_t i) {
+    return rows[i].substr(rows[i].rfind(',') + 1);
+  };
+  EXPECT_EQ(lag_of(1), "3");
+  EXPECT_EQ(lag_of(rows.size() - 3), "2");
+  EXPECT_EQ(lag_of(rows.size() - 1), "0");
+  std::ifstream in(lagged + "/metrics.json");
+  const std::string json((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(json.find("\"smoothing_lag\": 3"), std::string::npos) << json;
+
+  r = Cli(common + Quote(lagged) + " --smoothing_lag -1");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("smoothing lag"), std::string::npos) << r.output;
 }
 
 }  // namespace

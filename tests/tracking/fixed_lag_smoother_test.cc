@@ -1,0 +1,238 @@
+#include "core/tracking/fixed_lag_smoother.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/formats/humaneva.h"
+#include "core/formats/pose_csv.h"
+#include "core/tracking/particle_filter.h"
+#include "core/tracking/tracking_session.h"
+
+namespace posestream::core {
+namespace {
+
+const std::string kDataset = POSESTREAM_TEST_DATASET;
+
+// A particle set of one row: particle i's value is `values[i]`.
+Eigen::MatrixXd Row(std::initializer_list<double> values) {
+  Eigen::MatrixXd m(1, static_cast<int>(values.size()));
+  int i = 0;
+  for (double v : values) m(0, i++) = v;
+  return m;
+}
+
+Eigen::VectorXd Vec(std::initializer_list<double> values) {
+  Eigen::VectorXd v(static_cast<int>(values.size()));
+  int i = 0;
+  for (double x : values) v[i++] = x;
+  return v;
+}
+
+// Three steps of three particles, drawn by hand:
+//   step 0: a0 a1 a2 (weights .2 .3 .5)
+//   step 1: b0<-a2, b1<-a2, b2<-a0 (weights .1 .1 .8)
+//   step 2: c0<-b2, c1<-b0, c2 re-seeded (weights .5 .2 .3)
+std::unique_ptr<FixedLagSmoother> HandMade(int lag) {
+  auto s = *FixedLagSmoother::Create({.lag = lag});
+  s->Record(Row({0, 1, 2}), Vec({.2, .3, .5}), {-1, -1, -1});
+  s->Record(Row({10, 11, 12}), Vec({.1, .1, .8}), {2, 2, 0});
+  s->Record(Row({20, 21, 22}), Vec({.5, .2, .3}), {2, 0, -1});
+  return s;
+}
+
+TEST(FixedLagSmootherTest, CarriesTheLastWeightsDownTheAncestry) {
+  const auto s = HandMade(2);
+  ASSERT_EQ(s->size(), 3);
+  // Back 0: the last step's own weights.
+  EXPECT_TRUE(s->SmoothedWeights(0).isApprox(Vec({.5, .2, .3})));
+  // Back 1: c0 (.5) -> b2, c1 (.2) -> b0; c2's .3 has no ancestor and goes.
+  EXPECT_TRUE(s->SmoothedWeights(1).isApprox(Vec({.2 / .7, 0, .5 / .7})))
+      << s->SmoothedWeights(1).transpose();
+  // Back 2: b2 -> a0, b0 -> a2.
+  EXPECT_TRUE(s->SmoothedWeights(2).isApprox(Vec({.5 / .7, 0, .2 / .7})))
+      << s->SmoothedWeights(2).transpose();
+  EXPECT_EQ(s->Particles(2)(0, 2), 2);
+  EXPECT_EQ(s->Particles(0)(0, 1), 21);
+}
+
+TEST(FixedLagSmootherTest, KeepsLagPlusOneStepsAndForgetsOnClear) {
+  auto s = HandMade(1);
+  EXPECT_EQ(s->size(), 2);
+  EXPECT_EQ(s->Particles(1)(0, 0), 10);  // step 0 has gone
+  s->Clear();
+  EXPECT_EQ(s->size(), 0);
+}
+
+TEST(FixedLagSmootherTest, AllLineagesCutGivesTheStepsOwnWeights) {
+  auto s = *FixedLagSmoother::Create({.lag = 1});
+  s->Record(Row({0, 1}), Vec({.25, .75}), {-1, -1});
+  s->Record(Row({5, 6}), Vec({.5, .5}), {-1, 7});  // 7: out of range
+  EXPECT_TRUE(s->SmoothedWeights(1).isApprox(Vec({.25, .75})));
+}
+
+TEST(FixedLagSmootherTest, ParticleCountMayChangeBetweenSteps) {
+  auto s = *FixedLagSmoother::Create({.lag = 1});
+  s->Record(Row({0, 1, 2, 3}), Vec({.25, .25, .25, .25}), {-1, -1, -1, -1});
+  s->Record(Row({5, 6}), Vec({.4, .6}), {3, 3});
+  EXPECT_TRUE(s->SmoothedWeights(1).isApprox(Vec({0, 0, 0, 1})));
+}
+
+TEST(FixedLagSmootherTest, RefusesALagOutOfRange) {
+  EXPECT_FALSE(FixedLagSmoother::Create({.lag = -1}).ok());
+  EXPECT_FALSE(
+      FixedLagSmoother::Create({.lag = FixedLagSmoother::kMaxLag + 1}).ok());
+  EXPECT_TRUE(FixedLagSmoother::Create({.lag = 0}).ok());
+}
+
+// The test dataset's C1 video as the server receives it (JPEG), a model of
+// its training motion, and a session config that starts from the truth.
+struct Fixture {
+  SessionConfig config;
+  std::vector<std::string> jpeg;
+  std::vector<cv::Mat> background;  // on the evidence grid
+  std::vector<cv::Mat> frames;      // BGR
+};
+
+std::string Jpeg(const cv::Mat& image) {
+  std::vector<uint8_t> buf;
+  cv::imencode(".jpg", image, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
+  return std::string(buf.begin(), buf.end());
+}
+
+const Fixture& Data() {
+  static const Fixture* data = [] {
+    auto* f = new Fixture;
+    const TrialData trial =
+        *ReadTrial(kDataset, TrialId{"S1", "Walking", 1, "C1"});
+    f->config.camera = trial.calibration;
+    f->config.model = *TrainMotionModel(
+        {*ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3))});
+    f->config.filter.num_particles = 60;
+    f->config.filter.seed = 3;
+    f->config.initial_pose = trial.ground_truth->poses.front();
+    f->frames = *ReadVideoFrames(trial.video_path, 30);
+    for (const cv::Mat& m : f->frames) f->jpeg.push_back(Jpeg(m));
+    JpegDecoder decoder(f->config.jpeg);
+    const std::vector<cv::Mat> empty_scene =
+        *ReadVideoFrames(trial.background_path, 20);
+    for (const cv::Mat& b : empty_scene) {
+      f->background.push_back(
+          *decoder.Decode(Jpeg(b), {}, f->config.evidence.reduction));
+    }
+    return f;
+  }();
+  return *data;
+}
+
+std::unique_ptr<TrackingSession> Session(int lag) {
+  SessionConfig c = Data().config;
+  c.smoothing_lag = lag;
+  return *TrackingSession::Create(c, Data().background);
+}
+
+// The hook the smoother relies on: after a step that does not predict, each
+// particle is the particle its ancestor index names (re-draws included), and
+// a re-seeded one has none.
+TEST(FixedLagSmootherTest, FilterAncestorsNameTheParticlesDrawnFrom) {
+  const Fixture& d = Data();
+  SessionConfig c = d.config;
+  const Camera camera = *Camera::Create(c.camera);
+  auto extractor = *EvidenceExtractor::Create(
+      c.evidence,
+      *EvidenceExtractor::LearnBackground(
+          c.evidence, d.background, cv::Size(camera.width(), camera.height())));
+  auto filter = *ParticleFilter::Create(c.filter, c.model, camera,
+                                        c.evidence.render_scale);
+  ASSERT_TRUE(filter->InitFromJoints(*c.initial_pose).ok());
+  JpegDecoder decoder(c.jpeg);
+  int redrawn_steps = 0;
+  for (int f = 0; f < 8; ++f) {
+    const ImageEvidence e = *extractor->Extract(
+        *decoder.Decode(d.jpeg[f], {}, c.evidence.reduction));
+    const Eigen::MatrixXd before = filter->particles();
+    if (f == 6) filter->RequestReseed(0.3);
+    const Estimate est = filter->Step(e, f % 2 == 0 ? 0 : 1);
+    redrawn_steps += est.extra_rounds > 0;
+    const std::vector<int>& a = filter->ancestors();
+    ASSERT_EQ(static_cast<int>(a.size()), c.filter.num_particles);
+    int reseeded = 0;
+    for (int i = 0; i < c.filter.num_particles; ++i) {
+      if (a[i] < 0) {
+        ++reseeded;
+        continue;
+      }
+      ASSERT_LT(a[i], before.cols());
+      if (f % 2 == 0) {
+        EXPECT_TRUE(filter->particles().col(i) == before.col(a[i]))
+            << "frame " << f << " particle " << i;
+      }
+    }
+    EXPECT_EQ(reseeded, est.particles_reseeded) << "frame " << f;
+  }
+  EXPECT_GT(redrawn_steps, 0);  // the re-draw path was exercised
+}
+
+TEST(FixedLagSmootherTest, LagZeroIsTheFilterAndHoldsNothing) {
+  auto plain = Session(0);
+  for (int f = 0; f < 10; ++f) {
+    const FrameResult r = *plain->ProcessJpeg(f, Data().jpeg[f]);
+    EXPECT_EQ(r.lag_frames, 0);
+    EXPECT_TRUE(plain->TakeSmoothed().empty());
+  }
+  EXPECT_TRUE(plain->FlushSmoothed().empty());
+}
+
+TEST(FixedLagSmootherTest, EveryFrameIsAnsweredOnceInOrderAndTheFilterIsUnchanged) {
+  constexpr int kLag = 4, kFrames = 20;
+  auto plain = Session(0);
+  auto smoothed = Session(kLag);
+  std::vector<FrameResult> live, answers;
+  for (int f = 0; f < kFrames; ++f) {
+    if (f == 7) continue;  // a gap: frame 8 is two steps
+    const FrameResult p = *plain->ProcessJpeg(f, Data().jpeg[f]);
+    const FrameResult s = *smoothed->ProcessJpeg(f, Data().jpeg[f]);
+    // The filter runs the same with a lag: its own answers do not change.
+    EXPECT_TRUE(p.estimate.joints == s.estimate.joints) << f;
+    live.push_back(p);
+    for (FrameResult& r : smoothed->TakeSmoothed()) answers.push_back(r);
+    // Frame t is answered once frame t + K has been tracked.
+    EXPECT_EQ(answers.size(), live.size() > kLag ? live.size() - kLag : 0);
+  }
+  // A refused frame neither answers nor disturbs the held ones.
+  EXPECT_FALSE(smoothed->ProcessJpeg(kFrames, "not a JPEG").ok());
+  EXPECT_TRUE(smoothed->TakeSmoothed().empty());
+  for (FrameResult& r : smoothed->FlushSmoothed()) answers.push_back(r);
+  EXPECT_TRUE(smoothed->FlushSmoothed().empty());
+  ASSERT_EQ(answers.size(), live.size());
+  bool any_differs = false;
+  for (std::size_t k = 0; k < answers.size(); ++k) {
+    EXPECT_EQ(answers[k].frame_index, live[k].frame_index);
+    const int expected_lag =
+        std::min<int>(kLag, static_cast<int>(answers.size() - 1 - k));
+    EXPECT_EQ(answers[k].lag_frames, expected_lag) << k;
+    // The frame's own stats and verdict go with its answer.
+    EXPECT_EQ(answers[k].estimate.particles_evaluated,
+              live[k].estimate.particles_evaluated);
+    EXPECT_EQ(answers[k].quality.confidence, live[k].quality.confidence);
+    if (expected_lag == 0) {
+      // The last frame has nothing after it: its answer is the filter's.
+      EXPECT_TRUE(answers[k].estimate.joints.isApprox(live[k].estimate.joints,
+                                                      1e-12));
+    } else {
+      any_differs |= !answers[k].estimate.joints.isApprox(
+          live[k].estimate.joints, 1e-9);
+    }
+    EXPECT_TRUE(answers[k].estimate.joints.allFinite());
+  }
+  EXPECT_TRUE(any_differs);  // smoothing changed something
+}
+
+TEST(FixedLagSmootherTest, SessionRefusesABadLag) {
+  SessionConfig c = Data().config;
+  c.smoothing_lag = FixedLagSmoother::kMaxLag + 1;
+  EXPECT_FALSE(TrackingSession::Create(c, Data().background).ok());
+}
+
+}  // namespace
+}  // namespace posestream::core
