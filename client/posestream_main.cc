@@ -108,6 +108,9 @@ ABSL_FLAG(double, reseed_fraction, 0.3,
 ABSL_FLAG(int, smoothing_lag, 0,
           "track: answer frame t after frame t+K has been tracked, smoothed "
           "over the particles' ancestry (K frames of latency; 0: at once)");
+ABSL_FLAG(std::string, smoothing_method, "ancestry",
+          "track: ancestry (the current weights down the resampling lineage) "
+          "or backward (forward filtering, backward smoothing: N^2 per frame)");
 ABSL_FLAG(double, lost_below, 0.45,
           "track: confidence under which a frame counts as bad (LOST after "
           "4 in a row)");
@@ -364,6 +367,7 @@ int RunTrackCommand() {
   o.filter.adaptive.g_bin_fraction = absl::GetFlag(FLAGS_kld_g_bin_fraction);
   o.reseed_fraction = absl::GetFlag(FLAGS_reseed_fraction);
   o.smoothing_lag = absl::GetFlag(FLAGS_smoothing_lag);
+  o.smoothing_method = absl::GetFlag(FLAGS_smoothing_method);
   o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);
   o.monitor.good_above = absl::GetFlag(FLAGS_good_above);
   o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);

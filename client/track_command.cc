@@ -81,6 +81,13 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   config.reseed_fraction = o.reseed_fraction;
   config.monitor = o.monitor;
   config.smoothing_lag = o.smoothing_lag;
+  if (o.smoothing_method == "backward") {
+    config.smoothing_method = core::FixedLagSmoother::Method::kBackward;
+  } else if (o.smoothing_method != "ancestry") {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "track: --smoothing_method must be ancestry or backward, got '",
+        o.smoothing_method, "'"));
+  }
   if (o.init == "ground_truth")
     config.initial_pose = trial->ground_truth->poses.front();
   absl::StatusOr<std::unique_ptr<core::TrackingSession>> session =
@@ -113,7 +120,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "criteria_fallback,"
       "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms,confidence,"
       "track_state,floor_joint_error_mm,floor_max_joint_error_mm,"
-      "particles_used,lag_frames\n";
+      "particles_used,lag_frames,answer_effective_sample_size\n";
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0,
           evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
@@ -184,8 +191,9 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
         truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result.evidence_us,
         1e-3 * result.filter_us, result.quality.confidence,
         core::TrackStateName(state));
-    absl::StrAppendFormat(&row, "%s,%d,%d\n", floor_columns,
-                          est.particles_used, result.lag_frames);
+    absl::StrAppendFormat(&row, "%s,%d,%d,%.2f\n", floor_columns,
+                          est.particles_used, result.lag_frames,
+                          result.answer_effective_sample_size);
     per_frame += row;
     return absl::OkStatus();
   };
@@ -259,7 +267,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   const double leg_phase_agrees = metrics.LegPhaseAgreement(&leg_phase_known);
   const std::string json = absl::StrFormat(
       "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": "
-      "\"%s\",\n  \"init\": \"%s\",\n  \"smoothing_lag\": %d,\n"
+      "\"%s\",\n  \"init\": \"%s\",\n  \"smoothing_lag\": %d,\n  \"smoothing_method\": \"%s\",\n"
       "  \"particles\": %d,\n  \"seed\": %d,\n  \"frames\": %d,\n  "
       "\"frames_with_truth\": %d,\n"
       "  \"joint_error_mm\": %s,\n  \"max_joint_error_mm\": %s,\n  "
@@ -281,7 +289,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "\"flagged_above_300mm\": %.4f, \"frames_mpjpe_below_100mm\": %d, "
       "\"tracking_below_100mm\": %.4f}\n}\n",
       id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints,
-      o.init, o.smoothing_lag, filter_options.num_particles, filter_options.seed, poses.size(),
+      o.init, o.smoothing_lag, o.smoothing_method,
+      filter_options.num_particles, filter_options.seed, poses.size(),
       metrics.count(), core::MeanStdJson(metrics.JointError()),
       core::MeanStdJson(metrics.MaxJointError()),
       core::MeanStdJson(metrics.PositionError()), core::MeanStdJson(rot[0]),

@@ -24,6 +24,7 @@ struct TrackCommandOptions {
   double reseed_fraction = 0.3;  // core::SessionConfig::reseed_fraction
   core::TrackMonitor::Options monitor;
   int smoothing_lag = 0;  // frames; core::SessionConfig::smoothing_lag
+  std::string smoothing_method = "ancestry";  // ancestry|backward
   std::string out;
   int max_frames = -1;  // all when < 0
   core::ParticleFilter::Options filter;

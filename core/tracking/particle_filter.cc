@@ -372,6 +372,40 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
   }
 }
 
+LinearGaussianTransition ParticleFilter::SmoothingTransition() const {
+  const Dynamics& dyn = model_.dynamics;
+  const double s = options_.diffusion_scale;
+  const int d = dims(), m = 4 + d;
+  // A sigma of 0 (a coefficient that never moved in training) would make the
+  // density a spike; a tiny floor keeps it finite.
+  auto positive = [](double sigma) { return std::max(sigma, 1e-6); };
+  LinearGaussianTransition t;
+  t.predict = Eigen::MatrixXd::Zero(m, particles_.rows());
+  t.offset = Eigen::VectorXd::Zero(m);
+  t.sigma.resize(m);
+  t.angle.assign(m, false);
+  const auto constant_velocity = [&](int k, int row, int previous,
+                                     double sigma) {
+    t.rows.push_back(row);
+    t.predict(k, row) = 2;
+    t.predict(k, previous) = -1;
+    t.sigma[k] = positive(s * sigma);
+  };
+  constant_velocity(0, kRx, kPrevX, dyn.sigma_rx);
+  constant_velocity(1, kRy, kPrevY, dyn.sigma_ry);
+  t.rows.push_back(kRz);
+  t.predict(2, kRz) = 1;
+  t.sigma[2] = positive(s * dyn.sigma_rz);
+  t.rows.push_back(kOz);
+  t.predict(3, kOz) = 1;
+  t.offset[3] = dyn.mu_oz;
+  t.sigma[3] = positive(s * dyn.sigma_oz);
+  t.angle[3] = true;
+  for (int k = 0; k < d; ++k)
+    constant_velocity(4 + k, kG + k, kG + d + k, dyn.sigma_g[k]);
+  return t;
+}
+
 std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0) {
   return SystematicResample(weights, static_cast<int>(weights.size()), u0);
 }

@@ -12,6 +12,7 @@
 #include "core/evidence/image_evidence.h"
 #include "core/geometry/pose.h"
 #include "core/support/random.h"
+#include "core/tracking/fixed_lag_smoother.h"
 #include "core/tracking/likelihood.h"
 #include "core/tracking/motion_model.h"
 
@@ -182,6 +183,11 @@ class ParticleFilter {
   // column of the particles before it that it descends from (its resampled
   // parent, or the parent a re-draw drew from), -1 for a re-seeded particle.
   const std::vector<int>& ancestors() const { return ancestors_; }
+  // One prediction step as a Gaussian, for backward smoothing: pelvis x, y
+  // and the coefficients at constant velocity, height and heading as random
+  // walks (mm, rad; the scaled sigmas). Leaves out the tilts (drawn afresh),
+  // the previous-frame rows (copies) and the clamps.
+  LinearGaussianTransition SmoothingTransition() const;
   const Options& options() const { return options_; }
   const Likelihood& likelihood() const { return *likelihood_; }
   // Joints (world mm) of a state vector laid out as one particle column.

@@ -81,7 +81,12 @@ TrackingSession::TrackingSession(const SessionConfig& config,
       monitor_(config.monitor),
       side_decoder_(config.jpeg) {
   if (config.smoothing_lag > 0) {
-    smoother_ = *FixedLagSmoother::Create({.lag = config.smoothing_lag});
+    FixedLagSmoother::Options o;
+    o.lag = config.smoothing_lag;
+    o.method = config.smoothing_method;
+    if (o.method == FixedLagSmoother::Method::kBackward)
+      o.transition = filter_->SmoothingTransition();
+    smoother_ = *FixedLagSmoother::Create(o);
   }
 }
 
@@ -210,6 +215,7 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   if (monitor_.state().state == TrackState::kLost)
     filter_->RequestReseed(config_.reseed_fraction);
   r.estimate = filter_->Step(evidence, steps);
+  r.answer_effective_sample_size = r.estimate.effective_sample_size;
   // How well the answer explains this frame's silhouette: one more render.
   const LikelihoodTerms fit =
       filter_->likelihood().Evaluate(r.estimate.joints, evidence);
@@ -246,8 +252,9 @@ void TrackingSession::Smooth(const FrameResult& live) {
 }
 
 FrameResult TrackingSession::Smoothed(FrameResult held, int back) const {
-  const Estimate s = filter_->EstimateOf(smoother_->Particles(back),
-                                         smoother_->SmoothedWeights(back));
+  const Eigen::VectorXd weights = smoother_->SmoothedWeights(back);
+  const Estimate s = filter_->EstimateOf(smoother_->Particles(back), weights);
+  held.answer_effective_sample_size = s.effective_sample_size;
   held.estimate.state = s.state;
   held.estimate.g = s.g;
   held.estimate.joints = s.joints;

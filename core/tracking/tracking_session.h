@@ -40,6 +40,8 @@ struct SessionConfig {
   // what came after. 0 (the default, for live streams) answers at once. The
   // filter itself runs the same either way.
   int smoothing_lag = 0;  // tracked frames, 0..FixedLagSmoother::kMaxLag
+  FixedLagSmoother::Method smoothing_method =
+      FixedLagSmoother::Method::kAncestry;
 };
 
 struct FrameResult {
@@ -53,6 +55,10 @@ struct FrameResult {
   // 0 filtered, SessionConfig::smoothing_lag when smoothed (fewer for the
   // last frames of a video, answered by FlushSmoothed).
   int lag_frames = 0;
+  // The effective sample size of the weights the answer was made with: the
+  // filter's own (as estimate.effective_sample_size) when lag_frames is 0,
+  // else the smoothed weights' (few particles carry a smoothed answer).
+  double answer_effective_sample_size = 0;
   int64_t decode_us = 0, evidence_us = 0, filter_us = 0, total_us = 0;
 };
 

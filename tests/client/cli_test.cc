@@ -178,9 +178,11 @@ TEST(CliTest, TrackWithASmoothingLagAnswersEveryFrame) {
 
   const std::vector<std::string> rows = Lines(lagged + "/per_frame.csv");
   ASSERT_EQ(rows.size(), a.size());
-  EXPECT_EQ(rows[0].substr(rows[0].rfind(',') + 1), "lag_frames");
+  EXPECT_NE(rows[0].find(",lag_frames,"), std::string::npos) << rows[0];
+  // lag_frames is the last column but one.
   const auto lag_of = [&](std::size_t i) {
-    return rows[i].substr(rows[i].rfind(',') + 1);
+    const std::string row = rows[i].substr(0, rows[i].rfind(','));
+    return row.substr(row.rfind(',') + 1);
   };
   EXPECT_EQ(lag_of(1), "3");
   EXPECT_EQ(lag_of(rows.size() - 3), "2");

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/formats/humaneva.h"
@@ -29,12 +31,18 @@ Eigen::VectorXd Vec(std::initializer_list<double> values) {
   return v;
 }
 
+FixedLagSmoother::Options Lag(int lag) {
+  FixedLagSmoother::Options o;
+  o.lag = lag;
+  return o;
+}
+
 // Three steps of three particles, drawn by hand:
 //   step 0: a0 a1 a2 (weights .2 .3 .5)
 //   step 1: b0<-a2, b1<-a2, b2<-a0 (weights .1 .1 .8)
 //   step 2: c0<-b2, c1<-b0, c2 re-seeded (weights .5 .2 .3)
 std::unique_ptr<FixedLagSmoother> HandMade(int lag) {
-  auto s = *FixedLagSmoother::Create({.lag = lag});
+  auto s = *FixedLagSmoother::Create(Lag(lag));
   s->Record(Row({0, 1, 2}), Vec({.2, .3, .5}), {-1, -1, -1});
   s->Record(Row({10, 11, 12}), Vec({.1, .1, .8}), {2, 2, 0});
   s->Record(Row({20, 21, 22}), Vec({.5, .2, .3}), {2, 0, -1});
@@ -65,24 +73,70 @@ TEST(FixedLagSmootherTest, KeepsLagPlusOneStepsAndForgetsOnClear) {
 }
 
 TEST(FixedLagSmootherTest, AllLineagesCutGivesTheStepsOwnWeights) {
-  auto s = *FixedLagSmoother::Create({.lag = 1});
+  auto s = *FixedLagSmoother::Create(Lag(1));
   s->Record(Row({0, 1}), Vec({.25, .75}), {-1, -1});
   s->Record(Row({5, 6}), Vec({.5, .5}), {-1, 7});  // 7: out of range
   EXPECT_TRUE(s->SmoothedWeights(1).isApprox(Vec({.25, .75})));
 }
 
 TEST(FixedLagSmootherTest, ParticleCountMayChangeBetweenSteps) {
-  auto s = *FixedLagSmoother::Create({.lag = 1});
+  auto s = *FixedLagSmoother::Create(Lag(1));
   s->Record(Row({0, 1, 2, 3}), Vec({.25, .25, .25, .25}), {-1, -1, -1, -1});
   s->Record(Row({5, 6}), Vec({.4, .6}), {3, 3});
   EXPECT_TRUE(s->SmoothedWeights(1).isApprox(Vec({0, 0, 0, 1})));
 }
 
+// A random walk of one coordinate (sigma 1) and, in row 1, of an angle.
+FixedLagSmoother::Options Backward(int lag) {
+  FixedLagSmoother::Options o = Lag(lag);
+  o.method = FixedLagSmoother::Method::kBackward;
+  o.transition.rows = {0, 1};
+  o.transition.predict = Eigen::Matrix2d::Identity();
+  o.transition.offset = Eigen::Vector2d::Zero();
+  o.transition.sigma = Eigen::Vector2d::Ones();
+  o.transition.angle = {false, true};
+  return o;
+}
+
+// Backward smoothing by hand: w_s(j) f(x' | x_j) / sum_l w_s(l) f(x' | x_l)
+// for one later particle x'; every earlier particle gets weight, ancestor or
+// not, and angles are compared modulo 2 pi.
+TEST(FixedLagSmootherTest, BackwardWeighsEveryEarlierParticleByTheDensity) {
+  auto s = *FixedLagSmoother::Create(Backward(1));
+  Eigen::MatrixXd earlier(2, 2);
+  earlier << 0, 10,  //
+      3.1, -3.1;
+  s->Record(earlier, Vec({.25, .75}), {-1, -1});
+  Eigen::MatrixXd later(2, 1);
+  later << 4, -3.1;  // the angle: 0.083 from 3.1 (across pi), 0 from -3.1
+  s->Record(later, Vec({1}), {0});  // the ancestor does not matter here
+  const double d0 = 4 * 4 + std::pow(2 * std::numbers::pi - 6.2, 2);
+  const double d1 = 6 * 6;
+  const double a = .25 * std::exp(-0.5 * d0), b = .75 * std::exp(-0.5 * d1);
+  EXPECT_TRUE(s->SmoothedWeights(1).isApprox(Vec({a / (a + b), b / (a + b)})))
+      << s->SmoothedWeights(1).transpose();
+  // Equidistant: the earlier weights come back.
+  later << 5, 0;
+  s->Clear();
+  earlier.row(1).setZero();
+  s->Record(earlier, Vec({.25, .75}), {-1, -1});
+  s->Record(later, Vec({1}), {-1});
+  EXPECT_TRUE(s->SmoothedWeights(1).isApprox(Vec({.25, .75})));
+}
+
+TEST(FixedLagSmootherTest, BackwardNeedsATransition) {
+  FixedLagSmoother::Options o = Backward(2);
+  o.transition.sigma[1] = 0;
+  EXPECT_FALSE(FixedLagSmoother::Create(o).ok());
+  o.transition.rows.clear();
+  EXPECT_FALSE(FixedLagSmoother::Create(o).ok());
+}
+
 TEST(FixedLagSmootherTest, RefusesALagOutOfRange) {
-  EXPECT_FALSE(FixedLagSmoother::Create({.lag = -1}).ok());
+  EXPECT_FALSE(FixedLagSmoother::Create(Lag(-1)).ok());
   EXPECT_FALSE(
-      FixedLagSmoother::Create({.lag = FixedLagSmoother::kMaxLag + 1}).ok());
-  EXPECT_TRUE(FixedLagSmoother::Create({.lag = 0}).ok());
+      FixedLagSmoother::Create(Lag(FixedLagSmoother::kMaxLag + 1)).ok());
+  EXPECT_TRUE(FixedLagSmoother::Create(Lag(0)).ok());
 }
 
 // The test dataset's C1 video as the server receives it (JPEG), a model of
@@ -226,6 +280,24 @@ TEST(FixedLagSmootherTest, EveryFrameIsAnsweredOnceInOrderAndTheFilterIsUnchange
     EXPECT_TRUE(answers[k].estimate.joints.allFinite());
   }
   EXPECT_TRUE(any_differs);  // smoothing changed something
+}
+
+TEST(FixedLagSmootherTest, BackwardSessionAnswersEveryFrameAndStaysFinite) {
+  SessionConfig c = Data().config;
+  c.smoothing_lag = 3;
+  c.smoothing_method = FixedLagSmoother::Method::kBackward;
+  auto session = *TrackingSession::Create(c, Data().background);
+  std::vector<FrameResult> answers;
+  for (int f = 0; f < 12; ++f) {
+    ASSERT_TRUE(session->ProcessJpeg(f, Data().jpeg[f]).ok());
+    for (FrameResult& r : session->TakeSmoothed()) answers.push_back(r);
+  }
+  for (FrameResult& r : session->FlushSmoothed()) answers.push_back(r);
+  ASSERT_EQ(answers.size(), 12u);
+  for (std::size_t k = 0; k < answers.size(); ++k) {
+    EXPECT_EQ(answers[k].frame_index, static_cast<int64_t>(k));
+    EXPECT_TRUE(answers[k].estimate.joints.allFinite()) << k;
+  }
 }
 
 TEST(FixedLagSmootherTest, SessionRefusesABadLag) {
