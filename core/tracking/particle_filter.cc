@@ -109,6 +109,7 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
   joints_.resize(options_.num_particles);
   alive_.resize(options_.num_particles);
   candidates_.resize(options_.threads);
+  ancestors_.assign(options_.num_particles, -1);
 }
 
 ParticleFilter::~ParticleFilter() = default;
@@ -145,6 +146,7 @@ absl::Status ParticleFilter::RestoreState(const FilterState& s) {
   weights_ = s.weights;
   next_count_ = s.next_particles > 0 ? s.next_particles
                                      : static_cast<int>(s.particles.cols());
+  ancestors_.assign(s.particles.cols(), -1);
   return absl::OkStatus();
 }
 
@@ -318,6 +320,7 @@ int ParticleFilter::Reseed(const ImageEvidence& e, Eigen::VectorXd* cost) {
     joints_[i] = JointsOf(particles_.col(i));
     (*cost)[i] = k < keep ? h.cost
                           : likelihood_->Evaluate(joints_[i], e).cost;
+    ancestors_[i] = -1;  // a new lineage
   }
   return count;
 }
@@ -369,6 +372,40 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
   }
 }
 
+LinearGaussianTransition ParticleFilter::SmoothingTransition() const {
+  const Dynamics& dyn = model_.dynamics;
+  const double s = options_.diffusion_scale;
+  const int d = dims(), m = 4 + d;
+  // A sigma of 0 (a coefficient that never moved in training) would make the
+  // density a spike; a tiny floor keeps it finite.
+  auto positive = [](double sigma) { return std::max(sigma, 1e-6); };
+  LinearGaussianTransition t;
+  t.predict = Eigen::MatrixXd::Zero(m, particles_.rows());
+  t.offset = Eigen::VectorXd::Zero(m);
+  t.sigma.resize(m);
+  t.angle.assign(m, false);
+  const auto constant_velocity = [&](int k, int row, int previous,
+                                     double sigma) {
+    t.rows.push_back(row);
+    t.predict(k, row) = 2;
+    t.predict(k, previous) = -1;
+    t.sigma[k] = positive(s * sigma);
+  };
+  constant_velocity(0, kRx, kPrevX, dyn.sigma_rx);
+  constant_velocity(1, kRy, kPrevY, dyn.sigma_ry);
+  t.rows.push_back(kRz);
+  t.predict(2, kRz) = 1;
+  t.sigma[2] = positive(s * dyn.sigma_rz);
+  t.rows.push_back(kOz);
+  t.predict(3, kOz) = 1;
+  t.offset[3] = dyn.mu_oz;
+  t.sigma[3] = positive(s * dyn.sigma_oz);
+  t.angle[3] = true;
+  for (int k = 0; k < d; ++k)
+    constant_velocity(4 + k, kG + k, kG + d + k, dyn.sigma_g[k]);
+  return t;
+}
+
 std::vector<int> SystematicResample(const Eigen::VectorXd& weights, double u0) {
   return SystematicResample(weights, static_cast<int>(weights.size()), u0);
 }
@@ -389,8 +426,9 @@ std::vector<int> SystematicResample(const Eigen::VectorXd& weights, int count,
 }
 
 void ParticleFilter::Resample(int count) {
-  const std::vector<int> index =
-      SystematicResample(weights_, count, rng_.Uniform() / count);
+  resampled_from_ = SystematicResample(weights_, count, rng_.Uniform() / count);
+  ancestors_ = resampled_from_;
+  const std::vector<int>& index = resampled_from_;
   Eigen::MatrixXd next(particles_.rows(), count);
   for (int i = 0; i < count; ++i) next.col(i) = particles_.col(index[i]);
   particles_.swap(next);
@@ -526,10 +564,12 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
           const int i = pruned[k];
           Eigen::VectorXd& candidate = candidates_[member];
           Rng& rng = particle_rngs_[i];
-          candidate = parents_.col(static_cast<int>(rng.Next() % n));
+          const int parent = static_cast<int>(rng.Next() % n);
+          candidate = parents_.col(parent);
           for (int s = 0; s < steps; ++s) Predict(candidate, &rng);
           if (PassesCriteria(candidate, e, &joints_[i])) {
             particles_.col(i) = candidate;
+            ancestors_[i] = resampled_from_[parent];
             alive_[i] = 2;  // survived in this round
           }
         });
@@ -607,13 +647,18 @@ void ParticleFilter::EvaluateAll(const std::vector<int>& which,
 }
 
 Estimate ParticleFilter::CurrentEstimate() const {
+  return EstimateOf(particles_, weights_);
+}
+
+Estimate ParticleFilter::EstimateOf(const Eigen::MatrixXd& particles,
+                                    const Eigen::VectorXd& weights) const {
   Estimate est;
   const int d = dims();
-  Eigen::VectorXd mean = particles_ * weights_;
+  Eigen::VectorXd mean = particles * weights;
   double s = 0, c = 0;
-  for (int i = 0; i < particle_count(); ++i) {
-    s += weights_[i] * std::sin(particles_(kOz, i));
-    c += weights_[i] * std::cos(particles_(kOz, i));
+  for (Eigen::Index i = 0; i < particles.cols(); ++i) {
+    s += weights[i] * std::sin(particles(kOz, i));
+    c += weights[i] * std::cos(particles(kOz, i));
   }
   mean(kOz) = std::atan2(s, c);
   est.g = mean.segment(kG, d);
@@ -621,8 +666,8 @@ Estimate ParticleFilter::CurrentEstimate() const {
   est.state.orientation = mean.segment<3>(kOx);
   est.state.local = model_.Reconstruct(est.g);
   est.joints = JointsFromState(est.state);
-  est.effective_sample_size = 1.0 / weights_.squaredNorm();
-  est.particles_used = particle_count();
+  est.effective_sample_size = 1.0 / weights.squaredNorm();
+  est.particles_used = static_cast<int>(particles.cols());
   return est;
 }
 
