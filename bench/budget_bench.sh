@@ -23,7 +23,8 @@ echo "budget_ms,sessions,answers,failed,p99_ms,max_ms,joint_error_mm,particles,f
 for budget in 0 "$budget_ms"; do
   (
     mport=$((20000 + RANDOM % 20000))
-    export POSESTREAM_SERVER_FLAGS="--frame_budget_ms $budget --metrics_port $mport"
+    # Every session is created at once: room for all of them to wait.
+    export POSESTREAM_SERVER_FLAGS="--frame_budget_ms $budget --metrics_port $mport --max_pending_creates 32"
     . "$here/bench/local_server.sh" "$model"
     for n in $counts; do
       run="$out/b${budget}_n$n"

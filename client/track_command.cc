@@ -12,8 +12,8 @@
 #include "core/formats/humaneva.h"
 #include "core/support/text_file.h"
 #include "core/tracking/metrics.h"
-#include "core/tracking/representation_floor.h"
 #include "core/tracking/motion_model.h"
+#include "core/tracking/representation_floor.h"
 #include "core/tracking/tracking_session.h"
 
 namespace posestream::client {
@@ -184,13 +184,13 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
     } else {
       row += ",,,,,,,";
     }
-    absl::StrAppendFormat(
-        &row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f,%.4f,%s",
-        est.effective_sample_size, est.particles_evaluated,
-        est.particles_pruned, est.extra_rounds, est.criteria_fallback,
-        truth ? limb_ok : 0, truth ? joint_ok : 0, 1e-3 * result.evidence_us,
-        1e-3 * result.filter_us, result.quality.confidence,
-        core::TrackStateName(state));
+    absl::StrAppendFormat(&row, ",%.2f,%d,%d,%d,%d,%d,%d,%.3f,%.3f,%.4f,%s",
+                          est.effective_sample_size, est.particles_evaluated,
+                          est.particles_pruned, est.extra_rounds,
+                          est.criteria_fallback, truth ? limb_ok : 0,
+                          truth ? joint_ok : 0, 1e-3 * result.evidence_us,
+                          1e-3 * result.filter_us, result.quality.confidence,
+                          core::TrackStateName(state));
     absl::StrAppendFormat(&row, "%s,%d,%d,%.2f\n", floor_columns,
                           est.particles_used, result.lag_frames,
                           result.answer_effective_sample_size);
@@ -267,7 +267,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   const double leg_phase_agrees = metrics.LegPhaseAgreement(&leg_phase_known);
   const std::string json = absl::StrFormat(
       "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": "
-      "\"%s\",\n  \"init\": \"%s\",\n  \"smoothing_lag\": %d,\n  \"smoothing_method\": \"%s\",\n"
+      "\"%s\",\n  \"init\": \"%s\",\n  \"smoothing_lag\": %d,\n  "
+      "\"smoothing_method\": \"%s\",\n"
       "  \"particles\": %d,\n  \"seed\": %d,\n  \"frames\": %d,\n  "
       "\"frames_with_truth\": %d,\n"
       "  \"joint_error_mm\": %s,\n  \"max_joint_error_mm\": %s,\n  "
@@ -289,19 +290,19 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "\"flagged_above_300mm\": %.4f, \"frames_mpjpe_below_100mm\": %d, "
       "\"tracking_below_100mm\": %.4f}\n}\n",
       id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints,
-      o.init, o.smoothing_lag, o.smoothing_method,
-      filter_options.num_particles, filter_options.seed, poses.size(),
-      metrics.count(), core::MeanStdJson(metrics.JointError()),
+      o.init, o.smoothing_lag, o.smoothing_method, filter_options.num_particles,
+      filter_options.seed, poses.size(), metrics.count(),
+      core::MeanStdJson(metrics.JointError()),
       core::MeanStdJson(metrics.MaxJointError()),
       core::MeanStdJson(metrics.PositionError()), core::MeanStdJson(rot[0]),
       core::MeanStdJson(rot[1]), core::MeanStdJson(rot[2]),
       core::MeanStdJson(metrics.Mpjpe()), core::MeanStdJson(floor.JointError()),
       core::MeanStdJson(floor.MaxJointError()), leg_phase_known,
-      leg_phase_agrees, joints_json,
-      metrics.LongestRunAbove(150), fraction(truth_limb), fraction(truth_joint),
-      fraction(truth_both), evaluated / frames, pruned / frames,
-      frames / loop_s, 1e3 * evidence_s / frames, 1e3 * filter_s / frames,
-      frames_by_state[0], frames_by_state[1], frames_by_state[2],
+      leg_phase_agrees, joints_json, metrics.LongestRunAbove(150),
+      fraction(truth_limb), fraction(truth_joint), fraction(truth_both),
+      evaluated / frames, pruned / frames, frames / loop_s,
+      1e3 * evidence_s / frames, 1e3 * filter_s / frames, frames_by_state[0],
+      frames_by_state[1], frames_by_state[2],
       (*session)->monitor_state().reacquisitions, above_300,
       above_300 ? static_cast<double>(above_300_flagged) / above_300 : 1.0,
       below_100,
@@ -317,7 +318,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       id.Stem().c_str(), core::AlgorithmName(filter_options.algorithm),
       static_cast<int>(poses.size()), metrics.JointError().mean,
       metrics.MaxJointError().mean, floor.JointError().mean,
-      metrics.PositionError().mean, rot[2].mean, 100 * fraction(truth_both), frames / loop_s, dir.c_str());
+      metrics.PositionError().mean, rot[2].mean, 100 * fraction(truth_both),
+      frames / loop_s, dir.c_str());
   return absl::OkStatus();
 }
 

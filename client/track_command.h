@@ -19,9 +19,9 @@ struct TrackCommandOptions {
   int trial = 1;
   std::string camera = "C1";
   std::string model;
-  std::string constraints = "both";   // both|limb|joint|none (ICPF)
-  std::string init = "auto";  // auto|ground_truth
-  double reseed_fraction = 0.3;  // core::SessionConfig::reseed_fraction
+  std::string constraints = "both";  // both|limb|joint|none (ICPF)
+  std::string init = "auto";         // auto|ground_truth
+  double reseed_fraction = 0.3;      // core::SessionConfig::reseed_fraction
   core::TrackMonitor::Options monitor;
   int smoothing_lag = 0;  // frames; core::SessionConfig::smoothing_lag
   std::string smoothing_method = "ancestry";  // ancestry|backward

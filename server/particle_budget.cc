@@ -30,11 +30,14 @@ ParticleBudget::ParticleBudget(const Options& options, int max_particles)
 int ParticleBudget::AfterFrame(double latency_ms) {
   if (!options_.enabled()) return cap_;
   if (latency_ms > options_.frame_budget_ms) {
-    cap_ = std::max(floor_, static_cast<int>(std::floor(cap_ * options_.shed_factor)));
+    cap_ = std::max(floor_,
+                    static_cast<int>(std::floor(cap_ * options_.shed_factor)));
   } else if (latency_ms < options_.recover_below * options_.frame_budget_ms) {
     // At least one more, so that a small cap still grows.
-    cap_ = std::min(max_, std::max(cap_ + 1, static_cast<int>(std::ceil(
-                                                  cap_ * options_.recover_factor))));
+    cap_ = std::min(
+        max_,
+        std::max(cap_ + 1,
+                 static_cast<int>(std::ceil(cap_ * options_.recover_factor))));
   }
   return cap_;
 }

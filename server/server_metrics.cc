@@ -44,8 +44,7 @@ MHD_Result Reply(MHD_Connection* connection, unsigned status,
   MHD_Response* response = MHD_create_response_from_buffer(
       body.size(), const_cast<char*>(body.data()), MHD_RESPMEM_MUST_COPY);
   if (response == nullptr) return MHD_NO;
-  MHD_add_response_header(response, MHD_HTTP_HEADER_CONTENT_TYPE,
-                          content_type);
+  MHD_add_response_header(response, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
   if (status == MHD_HTTP_METHOD_NOT_ALLOWED)
     MHD_add_response_header(response, MHD_HTTP_HEADER_ALLOW, "GET, HEAD");
   const MHD_Result queued = MHD_queue_response(connection, status, response);
@@ -56,8 +55,8 @@ MHD_Result Reply(MHD_Connection* connection, unsigned status,
 // libmicrohttpd's request handler; `cls` is the ServerMetrics.
 MHD_Result AnswerHttp(void* cls, MHD_Connection* connection, const char* url,
                       const char* method, const char* /*version*/,
-                      const char* /*upload_data*/,
-                      size_t* /*upload_data_size*/, void** /*state*/) {
+                      const char* /*upload_data*/, size_t* /*upload_data_size*/,
+                      void** /*state*/) {
   const absl::string_view m(method);
   if (m != MHD_HTTP_METHOD_GET && m != MHD_HTTP_METHOD_HEAD)
     return Reply(connection, MHD_HTTP_METHOD_NOT_ALLOWED, "", "text/plain");
@@ -88,8 +87,8 @@ const prometheus::Histogram::BucketBoundaries& LatencyBuckets() {
 const prometheus::Histogram::BucketBoundaries& SnapshotBuckets() {
   // 10 us (a frame's hand-over) .. 2.5 s (a few MB to a slow store).
   static const prometheus::Histogram::BucketBoundaries b = {
-      0.00001, 0.000025, 0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025,
-      0.005,   0.01,     0.025,   0.05,   0.1,     0.25,   0.5,   1.0, 2.5};
+      0.00001, 0.000025, 0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005,
+      0.01,    0.025,    0.05,    0.1,    0.25,    0.5,    1.0,   2.5};
   return b;
 }
 
@@ -146,15 +145,17 @@ ServerMetrics::ServerMetrics()
                  .Add({});
   reseeded_ = &prometheus::BuildCounter()
                    .Name("posestream_particles_reseeded_total")
-                   .Help("Particles replaced by silhouette hypotheses while "
-                         "a track was lost")
+                   .Help(
+                       "Particles replaced by silhouette hypotheses while "
+                       "a track was lost")
                    .Register(*registry_)
                    .Add({});
   frames_shed_ = &prometheus::BuildCounter()
                       .Name("posestream_frames_shed_total")
-                      .Help("Frames tracked with fewer particles than their "
-                            "session's count because the server was behind "
-                            "its frame budget")
+                      .Help(
+                          "Frames tracked with fewer particles than their "
+                          "session's count because the server was behind "
+                          "its frame budget")
                       .Register(*registry_)
                       .Add({});
   particles_shed_ = &prometheus::BuildCounter()
@@ -164,19 +165,22 @@ ServerMetrics::ServerMetrics()
                          .Add({});
   reacquisitions_ = &prometheus::BuildCounter()
                          .Name("posestream_reacquisitions_total")
-                         .Help("Lost tracks found again (REACQUIRING -> "
-                               "TRACKING)")
+                         .Help(
+                             "Lost tracks found again (REACQUIRING -> "
+                             "TRACKING)")
                          .Register(*registry_)
                          .Add({});
   frames_by_state_ = &prometheus::BuildCounter()
                           .Name("posestream_frames_by_track_state_total")
                           .Help("Frames answered, by the answer's track state")
                           .Register(*registry_);
-  auto& by_state = prometheus::BuildGauge()
-                       .Name("posestream_sessions_by_track_state")
-                       .Help("Sessions by the track state of their last answer (refreshed "
-                             "at create, close and every reap interval)")
-                       .Register(*registry_);
+  auto& by_state =
+      prometheus::BuildGauge()
+          .Name("posestream_sessions_by_track_state")
+          .Help(
+              "Sessions by the track state of their last answer (refreshed "
+              "at create, close and every reap interval)")
+          .Register(*registry_);
   for (const core::TrackState state :
        {core::TrackState::kTracking, core::TrackState::kLost,
         core::TrackState::kReacquiring}) {
@@ -201,8 +205,9 @@ ServerMetrics::ServerMetrics()
   auto& snapshot_seconds =
       prometheus::BuildHistogram()
           .Name("posestream_snapshot_seconds")
-          .Help("Per snapshot: the frame's time to hand it to the writer "
-                "(phase capture), the store's time to write it (phase write)")
+          .Help(
+              "Per snapshot: the frame's time to hand it to the writer "
+              "(phase capture), the store's time to write it (phase write)")
           .Register(*registry_);
   snapshot_capture_ =
       &snapshot_seconds.Add({{"phase", "capture"}}, SnapshotBuckets());
@@ -222,8 +227,9 @@ ServerMetrics::ServerMetrics()
   snapshot_store_errors_ =
       &prometheus::BuildCounter()
            .Name("posestream_snapshot_store_errors_total")
-           .Help("Snapshot store calls that failed (the store unreachable or "
-                 "refusing), by op: write, remove, read, dropped")
+           .Help(
+               "Snapshot store calls that failed (the store unreachable or "
+               "refusing), by op: write, remove, read, dropped")
            .Register(*registry_);
   snapshots_refused_ =
       &prometheus::BuildCounter()

@@ -54,8 +54,7 @@ absl::Status SessionManager::Options::Validate() const {
     return absl::InvalidArgumentError(
         "give a snapshot directory or a snapshot store, not both");
   if (!snapshot_store.empty()) {
-    if (absl::StatusOr<RedisAddress> a = ParseRedisUrl(snapshot_store);
-        !a.ok())
+    if (absl::StatusOr<RedisAddress> a = ParseRedisUrl(snapshot_store); !a.ok())
       return a.status();
   }
   if (snapshot_key_prefix.size() > 256)
@@ -126,10 +125,9 @@ SessionManager::BuildTracker(const v1::CreateSessionRequest& request,
   // as the session's frames will be.
   core::BackgroundModel::Builder background(config.evidence.GridBackground());
   for (int i = 0; i < request.background_jpeg_size(); ++i) {
-    absl::StatusOr<cv::Mat> frame =
-        decoder.Decode(request.background_jpeg(i),
-                       cv::Size(camera->width, camera->height),
-                       config.evidence.reduction);
+    absl::StatusOr<cv::Mat> frame = decoder.Decode(
+        request.background_jpeg(i), cv::Size(camera->width, camera->height),
+        config.evidence.reduction);
     if (!frame.ok())
       return absl::InvalidArgumentError(
           absl::StrCat("background frame ", i, ": ", frame.status().message()));
@@ -276,8 +274,8 @@ bool SessionManager::RestoreFromStore(const std::string& id) {
     } else {
       // The store is unreachable: the session cannot be resumed here now.
       metrics_->RecordSnapshotStoreError("read");
-      LogLine(absl::StrCat("snapshot of session ", id, " not read: ",
-                           bytes.status().ToString()));
+      LogLine(absl::StrCat("snapshot of session ", id,
+                           " not read: ", bytes.status().ToString()));
     }
     return false;
   }

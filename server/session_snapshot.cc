@@ -1,8 +1,7 @@
 #include "server/session_snapshot.h"
 
-#include <zlib.h>
-
 #include <google/protobuf/io/coded_stream.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <cstring>
@@ -49,8 +48,7 @@ std::string EncodeSnapshotFile(const snapshot::v1::SessionSnapshot& snapshot,
   const std::size_t length = rest + request_field;
   const std::string prefix =
       absl::StrFormat("posestream-snapshot %d ", kSnapshotVersion);
-  const std::string header =
-      absl::StrFormat("%s%08x %d\n", prefix, 0u, length);
+  const std::string header = absl::StrFormat("%s%08x %d\n", prefix, 0u, length);
   std::string file(header.size() + length, '\0');
   uint8_t* at = reinterpret_cast<uint8_t*>(file.data());
   std::memcpy(at, header.data(), header.size());

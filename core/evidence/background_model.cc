@@ -219,8 +219,9 @@ absl::StatusOr<Silhouette> BackgroundModel::ExtractIn(
     int best = 0, best_area = 0, person = 0, person_area = 0;
     for (int i = 1; i < n; ++i) {
       const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-      const double box = static_cast<double>(stats.at<int>(i, cv::CC_STAT_WIDTH)) *
-                         stats.at<int>(i, cv::CC_STAT_HEIGHT);
+      const double box =
+          static_cast<double>(stats.at<int>(i, cv::CC_STAT_WIDTH)) *
+          stats.at<int>(i, cv::CC_STAT_HEIGHT);
       if (area > best_area) {
         best = i;
         best_area = area;

@@ -252,10 +252,8 @@ void ParticleFilter::SeedParticle(const Hypothesis& h, double jitter_mm,
                                0.25 * jitter_mm * rng_.Normal());
   p.segment<3>(kOx) =
       h.orientation + Eigen::Vector3d(0, 0, jitter_rad * rng_.Normal());
-  const Eigen::Vector2d forward = RotationFromOrientation(p.segment<3>(kOx))
-                                      .col(1)
-                                      .head<2>()
-                                      .normalized();
+  const Eigen::Vector2d forward =
+      RotationFromOrientation(p.segment<3>(kOx)).col(1).head<2>().normalized();
   p(kPrevX) = p(kRx) - dyn.speed * forward.x();
   p(kPrevY) = p(kRy) - dyn.speed * forward.y();
   p.segment(kG, d) = model_.sample_g.col(h.sample);
@@ -279,8 +277,8 @@ absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
   // cannot tell apart is decided by the frames that follow.
   const int n = particle_cap_;
   particles_.resize(particles_.rows(), n);
-  const int keep = std::max(
-      1, std::min<int>(n / 10, static_cast<int>(candidates.size())));
+  const int keep =
+      std::max(1, std::min<int>(n / 10, static_cast<int>(candidates.size())));
   for (int i = 0; i < n; ++i)
     SeedParticle(candidates[i % keep], 40, 0.1, particles_.col(i));
   weights_.setConstant(n, 1.0 / n);
@@ -306,11 +304,10 @@ int ParticleFilter::Reseed(const ImageEvidence& e, Eigen::VectorXd* cost) {
   // The particles the frame explains worst make room (pruned ones first).
   std::vector<int> order(n);
   for (int i = 0; i < n; ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return (*cost)[a] > (*cost)[b];
-  });
-  const int keep = std::min<int>(static_cast<int>(found.size()),
-                                 std::max(1, count / 4));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return (*cost)[a] > (*cost)[b]; });
+  const int keep =
+      std::min<int>(static_cast<int>(found.size()), std::max(1, count / 4));
   for (int k = 0; k < count; ++k) {
     const int i = order[k];
     const Hypothesis& h = found[k % keep];
@@ -318,8 +315,7 @@ int ParticleFilter::Reseed(const ImageEvidence& e, Eigen::VectorXd* cost) {
     // weights are their own likelihoods, so the frames that follow decide.
     SeedParticle(h, k < keep ? 0 : 40, k < keep ? 0 : 0.1, particles_.col(i));
     joints_[i] = JointsOf(particles_.col(i));
-    (*cost)[i] = k < keep ? h.cost
-                          : likelihood_->Evaluate(joints_[i], e).cost;
+    (*cost)[i] = k < keep ? h.cost : likelihood_->Evaluate(joints_[i], e).cost;
     ancestors_[i] = -1;  // a new lineage
   }
   return count;
@@ -559,20 +555,20 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   }
   while (survivors < wanted && est.extra_rounds < options_.max_extra_rounds) {
     ++est.extra_rounds;
-    team_->ForEach(
-        static_cast<int>(pruned.size()), members, [&](int member, int k) {
-          const int i = pruned[k];
-          Eigen::VectorXd& candidate = candidates_[member];
-          Rng& rng = particle_rngs_[i];
-          const int parent = static_cast<int>(rng.Next() % n);
-          candidate = parents_.col(parent);
-          for (int s = 0; s < steps; ++s) Predict(candidate, &rng);
-          if (PassesCriteria(candidate, e, &joints_[i])) {
-            particles_.col(i) = candidate;
-            ancestors_[i] = resampled_from_[parent];
-            alive_[i] = 2;  // survived in this round
-          }
-        });
+    team_->ForEach(static_cast<int>(pruned.size()), members,
+                   [&](int member, int k) {
+                     const int i = pruned[k];
+                     Eigen::VectorXd& candidate = candidates_[member];
+                     Rng& rng = particle_rngs_[i];
+                     const int parent = static_cast<int>(rng.Next() % n);
+                     candidate = parents_.col(parent);
+                     for (int s = 0; s < steps; ++s) Predict(candidate, &rng);
+                     if (PassesCriteria(candidate, e, &joints_[i])) {
+                       particles_.col(i) = candidate;
+                       ancestors_[i] = resampled_from_[parent];
+                       alive_[i] = 2;  // survived in this round
+                     }
+                   });
     // The survivors join; the rest stay pruned for the next round.
     std::size_t still_pruned = 0;
     for (const int i : pruned) {
@@ -637,13 +633,12 @@ void ParticleFilter::EvaluateAll(const std::vector<int>& which,
                                  const std::vector<Joints>& joints,
                                  const ImageEvidence& e,
                                  Eigen::VectorXd* cost) {
-  team_->ForEach(static_cast<int>(which.size()), active_threads_,
-                 [&](int member, int k) {
-                   const int i = which[k];
-                   (*cost)[i] =
-                       likelihood_->Evaluate(joints[i], e, &scratch_[member])
-                           .cost;
-                 });
+  team_->ForEach(
+      static_cast<int>(which.size()), active_threads_, [&](int member, int k) {
+        const int i = which[k];
+        (*cost)[i] =
+            likelihood_->Evaluate(joints[i], e, &scratch_[member]).cost;
+      });
 }
 
 Estimate ParticleFilter::CurrentEstimate() const {

@@ -239,13 +239,13 @@ class ParticleFilter {
   MotionModel model_;
   std::unique_ptr<Likelihood> likelihood_;
   Rng rng_;
-  Eigen::MatrixXd particles_;  // rows: 8 + 2d, cols: this step's N
+  Eigen::MatrixXd particles_;          // rows: 8 + 2d, cols: this step's N
   Eigen::VectorXd weights_;            // normalised
   std::vector<RenderedBody> scratch_;  // one per team member
   std::unique_ptr<ThreadTeam> team_;
   int active_threads_ = 1;
-  int particle_cap_ = 0;   // at most num_particles
-  int next_count_ = 0;     // particles of the next step (adaptive)
+  int particle_cap_ = 0;      // at most num_particles
+  int next_count_ = 0;        // particles of the next step (adaptive)
   uint64_t steps_taken_ = 0;  // labels the particles' random streams
   // Per-step working sets, kept so that a step allocates nothing.
   std::vector<Rng> particle_rngs_;

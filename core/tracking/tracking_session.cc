@@ -37,10 +37,10 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
   const cv::Size grid = config.evidence.GridSize(frame);
   if (grid.width * config.evidence.reduction != frame.width ||
       grid.height * config.evidence.reduction != frame.height) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "the camera's ", frame.width, "x", frame.height,
-        " px do not divide by the evidence reduction ",
-        config.evidence.reduction));
+    return absl::InvalidArgumentError(
+        absl::StrCat("the camera's ", frame.width, "x", frame.height,
+                     " px do not divide by the evidence reduction ",
+                     config.evidence.reduction));
   }
   if (background && background->size() != grid) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -259,8 +259,8 @@ FrameResult TrackingSession::Smoothed(FrameResult held, int back) const {
   held.estimate.g = s.g;
   held.estimate.joints = s.joints;
   for (int j = 0; j < kNumJoints; ++j) {
-    held.joints_2d.col(j) = camera_.Project(s.joints.col(j))
-                                .value_or(Eigen::Vector2d::Zero());
+    held.joints_2d.col(j) =
+        camera_.Project(s.joints.col(j)).value_or(Eigen::Vector2d::Zero());
   }
   held.lag_frames = back;
   return held;

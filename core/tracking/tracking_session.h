@@ -156,7 +156,7 @@ class TrackingSession {
   std::unique_ptr<ParticleFilter> filter_;
   TrackMonitor monitor_;
   std::unique_ptr<FixedLagSmoother> smoother_;  // null when smoothing_lag 0
-  std::deque<FrameResult> held_;      // tracked, not yet answered; oldest first
+  std::deque<FrameResult> held_;  // tracked, not yet answered; oldest first
   std::vector<FrameResult> smoothed_;  // final, not yet taken
   ImageEvidence last_evidence_;
   int64_t frames_processed_ = 0, frames_failed_ = 0, last_frame_index_ = -1;

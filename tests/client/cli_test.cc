@@ -106,8 +106,7 @@ TEST(CliTest, BadInputGetsAClearErrorAndExitCode) {
 // copy of the test dataset's training motion: train names the frames and
 // refuses the file; --repair rebuilds the head and says how many it rebuilt.
 TEST(CliTest, TrainRefusesImpossiblePosesUnlessAskedToRepair) {
-  PoseSequence seq =
-      *ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3));
+  PoseSequence seq = *ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3));
   for (std::size_t i = 0; i < seq.size(); ++i) {
     if (i % 3 == 0) continue;
     seq.poses[i].col(14) =
@@ -117,7 +116,8 @@ TEST(CliTest, TrainRefusesImpossiblePosesUnlessAskedToRepair) {
   ASSERT_TRUE(WritePoseCsv(csv, seq).ok());
   const std::string model = testing::TempDir() + "/s3_like.model";
   std::filesystem::remove(model);
-  CliRun r = Cli("train --ground_truth " + Quote(csv) + " --out " + Quote(model));
+  CliRun r =
+      Cli("train --ground_truth " + Quote(csv) + " --out " + Quote(model));
   EXPECT_NE(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("frame 1: head is"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--repair"), std::string::npos) << r.output;
@@ -134,7 +134,6 @@ TEST(CliTest, TrainRefusesImpossiblePosesUnlessAskedToRepair) {
   EXPECT_NE(text.find("trained_from motion"), std::string::npos);
   EXPECT_NE(text.find("joints repaired"), std::string::npos);
 }
-
 
 std::vector<std::string> Lines(const std::string& path) {
   std::ifstream in(path);

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <optional>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "core/evidence/background_model.h"
 #include "core/evidence/image_evidence.h"
@@ -130,7 +130,8 @@ TEST(BackgroundModelTest, ASolidObjectLargerThanThePersonIsNotThePerson) {
   const int h = std::min(400, 2 * p.height);
   const int x = left ? 10 : 630 - w;
   ASSERT_GT(w * h, 2 * p.area());
-  cv::rectangle(frame, cv::Rect(x, 40, w, h), cv::Scalar(150, 110, 70), cv::FILLED);
+  cv::rectangle(frame, cv::Rect(x, 40, w, h), cv::Scalar(150, 110, 70),
+                cv::FILLED);
   const auto chosen = (*BackgroundModel::Create({}, learn))->Extract(frame);
   ASSERT_TRUE(chosen.ok());
   EXPECT_EQ(chosen->bounds, person->bounds);
@@ -142,7 +143,6 @@ TEST(BackgroundModelTest, ASolidObjectLargerThanThePersonIsNotThePerson) {
   off.max_box_fill = 0;
   EXPECT_FALSE(BackgroundModel::Create(off, learn).ok());
 }
-
 
 TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
   std::vector<cv::Mat> background;
@@ -200,7 +200,7 @@ TEST(EvidenceTest, TheHalfGridAgreesWithTheFullResolution) {
                   b.bounds.height % 2,
               0);
     for (const auto& [p, q] : {std::pair{a.bounds.tl(), b.bounds.tl()},
-                              std::pair{a.bounds.br(), b.bounds.br()}}) {
+                               std::pair{a.bounds.br(), b.bounds.br()}}) {
       EXPECT_LE(std::abs(p.x - q.x), 4) << "frame " << f;
       EXPECT_LE(std::abs(p.y - q.y), 4) << "frame " << f;
     }

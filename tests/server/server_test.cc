@@ -262,8 +262,9 @@ TEST_F(ServerTest, CreationsBeyondThePendingLimitAreRefusedAndTheRestServed) {
   // A slow creation (120 background frames to learn) holds the one place...
   v1::CreateSessionRequest slow = Request("slow");
   while (slow.background_jpeg_size() < 120)
-    slow.add_background_jpeg(TestData().background[slow.background_jpeg_size() %
-                                                   TestData().background.size()]);
+    slow.add_background_jpeg(
+        TestData().background[slow.background_jpeg_size() %
+                              TestData().background.size()]);
   grpc::ClientContext slow_ctx;
   slow_ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
   v1::Session slow_session;
@@ -302,8 +303,8 @@ TEST_F(ServerTest, CreationsBeyondThePendingLimitAreRefusedAndTheRestServed) {
 }
 
 TEST_F(ServerTest, BadCreationOptionsAreRefusedAtStart) {
-  for (const auto& [nice, pending] : {std::pair{-1, 8}, std::pair{20, 8},
-                                      std::pair{10, 0}}) {
+  for (const auto& [nice, pending] :
+       {std::pair{-1, 8}, std::pair{20, 8}, std::pair{10, 0}}) {
     TrackerServer::Options o;
     o.create_nice = nice;
     o.max_pending_creates = pending;
@@ -551,8 +552,7 @@ TEST_F(ServerTest, AFrameBudgetShedsParticlesDownToItsFloorAndDropsNothing) {
   server_.reset();
   StartLocalService(o);
   const std::string id = Create("budgeted", 60);
-  const std::vector<v1::PoseEstimate> answers =
-      StreamFrames(*stub_, id, 0, 12);
+  const std::vector<v1::PoseEstimate> answers = StreamFrames(*stub_, id, 0, 12);
   ASSERT_EQ(answers.size(), 12u);
   EXPECT_EQ(answers[0].stats().particles_used(), 60);
   EXPECT_EQ(answers[1].stats().particles_used(), 42);  // 0.7 x 60
