@@ -2,7 +2,7 @@
 add_library(posestream_server_lib
   answer_history.cc
   directory_snapshot_store.cc
-  frame_rate_quota.cc
+  identity_rate_quota.cc
   limit_refusal.cc
   log.cc
   particle_budget.cc

@@ -294,7 +294,7 @@ class TrackReactor final
         static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
     answer->mutable_error()->set_message(
         absl::StrCat("identity '", entry_->owner, "' is over its quota of ",
-                     service_->frame_quota_->options().frames_per_second,
+                     service_->frame_quota_->options().per_second,
                      " frames/s; send more slowly"));
     service_->metrics_->RecordFrameError("RESOURCE_EXHAUSTED");
     service_->metrics_->RecordLimitRefusal(
@@ -376,18 +376,20 @@ class RefusedStream final
 PoseTrackerService::PoseTrackerService(
     SessionManager* sessions, WorkerPool* workers, WorkerPool* creators,
     int max_pending_creates, ServerMetrics* metrics,
-    const TokenAuthenticator* authenticator, FrameRateQuota* frame_quota)
+    const TokenAuthenticator* authenticator, IdentityRateQuota* frame_quota,
+    IdentityRateQuota* create_quota)
     : sessions_(sessions),
       workers_(workers),
       creators_(creators),
       max_pending_creates_(max_pending_creates),
       metrics_(metrics),
       authenticator_(authenticator),
-      frame_quota_(frame_quota) {}
+      frame_quota_(frame_quota),
+      create_quota_(create_quota) {}
 
 bool PoseTrackerService::AdmitFrame(const std::string& identity) {
   return frame_quota_ == nullptr ||
-         frame_quota_->TryTake(identity, FrameRateQuota::Clock::now());
+         frame_quota_->TryTake(identity, IdentityRateQuota::Clock::now());
 }
 
 absl::StatusOr<std::string> PoseTrackerService::Identify(
@@ -417,6 +419,20 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
                                          "server is shutting down"));
   const absl::StatusOr<std::string> who = Identify(ctx);
   if (!who.ok()) return FinishUnary(ctx, ToGrpcStatus(who.status()));
+  // Charged before the call queues, so that a churning identity's excess
+  // costs nothing and never takes a place among the pending creations (no
+  // log line either: the counter says it).
+  if (create_quota_ != nullptr &&
+      !create_quota_->TryTake(*who, IdentityRateQuota::Clock::now())) {
+    metrics_->RecordLimitRefusal("max_creates_per_second_per_identity");
+    return FinishUnary(
+        ctx, grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          absl::StrCat("identity '", *who,
+                                       "' is over its quota of ",
+                                       create_quota_->options().per_second,
+                                       " session creations/s; retry in a "
+                                       "moment")));
+  }
   if (pending_creates_.fetch_add(1) >= max_pending_creates_) {
     pending_creates_.fetch_sub(1);
     LogLine("CreateSession refused: too many creations waiting");

@@ -9,7 +9,7 @@
 #include <set>
 
 #include "posestream/v1/tracker.grpc.pb.h"
-#include "server/frame_rate_quota.h"
+#include "server/identity_rate_quota.h"
 #include "server/server_metrics.h"
 #include "server/session_manager.h"
 #include "server/token_authenticator.h"
@@ -32,12 +32,16 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   // checks the bearer token of every call. At most `max_pending_creates`
   // CreateSession calls wait or run at once; more are refused with
   // RESOURCE_EXHAUSTED. `frame_quota` (may be null: none) bounds each
-  // identity's frames per second; frames over it are refused.
+  // identity's frames per second; frames over it are refused. `create_quota`
+  // (may be null: none) bounds each identity's CreateSession calls per
+  // second; calls over it are refused with RESOURCE_EXHAUSTED before they
+  // queue for the creation thread.
   PoseTrackerService(SessionManager* sessions, WorkerPool* workers,
                      WorkerPool* creators, int max_pending_creates,
                      ServerMetrics* metrics,
                      const TokenAuthenticator* authenticator = nullptr,
-                     FrameRateQuota* frame_quota = nullptr);
+                     IdentityRateQuota* frame_quota = nullptr,
+                     IdentityRateQuota* create_quota = nullptr);
   ~PoseTrackerService() override;
 
   grpc::ServerUnaryReactor* CreateSession(
@@ -86,7 +90,8 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   std::atomic<int> pending_creates_{0};
   ServerMetrics* metrics_;
   const TokenAuthenticator* authenticator_;
-  FrameRateQuota* frame_quota_;
+  IdentityRateQuota* frame_quota_;
+  IdentityRateQuota* create_quota_;
   std::atomic<bool> draining_{false};
   std::atomic<int> frames_in_work_{0};  // frames being processed now
   mutable std::mutex mu_;

@@ -26,6 +26,13 @@ ABSL_FLAG(double, max_frames_per_second_per_identity, 240,
           "frames per second one identity (--auth_token_file) may send over "
           "all its streams, with a burst of one second's worth; frames over "
           "it are refused with RESOURCE_EXHAUSTED (0: no quota)");
+ABSL_FLAG(double, max_creates_per_second_per_identity, 2,
+          "CreateSession calls per second one identity (--auth_token_file) "
+          "may make, with a burst of --create_burst_per_identity; calls over "
+          "it are refused with RESOURCE_EXHAUSTED (0: no quota)");
+ABSL_FLAG(double, create_burst_per_identity, 8,
+          "CreateSession calls one identity may make at once (0: one "
+          "second's worth of --max_creates_per_second_per_identity)");
 ABSL_FLAG(int, answers_kept, 16,
           "answers kept per session for frames a client sends again after "
           "losing their answers");
@@ -118,8 +125,11 @@ int main(int argc, char** argv) {
   o.sessions.max_sessions_per_identity =
       absl::GetFlag(FLAGS_max_sessions_per_identity);
   o.sessions.answers_kept = absl::GetFlag(FLAGS_answers_kept);
-  o.frame_quota.frames_per_second =
+  o.frame_quota.per_second =
       absl::GetFlag(FLAGS_max_frames_per_second_per_identity);
+  o.create_quota.per_second =
+      absl::GetFlag(FLAGS_max_creates_per_second_per_identity);
+  o.create_quota.burst = absl::GetFlag(FLAGS_create_burst_per_identity);
   o.sessions.session_ttl =
       absl::ToChronoMilliseconds(absl::GetFlag(FLAGS_session_ttl));
   o.sessions.max_background_frames = absl::GetFlag(FLAGS_max_background_frames);

@@ -115,6 +115,7 @@ absl::Status TrackerServer::Options::Validate() const {
     return absl::InvalidArgumentError(
         "tls_client_ca needs tls_cert and tls_key");
   if (absl::Status s = frame_quota.Validate(); !s.ok()) return s;
+  if (absl::Status s = create_quota.Validate(); !s.ok()) return s;
   return sessions.Validate();
 }
 
@@ -154,11 +155,12 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
       ServerCredentialsFor(options);
   if (!credentials.ok()) return credentials.status();
-  t->frame_quota_ = std::make_unique<FrameRateQuota>(options.frame_quota);
+  t->frame_quota_ = std::make_unique<IdentityRateQuota>(options.frame_quota);
+  t->create_quota_ = std::make_unique<IdentityRateQuota>(options.create_quota);
   t->service_ = std::make_unique<PoseTrackerService>(
       t->sessions_.get(), t->workers_.get(), t->creators_.get(),
       options.max_pending_creates, t->metrics_.get(), t->authenticator_.get(),
-      t->frame_quota_.get());
+      t->frame_quota_.get(), t->create_quota_.get());
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "absl/status/statusor.h"
-#include "server/frame_rate_quota.h"
+#include "server/identity_rate_quota.h"
 #include "server/pose_tracker_service.h"
 #include "server/session_manager.h"
 #include "server/token_authenticator.h"
@@ -41,7 +41,13 @@ class TrackerServer {
     // CreateSession calls waiting or running at once; more are refused.
     int max_pending_creates = 8;
     // Frames per second per identity (with authentication).
-    FrameRateQuota::Options frame_quota;
+    IdentityRateQuota::Options frame_quota;
+    // CreateSession calls per second per identity (with authentication): a
+    // creation costs ~150 ms of the one creation thread, so without it one
+    // identity churning sessions keeps every other identity's creations
+    // waiting. The burst lets a client start its --max_sessions_per_identity
+    // (8) sessions at once.
+    IdentityRateQuota::Options create_quota{.per_second = 2, .burst = 8};
     int max_message_bytes = 8 << 20;  // gRPC receive limit per message
     std::chrono::milliseconds reap_interval{5000};
     // Keepalive enforcement: pings more often than this without data count as
@@ -85,7 +91,8 @@ class TrackerServer {
   bool snapshots_ = false;  // sessions have a snapshot store
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<TokenAuthenticator> authenticator_;
-  std::unique_ptr<FrameRateQuota> frame_quota_;
+  std::unique_ptr<IdentityRateQuota> frame_quota_;
+  std::unique_ptr<IdentityRateQuota> create_quota_;
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<WorkerPool> workers_;
   std::unique_ptr<WorkerPool> creators_;

@@ -62,7 +62,7 @@ posestream_test(server/snapshot_writer_test posestream_server_lib)
 posestream_test(server/redis_snapshot_test posestream_server_lib)
 posestream_test(server/fault_test posestream_server_lib)
 posestream_test(server/server_metrics_test posestream_server_lib)
-posestream_test(server/frame_rate_quota_test posestream_server_lib)
+posestream_test(server/identity_rate_quota_test posestream_server_lib)
 posestream_test(server/particle_budget_test posestream_server_lib)
 # Needs the source tree: it checks deploy/grafana's dashboard against /metrics.
 posestream_test(server/dashboard_test posestream_server_lib posestream_client_lib)

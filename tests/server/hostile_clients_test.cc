@@ -56,7 +56,7 @@ TEST_F(HostileClientsTest, WellBehavedSessionKeepsEveryAnswerBesideThem) {
   // Mallory's non-reader, canceller and flooder hold 3; the churner gets one
   // more at a time and is refused the rest of each batch of 3.
   o.sessions.max_sessions_per_identity = 4;
-  o.frame_quota.frames_per_second = 20;
+  o.frame_quota.per_second = 20;
   o.sessions.jpeg.max_bytes = 256 << 10;
   o.max_message_bytes = 1 << 20;
   absl::StatusOr<std::unique_ptr<TrackerServer>> started =
@@ -119,7 +119,8 @@ TEST_F(HostileClientsTest, WellBehavedSessionKeepsEveryAnswerBesideThem) {
   EXPECT_GT(c["canceller"]["stream end CANCELLED"], 0);
   EXPECT_GT(c["flooder"]["frames written"], 0);
   EXPECT_GT(c["churner"]["create OK"], 0);
-  // Mallory's limits bit: sessions beyond 4, frames beyond 20/s.
+  // Mallory's limits bit: sessions beyond 4, frames beyond 20/s, creations
+  // beyond the default rate.
   EXPECT_GT(c["churner"]["create RESOURCE_EXHAUSTED"], 0);
   const std::string text = server->metrics().Text();
   EXPECT_GT(Series(text, "posestream_limit_refusals_total{limit=\""
@@ -129,6 +130,11 @@ TEST_F(HostileClientsTest, WellBehavedSessionKeepsEveryAnswerBesideThem) {
   EXPECT_GT(Series(text, "posestream_limit_refusals_total{limit=\""
                          "max_frames_per_second_per_identity\"}"),
             0);
+  // The churner's creations beyond 2/s (the default) after its burst of 8.
+  EXPECT_GT(Series(text, "posestream_limit_refusals_total{limit=\""
+                         "max_creates_per_second_per_identity\"}"),
+            0)
+      << text;
   // Every hostile session was closed by its client; Alice's is left.
   EXPECT_EQ(server->sessions().active_sessions(), 1);
   server->Shutdown(std::chrono::seconds(5));

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "client/connection.h"
@@ -242,7 +243,7 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnother) {
   o.auth_token_file = File("tokens");
   o.sessions.max_sessions = 4;
   o.sessions.max_sessions_per_identity = 2;
-  o.frame_quota.frames_per_second = 2;
+  o.frame_quota.per_second = 2;
   o.frame_quota.burst = 10;
   Start(o);
   auto alice = Connect(Token("alice.token"));
@@ -334,12 +335,98 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnother) {
       << metrics;
 }
 
+// The creation quota (issue 21's soak: two churners kept the creation thread
+// busy): Alice creates and closes sessions on 8 threads as fast as she can,
+// enough to keep all 4 places for pending creations full without the quota.
+// With it, her excess is refused before it queues, so each of Bob's creations
+// finds a place and succeeds, and hers stay within her burst and rate.
+TEST_F(SecurityTest, OneIdentityCannotStarveAnothersCreations) {
+  TrackerServer::Options o;
+  o.auth_token_file = File("tokens");
+  o.max_pending_creates = 4;
+  o.create_quota.per_second = 1;
+  o.create_quota.burst = 3;
+  Start(o);
+  const auto create = [](client::Connection& c, const std::string& id) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
+    c.Prepare(&ctx, id);
+    v1::Session s;
+    return c.tracker()->CreateSession(&ctx, Request(id), &s);
+  };
+  std::atomic<bool> stop{false};
+  std::atomic<int> created{0}, over_quota{0}, other{0};
+  const auto churn = [&](int k) {
+    auto alice = Connect(Token("alice.token"));
+    for (int n = 0; !stop; ++n) {
+      const std::string id = absl::StrCat("alice-", k, "-", n);
+      const grpc::Status st = create(*alice, id);
+      if (st.ok()) {
+        ++created;
+        grpc::ClientContext ctx;
+        ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(10));
+        alice->Prepare(&ctx, id);
+        v1::CloseSessionRequest close;
+        close.set_session_id(id);
+        v1::Session s;
+        EXPECT_TRUE(alice->tracker()->CloseSession(&ctx, close, &s).ok());
+      } else if (st.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+                 st.error_message().find("session creations/s") !=
+                     std::string::npos) {
+        ++over_quota;
+      } else {
+        ++other;
+      }
+    }
+  };
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::thread> churners;
+  for (int k = 0; k < 8; ++k) churners.emplace_back(churn, k);
+  // Bob starts once Alice's burst has been created (until then it holds 3
+  // places) and she is being refused.
+  const auto wait_until = std::chrono::steady_clock::now() + TestDeadline(30);
+  while ((created < 3 || over_quota == 0) &&
+         std::chrono::steady_clock::now() < wait_until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_GE(created, 3);
+  ASSERT_GT(over_quota, 0);
+  auto bob = Connect(Token("bob.token"));
+  for (int i = 0; i < 3; ++i) {
+    const grpc::Status st = create(*bob, absl::StrCat("bob-", i));
+    EXPECT_TRUE(st.ok()) << i << ": " << st.error_message();
+  }
+  // Long enough for Alice's rate, not only her burst, to show.
+  std::this_thread::sleep_until(
+      std::max(start + std::chrono::milliseconds(2500),
+               std::chrono::steady_clock::now()));
+  stop = true;
+  for (std::thread& t : churners) t.join();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  std::printf("alice: %d sessions created, %d over her quota in %.2f s\n",
+              created.load(), over_quota.load(), seconds);
+  EXPECT_EQ(other, 0);
+  EXPECT_LE(created, 3 + 1 * seconds + 1) << seconds << " s";
+  EXPECT_GE(created, 3);
+  const std::string metrics = server_->metrics().Text();
+  EXPECT_NE(metrics.find(absl::StrCat("posestream_limit_refusals_total{limit=\""
+                                      "max_creates_per_second_per_identity\"} ",
+                                      over_quota.load())),
+            std::string::npos)
+      << metrics;
+  EXPECT_EQ(metrics.find("limit=\"max_pending_creates\""), std::string::npos)
+      << metrics;
+}
+
 // Without tokens every caller is the one anonymous identity: the per-identity
 // limits do not apply (there is no one to be fair between), only the server's.
 TEST_F(SecurityTest, PerIdentityLimitsLeaveTheAnonymousIdentityAlone) {
   TrackerServer::Options o;
   o.sessions.max_sessions = 3;
   o.sessions.max_sessions_per_identity = 1;
+  o.create_quota.per_second = 1;
+  o.create_quota.burst = 1;
   Start(o);
   auto anonymous = Connect({});
   for (const std::string id : {"a", "b", "c"}) {
