@@ -11,7 +11,7 @@
 # /metrics; exits 1 when a bar fails. The directory is kept (its path is printed).
 # Knobs (environment): SOAK_QUOTA (frames/s per identity, 75), SOAK_MAX_SESSIONS
 # (16), SOAK_PER_IDENTITY (8), SOAK_HOSTILE (extra flags for the hostile tool),
-# SOAK_HOSTILE_NICE (0), SOAK_BASELINE=1 (no hostile clients), SOAK_SERVER_PREFIX (e.g. a sanitizer's environment).
+# SOAK_HOSTILE_NICE (0), SOAK_SERVER_FLAGS (extra server flags), SOAK_BASELINE=1 (no hostile clients), SOAK_SERVER_PREFIX (e.g. a sanitizer's environment).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
@@ -47,7 +47,7 @@ metrics_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1"
 ${SOAK_SERVER_PREFIX:-} "$build/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 \
   --metrics_port "$metrics_port" --auth_token_file "$work/tokens/all" \
   --max_sessions "$max_sessions" --max_sessions_per_identity "$per_identity" \
-  --max_frames_per_second_per_identity "$quota" --shutdown_grace 5s >"$work/server.log" 2>&1 &
+  --max_frames_per_second_per_identity "$quota" --shutdown_grace 5s ${SOAK_SERVER_FLAGS:-} >"$work/server.log" 2>&1 &
 pid=$!
 trap 'kill $(jobs -p) 2>/dev/null || true' EXIT
 port=""

@@ -39,6 +39,10 @@ ABSL_FLAG(int, answers_kept, 16,
 ABSL_FLAG(absl::Duration, session_ttl, absl::Seconds(300),
           "an idle session is dropped after this");
 ABSL_FLAG(int, max_message_bytes, 8 << 20, "largest gRPC message accepted");
+ABSL_FLAG(int, http2_stream_window_kb, 1024,
+          "each stream's HTTP/2 receive window (KiB, 64..65536): what a "
+          "client may send ahead of what the server has read; 0: gRPC's BDP "
+          "probing grows it without a bound");
 ABSL_FLAG(int, max_frame_bytes, 4 << 20, "largest JPEG accepted");
 ABSL_FLAG(
     int, max_jpeg_width, 4096,
@@ -150,6 +154,7 @@ int main(int argc, char** argv) {
   o.sessions.jpeg.max_width = absl::GetFlag(FLAGS_max_jpeg_width);
   o.sessions.jpeg.max_height = absl::GetFlag(FLAGS_max_jpeg_height);
   o.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
+  o.http2_stream_window_kb = absl::GetFlag(FLAGS_http2_stream_window_kb);
   o.workers = absl::GetFlag(FLAGS_workers);
   o.create_nice = absl::GetFlag(FLAGS_create_nice);
   o.max_pending_creates = absl::GetFlag(FLAGS_max_pending_creates);

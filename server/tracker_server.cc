@@ -114,6 +114,10 @@ absl::Status TrackerServer::Options::Validate() const {
   if (!tls_client_ca_file.empty() && tls_cert_file.empty())
     return absl::InvalidArgumentError(
         "tls_client_ca needs tls_cert and tls_key");
+  if (http2_stream_window_kb != 0 &&
+      (http2_stream_window_kb < 64 || http2_stream_window_kb > 65536))
+    return absl::InvalidArgumentError(
+        "http2_stream_window_kb must be 0 or in 64..65536");
   if (absl::Status s = frame_quota.Validate(); !s.ok()) return s;
   if (absl::Status s = create_quota.Validate(); !s.ok()) return s;
   return sessions.Validate();
@@ -171,6 +175,13 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
       GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
       static_cast<int>(options.min_ping_interval.count()));
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 2);
+  if (options.http2_stream_window_kb > 0) {
+    // The lookahead is the initial and, without BDP probing, the target
+    // window of every stream.
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES,
+                               options.http2_stream_window_kb * 1024);
+  }
   t->server_ = builder.BuildAndStart();
   if (!t->server_ || t->port_ == 0) {
     return absl::UnavailableError(

@@ -11,7 +11,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "client/health_check.h"
@@ -595,6 +597,45 @@ TEST_F(ServerTest, RefusesOversizedMessagesAndTooManyBackgroundFrames) {
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(st.error_message().find("background JPEGs"), std::string::npos)
       << st.error_message();
+}
+
+// A fixed stream window (what bounds a flooding stream's memory, where BDP
+// probing let one hold ~80 MB) must not stop large frames: at the smallest
+// window allowed, 4 frames of the largest size (64 times the window each),
+// written before any answer is read, are answered as offline.
+TEST_F(ServerTest, TheSmallestStreamWindowStillCarriesMaximumSizeFrames) {
+  TrackerServer::Options o;
+  o.http2_stream_window_kb = 64;
+  server_.reset();
+  StartLocalService(o);
+  const std::string id = Create("window");
+  auto offline = Offline();
+  Stream s = Open(id);
+  std::vector<std::string> padded;
+  for (int f = 0; f < 4; ++f) {
+    // Zeros after the end-of-image marker, as the hostile soak's flooders do.
+    padded.push_back(TestData().frames[f]);
+    padded.back().resize(o.sessions.jpeg.max_bytes, '\0');
+    v1::Frame frame;
+    frame.set_frame_index(f);
+    frame.set_jpeg(padded.back());
+    ASSERT_TRUE(s.rw->Write(frame)) << f;
+  }
+  for (int f = 0; f < 4; ++f) {
+    v1::PoseEstimate e;
+    ASSERT_TRUE(s.rw->Read(&e)) << f;
+    EXPECT_FALSE(e.has_error()) << e.error().message();
+    ExpectSame(e, *offline->ProcessJpeg(f, padded[f]));
+  }
+  EXPECT_TRUE(Close(s).ok());
+  for (const int kb : {-1, 32, 65537}) {
+    TrackerServer::Options bad;
+    bad.address = "127.0.0.1:0";
+    bad.http2_stream_window_kb = kb;
+    EXPECT_EQ(TrackerServer::Start(bad, {}).status().code(),
+              absl::StatusCode::kInvalidArgument)
+        << kb;
+  }
 }
 
 TEST_F(ServerTest, KeepalivePingFloodsAreCutOff) {
