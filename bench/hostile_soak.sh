@@ -87,11 +87,13 @@ hwm=$(awk '/VmHWM/ {printf "%.1f", $2 / 1024}' "/proc/$pid/status" 2>/dev/null |
 kill -TERM "$pid" 2>/dev/null || true
 server_exit=0; wait "$pid" || server_exit=$?
 
-# The bound the server's limits give: per session the documented steady-state
-# ceiling (20 MB, docs/PERFORMANCE.md), and per stream the frames it may hold
-# (2 waiting and 1 being tracked, each up to --max_message_bytes), over the idle
-# server.
-bound=$(python3 -c "print(round($idle + $max_sessions * (20 + 3 * $max_message / 2**20)))")
+# The bound the server's limits give (docs/OPERATIONS.md, "Memory"): per
+# session the documented steady-state ceiling (20 MB, docs/PERFORMANCE.md), and
+# per stream its receive window (--http2_stream_window_kb, 1 MiB), the message
+# being received and the frames it may hold (2 waiting and 1 being tracked),
+# each up to --max_message_bytes, over the idle server.
+window_mb=1
+bound=$(python3 -c "print(round($idle + $max_sessions * (20 + $window_mb + 4 * $max_message / 2**20)))")
 python3 - "$work" "$idle" "$hwm" "$bound" "$alive" "$server_exit" "$frames" <<'PY'
 import csv, json, re, sys
 work, idle, hwm, bound = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
