@@ -20,7 +20,7 @@ IdentityRateQuota::IdentityRateQuota(const Options& options)
                                : std::max(1.0, options.per_second)) {}
 
 bool IdentityRateQuota::TryTake(const std::string& identity,
-                             Clock::time_point now) {
+                                Clock::time_point now) {
   if (identity.empty() || options_.per_second <= 0) return true;
   std::lock_guard<std::mutex> lock(mu_);
   auto [it, fresh] = buckets_.try_emplace(identity, Bucket{burst_, now});
@@ -28,8 +28,7 @@ bool IdentityRateQuota::TryTake(const std::string& identity,
   if (!fresh && now > b.refilled) {
     const double seconds =
         std::chrono::duration<double>(now - b.refilled).count();
-    b.tokens =
-        std::min(burst_, b.tokens + seconds * options_.per_second);
+    b.tokens = std::min(burst_, b.tokens + seconds * options_.per_second);
     b.refilled = now;
   }
   if (b.tokens < 1) return false;

@@ -426,12 +426,12 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
       !create_quota_->TryTake(*who, IdentityRateQuota::Clock::now())) {
     metrics_->RecordLimitRefusal("max_creates_per_second_per_identity");
     return FinishUnary(
-        ctx, grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                          absl::StrCat("identity '", *who,
-                                       "' is over its quota of ",
-                                       create_quota_->options().per_second,
-                                       " session creations/s; retry in a "
-                                       "moment")));
+        ctx,
+        grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     absl::StrCat("identity '", *who, "' is over its quota of ",
+                                  create_quota_->options().per_second,
+                                  " session creations/s; retry in a "
+                                  "moment")));
   }
   if (pending_creates_.fetch_add(1) >= max_pending_creates_) {
     pending_creates_.fetch_sub(1);

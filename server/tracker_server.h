@@ -49,14 +49,14 @@ class TrackerServer {
     // (8) sessions at once.
     IdentityRateQuota::Options create_quota{.per_second = 2, .burst = 8};
     int max_message_bytes = 8 << 20;  // gRPC receive limit per message
-  // Each Track stream's HTTP/2 receive window (KiB): what a client may send
-  // ahead of what the service has read. gRPC's BDP probing otherwise grows it
-  // to the link's bandwidth-delay product with no bound the service sets: on
-  // loopback one stream of maximum-size frames held ~80 MB. A fixed window
-  // turns probing off; it bounds a stream to the window, the message being
-  // received and the service's 3 frames. 0: gRPC's BDP probing (unbounded).
-  // 1 MiB keeps 10 MB/s per stream on a 100 ms round trip.
-  int http2_stream_window_kb = 1024;
+    // Each Track stream's HTTP/2 receive window (KiB): what a client may send
+    // ahead of what the service has read. gRPC's BDP probing otherwise grows it
+    // to the link's bandwidth-delay product with no bound the service sets: on
+    // loopback one stream of maximum-size frames held ~80 MB. A fixed window
+    // turns probing off; it bounds a stream to the window, the message being
+    // received and the service's 3 frames. 0: gRPC's BDP probing (unbounded).
+    // 1 MiB keeps 10 MB/s per stream on a 100 ms round trip.
+    int http2_stream_window_kb = 1024;
     std::chrono::milliseconds reap_interval{5000};
     // Keepalive enforcement: pings more often than this without data count as
     // abuse.

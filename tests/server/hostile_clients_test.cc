@@ -131,8 +131,9 @@ TEST_F(HostileClientsTest, WellBehavedSessionKeepsEveryAnswerBesideThem) {
                          "max_frames_per_second_per_identity\"}"),
             0);
   // The churner's creations beyond 2/s (the default) after its burst of 8.
-  EXPECT_GT(Series(text, "posestream_limit_refusals_total{limit=\""
-                         "max_creates_per_second_per_identity\"}"),
+  EXPECT_GT(Series(text,
+                   "posestream_limit_refusals_total{limit=\""
+                   "max_creates_per_second_per_identity\"}"),
             0)
       << text;
   // Every hostile session was closed by its client; Alice's is left.

@@ -46,11 +46,9 @@ TEST(IdentityRateQuotaTest, TheAnonymousIdentityAndAZeroRateHaveNoQuota) {
 
 TEST(IdentityRateQuotaTest, OptionsOutOfRangeAreRefused) {
   EXPECT_TRUE(IdentityRateQuota::Options{}.Validate().ok());
-  EXPECT_FALSE(
-      (IdentityRateQuota::Options{.per_second = -1}).Validate().ok());
+  EXPECT_FALSE((IdentityRateQuota::Options{.per_second = -1}).Validate().ok());
   EXPECT_FALSE((IdentityRateQuota::Options{.burst = -1}).Validate().ok());
-  EXPECT_FALSE(
-      (IdentityRateQuota::Options{.per_second = 1e9}).Validate().ok());
+  EXPECT_FALSE((IdentityRateQuota::Options{.per_second = 1e9}).Validate().ok());
 }
 
 }  // namespace
