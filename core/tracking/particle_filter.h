@@ -120,10 +120,12 @@ class ParticleFilter {
       int min_particles = 100;
       double epsilon = 0.05;  // the KL bound
       double z = 2.326;       // upper quantile for delta = 0.01
-      double root_bin_mm = 100;
-      double heading_bin_rad = 0.2;
+      // The bins that saved the most without costing accuracy on the tuning
+      // seed (docs/TRACKER.md, session 8: 469 particles on average).
+      double root_bin_mm = 200;
+      double heading_bin_rad = 0.4;
       // Of each component's bound (3 sqrt(lambda)); 0 leaves g unbinned.
-      double g_bin_fraction = 0.25;
+      double g_bin_fraction = 0.5;
     } adaptive;
     Likelihood::Options likelihood;
     absl::Status Validate() const;
