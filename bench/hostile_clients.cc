@@ -66,6 +66,14 @@ class Client {
 
   // Creates `id` (this client's own unless given); a refusal is counted and
   // tried again after a pause, until the run ends.
+  // Counts a stream's end and its frames; a session the server no longer
+  // has (reaped, or lost with a restart) is created again.
+  void Ended(const grpc::Status& st, int64_t written) {
+    run_.Add(kind_, "frames written", written);
+    run_.Add(kind_, "stream end " + CodeName(st.error_code()));
+    if (st.error_code() == grpc::StatusCode::NOT_FOUND) Create(true);
+  }
+
   bool Create(bool retry, const std::string& id = "") {
     if (!id.empty()) request_.set_session_id(id);
     do {
@@ -127,9 +135,7 @@ class Client {
       done.Notify();
       canceller.join();
       const grpc::Status st = stream->Finish();
-      run_.Add(kind_, "frames written", written);
-      run_.Add(kind_, "stream end " + CodeName(st.error_code()));
-      if (st.error_code() == grpc::StatusCode::NOT_FOUND) Create(true);
+      Ended(st, written);
     }
     Close(id_);
   }
@@ -152,9 +158,7 @@ class Client {
           std::chrono::microseconds(static_cast<int64_t>(rng() % within_us)));
       ctx.TryCancel();
       const grpc::Status st = stream->Finish();
-      run_.Add(kind_, "frames written", written);
-      run_.Add(kind_, "stream end " + CodeName(st.error_code()));
-      if (st.error_code() == grpc::StatusCode::NOT_FOUND) Create(true);
+      Ended(st, written);
     }
     Close(id_);
   }
@@ -185,10 +189,8 @@ class Client {
       stream->WritesDone();
       reader.join();
       const grpc::Status st = stream->Finish();
-      run_.Add(kind_, "frames written", written);
       for (const auto& [event, n] : answers) run_.Add(kind_, event, n);
-      run_.Add(kind_, "stream end " + CodeName(st.error_code()));
-      if (st.error_code() == grpc::StatusCode::NOT_FOUND) Create(true);
+      Ended(st, written);
     }
     Close(id_);
   }
