@@ -233,7 +233,9 @@ class TrackReactor final
   void Act(const Actions& a) {
     if (a.write) StartWrite(&on_wire_);
     if (a.read) StartRead(&incoming_);
-    if (a.work) service_->workers_->Submit([this] { Work(); });
+    // Frames are shared out by identity, so that one identity's many streams
+    // do not queue ahead of another's one.
+    if (a.work) service_->workers_->Submit(entry_->owner, [this] { Work(); });
     std::optional<grpc::Status> finish;
     {
       std::lock_guard<std::mutex> lock(mu_);

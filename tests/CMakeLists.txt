@@ -64,6 +64,7 @@ posestream_test(server/fault_test posestream_server_lib)
 posestream_test(server/server_metrics_test posestream_server_lib)
 posestream_test(server/identity_rate_quota_test posestream_server_lib)
 posestream_test(server/particle_budget_test posestream_server_lib)
+posestream_test(server/worker_pool_test posestream_server_lib)
 # Needs the source tree: it checks deploy/grafana's dashboard against /metrics.
 posestream_test(server/dashboard_test posestream_server_lib posestream_client_lib)
 target_compile_definitions(dashboard_test PRIVATE POSESTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

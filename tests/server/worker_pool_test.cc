@@ -1,0 +1,129 @@
+#include "server/worker_pool.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <future>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace posestream::server {
+namespace {
+
+// Records the order tasks ran in; every task first waits for `gate`, so that
+// the test decides when the one thread is free again.
+struct Recorder {
+  std::mutex mu;
+  std::vector<std::string> order;
+  std::shared_future<void> gate;
+
+  std::function<void()> Task(std::string name) {
+    return [this, name] {
+      gate.wait();
+      std::lock_guard<std::mutex> lock(mu);
+      order.push_back(name);
+    };
+  }
+};
+
+void WaitUntil(const std::function<bool()>& done) {
+  while (!done()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+
+TEST(WorkerPoolTest, AShareWithLessUseGoesBeforeABusyShareBacklog) {
+  std::promise<void> open;
+  Recorder r;
+  r.gate = open.get_future().share();
+  {
+    WorkerPool pool(WorkerPool::Options{.threads = 1, .memory_s = 60});
+    std::atomic<bool> started = false;
+    // The hog's first task holds the only thread for a while, so it has used
+    // more of it than anybody when the thread is free again.
+    pool.Submit("hog", [&] {
+      started = true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+      r.gate.wait();
+    });
+    WaitUntil([&] { return started.load(); });
+    for (int i = 0; i < 5; ++i) pool.Submit("hog", r.Task("hog" + std::to_string(i)));
+    pool.Submit("steady", r.Task("steady0"));
+    open.set_value();
+  }  // the destructor runs every queued task
+  ASSERT_EQ(r.order.size(), 6u);
+  // Arrival order would have put it last; it is first, and the hog's own
+  // tasks kept their order.
+  EXPECT_EQ(r.order[0], "steady0");
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(r.order[1 + i], "hog" + std::to_string(i));
+}
+
+TEST(WorkerPoolTest, OneShareRunsInArrivalOrder) {
+  std::promise<void> open;
+  Recorder r;
+  r.gate = open.get_future().share();
+  {
+    WorkerPool pool(1);
+    for (int i = 0; i < 8; ++i) pool.Submit(r.Task(std::to_string(i)));
+    open.set_value();
+  }
+  ASSERT_EQ(r.order.size(), 8u);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(r.order[i], std::to_string(i));
+}
+
+TEST(WorkerPoolTest, NewSharesAreServedOldestTaskFirst) {
+  std::promise<void> open;
+  Recorder r;
+  r.gate = open.get_future().share();
+  {
+    WorkerPool pool(1);
+    std::atomic<bool> started = false;
+    pool.Submit("first", [&] {
+      started = true;
+      r.gate.wait();
+    });
+    WaitUntil([&] { return started.load(); });
+    // Neither has used the thread: the older task goes first.
+    pool.Submit("b", r.Task("b"));
+    pool.Submit("a", r.Task("a"));
+    open.set_value();
+  }
+  ASSERT_EQ(r.order.size(), 2u);
+  EXPECT_EQ(r.order[0], "b");
+  EXPECT_EQ(r.order[1], "a");
+}
+
+TEST(WorkerPoolTest, UseIsForgottenOverTime) {
+  // A share that was busy long ago (many memory_s) is not held back behind a
+  // share that is using the thread now.
+  std::promise<void> open;
+  Recorder r;
+  r.gate = open.get_future().share();
+  {
+    WorkerPool pool(WorkerPool::Options{.threads = 1, .memory_s = 0.01});
+    std::promise<void> old_done;
+    pool.Submit("old", [&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+      old_done.set_value();
+    });
+    old_done.get_future().wait();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // 20 memory_s
+    std::atomic<bool> started = false;
+    pool.Submit("now", [&] {
+      started = true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      r.gate.wait();
+    });
+    WaitUntil([&] { return started.load(); });
+    pool.Submit("now", r.Task("now"));
+    pool.Submit("old", r.Task("old"));
+    open.set_value();
+  }
+  ASSERT_EQ(r.order.size(), 2u);
+  // "old" used 40 ms, 200 ms ago: about 40 * e^-20 ms now, against the 5 ms
+  // "now" has just used.
+  EXPECT_EQ(r.order[0], "old");
+}
+
+}  // namespace
+}  // namespace posestream::server
