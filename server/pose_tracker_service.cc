@@ -309,12 +309,17 @@ class TrackReactor final
              std::chrono::steady_clock::time_point arrived,
              v1::PoseEstimate* answer) {
     // A session may use the workers that no other frame is using now.
+    // Not an over-share frame: its helpers would run at normal priority.
     const int busy = ++service_->frames_in_work_;
     entry_->tracker->SetActiveThreads(
-        std::max(1, service_->workers_->size() / busy));
+        WorkerPool::OnOverShareThread()
+            ? 1
+            : std::max(1, service_->workers_->size() / busy));
     absl::StatusOr<core::FrameResult> result = entry_->tracker->ProcessJpeg(
         frame.frame_index(), frame.jpeg(), next_jpeg);
     --service_->frames_in_work_;
+    if (WorkerPool::OnOverShareThread())
+      service_->metrics_->RecordOverShareFrame();
     entry_->last_used = std::chrono::steady_clock::now();
     if (entry_->budget) {
       const int cap = entry_->budget->cap();

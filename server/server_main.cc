@@ -63,6 +63,11 @@ ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
 ABSL_FLAG(int, create_nice, 0,
           "nice value (0..19) of the thread that creates sessions; above 0 a "
           "creation yields the cores to running sessions' frames");
+ABSL_FLAG(int, over_share_nice, 19,
+          "nice value (1..19) of the threads that track the frames of an "
+          "identity using more than its part of the workers, so that the "
+          "identities within their part are served first (0: no such "
+          "threads; the workers alone share out by use)");
 ABSL_FLAG(int, max_pending_creates, 8,
           "CreateSession calls waiting or running at once; more are refused "
           "with RESOURCE_EXHAUSTED");
@@ -157,6 +162,7 @@ int main(int argc, char** argv) {
   o.http2_stream_window_kb = absl::GetFlag(FLAGS_http2_stream_window_kb);
   o.workers = absl::GetFlag(FLAGS_workers);
   o.create_nice = absl::GetFlag(FLAGS_create_nice);
+  o.over_share_nice = absl::GetFlag(FLAGS_over_share_nice);
   o.max_pending_creates = absl::GetFlag(FLAGS_max_pending_creates);
   o.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
   o.tls_key_file = absl::GetFlag(FLAGS_tls_key);

@@ -158,6 +158,14 @@ ServerMetrics::ServerMetrics()
                           "its frame budget")
                       .Register(*registry_)
                       .Add({});
+  frames_over_share_ =
+      &prometheus::BuildCounter()
+           .Name("posestream_frames_over_share_total")
+           .Help(
+               "Frames tracked at low priority because their identity was "
+               "using more than its part of the workers")
+           .Register(*registry_)
+           .Add({});
   particles_shed_ = &prometheus::BuildCounter()
                          .Name("posestream_particles_shed_total")
                          .Help("Particles left out of those frames, summed")
@@ -317,6 +325,8 @@ void ServerMetrics::RecordShedding(int particles) {
   frames_shed_->Increment();
   particles_shed_->Increment(particles);
 }
+
+void ServerMetrics::RecordOverShareFrame() { frames_over_share_->Increment(); }
 
 void ServerMetrics::RecordFrameError(const std::string& reason) {
   errors_->Add({{"reason", reason}}).Increment();

@@ -40,6 +40,9 @@ class ServerMetrics {
   // A frame tracked under the frame budget's cap, `particles` below its
   // session's count.
   void RecordShedding(int particles);
+  // A frame tracked on the over-share threads (its identity was using more
+  // than its part of the workers, WorkerPool).
+  void RecordOverShareFrame();
   void RecordUnauthenticated();
   // A call or frame refused by a limit, named by its flag (e.g.
   // "max_sessions_per_identity").
@@ -85,6 +88,7 @@ class ServerMetrics {
   prometheus::Counter* pruned_;
   prometheus::Counter* reseeded_;
   prometheus::Counter* frames_shed_;
+  prometheus::Counter* frames_over_share_;
   prometheus::Counter* particles_shed_;
   prometheus::Counter* reacquisitions_;
   prometheus::Family<prometheus::Counter>* frames_by_state_;

@@ -100,6 +100,8 @@ absl::Status TrackerServer::Options::Validate() const {
     return absl::InvalidArgumentError("workers must be in 0..256");
   if (create_nice < 0 || create_nice > 19)
     return absl::InvalidArgumentError("create_nice must be in 0..19");
+  if (over_share_nice < 0 || over_share_nice > 19)
+    return absl::InvalidArgumentError("over_share_nice must be in 0..19");
   if (max_pending_creates < 1 || max_pending_creates > 1000)
     return absl::InvalidArgumentError(
         "max_pending_creates must be in 1..1000");
@@ -148,7 +150,8 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
     LogLine(absl::StrCat("restored ", restored, " sessions from ",
                          t->sessions_->snapshot_store_name()));
   }
-  t->workers_ = std::make_unique<WorkerPool>(workers);
+  t->workers_ = std::make_unique<WorkerPool>(WorkerPool::Options{
+      .threads = workers, .over_share_nice = options.over_share_nice});
   t->creators_ = std::make_unique<WorkerPool>(1, options.create_nice);
   if (!options.auth_token_file.empty()) {
     absl::StatusOr<TokenAuthenticator> auth =

@@ -38,6 +38,12 @@ class TrackerServer {
     // 77 ms). A nice value above 0 (up to 19) also yields the cores to frames;
     // at 4 x 60 frames/s it measured no better than 0.
     int create_nice = 0;
+    // The nice value (1..19) of the threads that track the frames of an
+    // identity using more than its part of the workers (workers / identities
+    // active), so that the kernel serves the identities within their part
+    // first even against a frame already running (WorkerPool). 0: every
+    // identity's frames on the same threads, shared out by use only.
+    int over_share_nice = 19;
     // CreateSession calls waiting or running at once; more are refused.
     int max_pending_creates = 8;
     // Frames per second per identity (with authentication).

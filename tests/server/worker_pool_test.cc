@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdint>
 #include <future>
 #include <mutex>
 #include <string>
@@ -28,6 +29,15 @@ struct Recorder {
   }
 };
 
+// Uses the calling thread's CPU for `ms` milliseconds: the pool counts a
+// task's CPU time, not its wall time.
+void Spin(int ms) {
+  const auto end =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+  volatile uint64_t x = 0;
+  while (std::chrono::steady_clock::now() < end) x = x + 1;
+}
+
 void WaitUntil(const std::function<bool()>& done) {
   while (!done()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
@@ -43,7 +53,7 @@ TEST(WorkerPoolTest, AShareWithLessUseGoesBeforeABusyShareBacklog) {
     // more of it than anybody when the thread is free again.
     pool.Submit("hog", [&] {
       started = true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+      Spin(30);
       r.gate.wait();
     });
     WaitUntil([&] { return started.load(); });
@@ -103,7 +113,7 @@ TEST(WorkerPoolTest, UseIsForgottenOverTime) {
     WorkerPool pool(WorkerPool::Options{.threads = 1, .memory_s = 0.01});
     std::promise<void> old_done;
     pool.Submit("old", [&] {
-      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+      Spin(40);
       old_done.set_value();
     });
     old_done.get_future().wait();
@@ -111,7 +121,7 @@ TEST(WorkerPoolTest, UseIsForgottenOverTime) {
     std::atomic<bool> started = false;
     pool.Submit("now", [&] {
       started = true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      Spin(5);
       r.gate.wait();
     });
     WaitUntil([&] { return started.load(); });
@@ -123,6 +133,52 @@ TEST(WorkerPoolTest, UseIsForgottenOverTime) {
   // "old" used 40 ms, 200 ms ago: about 40 * e^-20 ms now, against the 5 ms
   // "now" has just used.
   EXPECT_EQ(r.order[0], "old");
+}
+
+TEST(WorkerPoolTest, AShareOverItsPartRunsOnTheOverShareThreadsOnly) {
+  WorkerPool pool(WorkerPool::Options{
+      .threads = 1, .memory_s = 1, .over_share_nice = 19});
+  std::mutex mu;
+  std::vector<std::pair<std::string, bool>> ran;  // share, on an over-share thread
+  auto task = [&](std::string name, int spin_ms) {
+    return [&, name, spin_ms] {
+      Spin(spin_ms);
+      std::lock_guard<std::mutex> lock(mu);
+      ran.emplace_back(name, WorkerPool::OnOverShareThread());
+    };
+  };
+  std::atomic<int> done = 0;
+  // Alone, the hog's part is the whole thread: it stays on the normal set.
+  pool.Submit("hog", [&] {
+    task("hog", 50)();
+    ++done;
+  });
+  WaitUntil([&] { return done.load() == 1; });
+  // With a second share active, the hog is over its part (1.5x an equal
+  // split of the use: 0.75 of its own, the light share having used nothing)
+  // and moves to the over-share thread; the light share stays within its
+  // part.
+  std::promise<void> light_queued;
+  std::shared_future<void> gate = light_queued.get_future().share();
+  pool.Submit("light", [&] {
+    gate.wait();
+    task("light", 1)();
+    ++done;
+  });
+  pool.Submit("hog", [&] {
+    task("hog", 1)();
+    ++done;
+  });
+  light_queued.set_value();
+  WaitUntil([&] { return done.load() == 3; });
+  std::lock_guard<std::mutex> lock(mu);
+  ASSERT_EQ(ran.size(), 3u);
+  EXPECT_EQ(ran[0], std::make_pair(std::string("hog"), false));
+  for (std::size_t i = 1; i < 3; ++i) {
+    // The hog on the over-share thread, the light share on the normal one.
+    EXPECT_EQ(ran[i].second, ran[i].first == "hog") << ran[i].first;
+  }
+  EXPECT_EQ(pool.over_share_tasks(), 1u);
 }
 
 }  // namespace
