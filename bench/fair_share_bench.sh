@@ -4,8 +4,9 @@
 # one session at 60 frames/s, both on Walking_1 C1, against a server with
 # tokens, once per value of --over_share_nice given (default: 19, then 0).
 #   bench/fair_share_bench.sh DATASET MODEL_FILE [FRAMES] [NICE...]
-# Prints, per run, the steady session's latency and the hog's frames/s, and the
-# server's posestream_frames_over_share_total.
+# NICE "-" passes no --over_share_nice (for a server from before the flag, with
+# POSESTREAM_BUILD_DIR). Prints, per run, the steady session's answers and
+# latency, and the server's posestream_frames_over_share_total.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
@@ -28,7 +29,8 @@ for nice in "${nices[@]}"; do
   awk '$1 == "steady" {print $2}' "$work/tokens" >"$work/steady.token"
   metrics_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
   "$build/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 \
-    --auth_token_file "$work/tokens" --metrics_port "$metrics_port" --over_share_nice "$nice" \
+    --auth_token_file "$work/tokens" --metrics_port "$metrics_port" \
+    $([ "$nice" = - ] || echo --over_share_nice "$nice") \
     --max_sessions_per_identity "$((hog_sessions + 1))" >"$work/server.log" 2>&1 &
   pid=$!
   port=""
