@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -199,7 +200,7 @@ absl::Status ParticleFilter::InitFromJoints(const Joints& world_joints) {
 
 std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
     const ImageEvidence& e, int sample_step, int headings,
-    bool prune_by_criteria) const {
+    bool prune_by_criteria) {
   std::vector<Hypothesis> found;
   if (!e.has_person) return found;
   const Camera& camera = likelihood_->camera();
@@ -212,27 +213,37 @@ std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
   // along the view.
   Eigen::Vector2d away = (ground->head<2>() - camera.centre().head<2>());
   away.normalize();
+  constexpr std::array<double, 5> kOffsets = {-300.0, -150.0, 0.0, 150.0,
+                                              300.0};
   const int samples = static_cast<int>(model_.sample_g.cols());
-  Joints joints;
-  for (int s = 0; s < samples; s += sample_step) {
-    for (int h = 0; h < headings; ++h) {
-      for (double offset : {-300.0, -150.0, 0.0, 150.0, 300.0}) {
-        Eigen::VectorXd p = Eigen::VectorXd::Zero(particles_.rows());
-        p.segment<2>(kRx) = ground->head<2>() + offset * away;
-        p(kRz) = model_.dynamics.pelvis_height;
-        p.segment<2>(kOx) = model_.sample_tilt.col(s);
-        p(kOz) = WrapAngle(2 * std::numbers::pi * h / headings);
-        p.segment(kG, dims()) = model_.sample_g.col(s);
-        joints = JointsOf(p);
-        if (prune_by_criteria &&
-            !likelihood_->PassesCriteria(joints, e, /*limbs_inside=*/false,
-                                         /*head_and_foot=*/true))
-          continue;
-        const LikelihoodTerms t = likelihood_->Evaluate(joints, e);
-        found.push_back({t.cost, s, p.segment<3>(kRx), p.segment<3>(kOx)});
-      }
-    }
-  }
+  const int poses = (samples + sample_step - 1) / sample_step;
+  const int candidates = poses * headings * static_cast<int>(kOffsets.size());
+  // Slot k holds candidate k's hypothesis when the criteria let it through;
+  // the slots are read in order below, as one thread would have made them.
+  std::vector<Hypothesis> slots(candidates);
+  std::vector<char> scored(candidates, 0);
+  team_->ForEach(candidates, active_threads_, [&](int member, int k) {
+    const int offset_index = k % static_cast<int>(kOffsets.size());
+    const int h = (k / static_cast<int>(kOffsets.size())) % headings;
+    const int s = (k / static_cast<int>(kOffsets.size()) / headings) *
+                  sample_step;
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(particles_.rows());
+    p.segment<2>(kRx) = ground->head<2>() + kOffsets[offset_index] * away;
+    p(kRz) = model_.dynamics.pelvis_height;
+    p.segment<2>(kOx) = model_.sample_tilt.col(s);
+    p(kOz) = WrapAngle(2 * std::numbers::pi * h / headings);
+    p.segment(kG, dims()) = model_.sample_g.col(s);
+    const Joints joints = JointsOf(p);
+    if (prune_by_criteria &&
+        !likelihood_->PassesCriteria(joints, e, /*limbs_inside=*/false,
+                                     /*head_and_foot=*/true))
+      return;
+    slots[k] = {likelihood_->Evaluate(joints, e, &scratch_[member]).cost, s,
+                p.segment<3>(kRx), p.segment<3>(kOx)};
+    scored[k] = 1;
+  });
+  for (int k = 0; k < candidates; ++k)
+    if (scored[k]) found.push_back(slots[k]);
   std::stable_sort(
       found.begin(), found.end(),
       [](const Hypothesis& a, const Hypothesis& b) { return a.cost < b.cost; });

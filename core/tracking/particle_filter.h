@@ -219,9 +219,11 @@ class ParticleFilter {
     int sample;  // column of the model's sample_g
     Eigen::Vector3d root, orientation;
   };
+  // Runs on the filter's active threads; the result does not depend on
+  // their number (each candidate is scored alone, then sorted stably).
   std::vector<Hypothesis> SearchSilhouette(const ImageEvidence& evidence,
                                            int sample_step, int headings,
-                                           bool prune_by_criteria) const;
+                                           bool prune_by_criteria);
   // Writes a hypothesis (with the model's typical velocity along its heading)
   // into a particle column, jittered by the filter's random stream.
   void SeedParticle(const Hypothesis& h, double jitter_mm, double jitter_rad,

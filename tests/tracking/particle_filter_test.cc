@@ -181,6 +181,29 @@ TEST(ParticleFilterTest, ReseedingFindsThePersonFromAWrongStart) {
   EXPECT_LT(found, 300) << "re-seeding did not find the person";
 }
 
+// The silhouette search runs on the filter's threads: auto-initialisation and
+// re-seeding give the same particles with 1 and 2 of them.
+TEST(ParticleFilterTest, SilhouetteSearchDoesNotDependOnTheThreads) {
+  const Fixture& d = Data();
+  auto run = [&](int threads) {
+    ParticleFilter::Options o;
+    o.num_particles = 150;
+    o.threads = threads;
+    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+    EXPECT_TRUE(filter->InitFromEvidence(*d.extractor->Extract(d.frames[0])).ok());
+    std::vector<Joints> out;
+    for (int f = 0; f < 6; ++f) {
+      filter->RequestReseed(0.3);
+      out.push_back(
+          filter->Step(*d.extractor->Extract(d.frames[f]), f == 0 ? 0 : 1).joints);
+    }
+    return out;
+  };
+  const std::vector<Joints> one = run(1), two = run(2);
+  for (std::size_t f = 0; f < one.size(); ++f)
+    EXPECT_TRUE(one[f] == two[f]) << f;
+}
+
 // The silhouette's foot point bounds the pelvis's distance from the camera:
 // particles beyond it are pruned, and none of the survivors stands there.
 TEST(ParticleFilterTest, GroundBoundPrunesPositionsBehindTheFootPoint) {
