@@ -16,6 +16,12 @@ option(POSESTREAM_FUZZ "Build the fuzz targets as libFuzzer fuzzers" OFF)
 
 # Warnings as errors on our own targets only (generated protobuf code is exempt).
 set(POSESTREAM_WARNINGS -Wall -Wextra -Werror)
+# The programs read Abseil flags, whose reads use a fence that ThreadSanitizer
+# does not model (GCC's -Wtsan warns); they are read before any thread starts.
+set(POSESTREAM_PROGRAM_WARNINGS ${POSESTREAM_WARNINGS})
+if(CMAKE_CXX_FLAGS MATCHES "fsanitize=thread")
+  list(APPEND POSESTREAM_PROGRAM_WARNINGS -Wno-tsan)
+endif()
 # The tracker's code may use POPCNT and SSE4 (every x86-64 since 2009), not FMA,
 # which would change results. Set empty for an older CPU.
 set(POSESTREAM_CORE_ARCH "-march=x86-64-v2" CACHE STRING "Instruction set flags of core/")

@@ -18,6 +18,6 @@ target_compile_options(posestream_hostile_clients PRIVATE ${POSESTREAM_WARNINGS}
 target_link_libraries(posestream_hostile_clients PUBLIC posestream_client_lib)
 add_executable(posestream_hostile_clients_tool hostile_clients_main.cc)
 set_target_properties(posestream_hostile_clients_tool PROPERTIES OUTPUT_NAME posestream_hostile_clients)
-target_compile_options(posestream_hostile_clients_tool PRIVATE ${POSESTREAM_WARNINGS})
+target_compile_options(posestream_hostile_clients_tool PRIVATE ${POSESTREAM_PROGRAM_WARNINGS})
 target_link_libraries(posestream_hostile_clients_tool PRIVATE posestream_hostile_clients
   absl::flags absl::flags_parse absl::flags_usage)

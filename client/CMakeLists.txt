@@ -19,5 +19,5 @@ target_compile_options(posestream_client_lib PRIVATE ${POSESTREAM_WARNINGS})
 target_link_libraries(posestream_client_lib PUBLIC posestream_core posestream_core_synth posestream_proto posestream_proto_conversion gRPC::grpc++)
 
 add_executable(posestream posestream_main.cc)
-target_compile_options(posestream PRIVATE ${POSESTREAM_WARNINGS})
+target_compile_options(posestream PRIVATE ${POSESTREAM_PROGRAM_WARNINGS})
 target_link_libraries(posestream PRIVATE posestream_client_lib absl::flags absl::flags_parse absl::flags_usage)

@@ -25,5 +25,5 @@ target_link_libraries(posestream_server_lib PUBLIC posestream_core posestream_pr
   gRPC::grpc++_reflection prometheus-cpp::core PkgConfig::MICROHTTPD PkgConfig::HIREDIS absl::time)
 
 add_executable(posestream-server server_main.cc)
-target_compile_options(posestream-server PRIVATE ${POSESTREAM_WARNINGS})
+target_compile_options(posestream-server PRIVATE ${POSESTREAM_PROGRAM_WARNINGS})
 target_link_libraries(posestream-server PRIVATE posestream_server_lib absl::flags absl::flags_parse absl::flags_usage)

@@ -308,8 +308,9 @@ class TrackReactor final
   void Track(const v1::Frame& frame, uint32_t crc, const std::string& next_jpeg,
              std::chrono::steady_clock::time_point arrived,
              v1::PoseEstimate* answer) {
-    // A session may use the workers that no other frame is using now.
-    // Not an over-share frame: its helpers would run at normal priority.
+    // A session may use the workers that no other frame is using now; a
+    // frame on an over-share thread keeps to that thread, as its helpers
+    // would run at normal priority.
     const int busy = ++service_->frames_in_work_;
     entry_->tracker->SetActiveThreads(
         WorkerPool::OnOverShareThread()
