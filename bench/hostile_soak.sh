@@ -11,7 +11,9 @@
 # /metrics; exits 1 when a bar fails. The directory is kept (its path is printed).
 # Knobs (environment): SOAK_QUOTA (frames/s per identity, 75), SOAK_MAX_SESSIONS
 # (16), SOAK_PER_IDENTITY (8), SOAK_HOSTILE (extra flags for the hostile tool),
-# SOAK_HOSTILE_NICE (0), SOAK_SERVER_FLAGS (extra server flags), SOAK_BASELINE=1 (no hostile clients), SOAK_SERVER_PREFIX (e.g. a sanitizer's environment).
+# SOAK_HOSTILE_NICE (0), SOAK_SERVER_FLAGS (extra server flags), SOAK_BASELINE=1 (no hostile clients), SOAK_SERVER_PREFIX (e.g. a sanitizer's environment),
+# SOAK_SERVER_BUILD (the build directory of the server alone, e.g. build-tsan, the clients staying at full speed),
+# SOAK_LOADS_FIRST (seconds the well-behaved sessions start before the hostile clients).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
@@ -44,7 +46,7 @@ t=$(token mallory); echo "mallory $t" >>"$work/tokens/all"
 for kind in non_reader canceller flooder churner; do echo "$t" >"$work/tokens/$kind.token"; done
 
 metrics_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-${SOAK_SERVER_PREFIX:-} "$build/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 \
+${SOAK_SERVER_PREFIX:-} "${SOAK_SERVER_BUILD:-$build}/server/posestream-server" --model_dir "$work/models" --address 127.0.0.1:0 \
   --metrics_port "$metrics_port" --auth_token_file "$work/tokens/all" \
   --max_sessions "$max_sessions" --max_sessions_per_identity "$per_identity" \
   --max_frames_per_second_per_identity "$quota" --shutdown_grace 5s ${SOAK_SERVER_FLAGS:-} >"$work/server.log" 2>&1 &
@@ -61,16 +63,21 @@ rss() { awk '/VmRSS/ {printf "%.1f", $2 / 1024}' "/proc/$pid/status"; }
 idle=$(rss)
 ( while kill -0 "$pid" 2>/dev/null; do echo "$(date +%s) $(rss)"; sleep 1; done ) >"$work/rss.txt" 2>/dev/null &
 
-# The hostile clients start first and stop after the well-behaved ones.
+# The hostile clients start first and stop after the well-behaved ones. With
+# SOAK_LOADS_FIRST=SECONDS the well-behaved sessions start that long before
+# them instead: under a sanitizer a creation takes seconds, and the hostile
+# clients' creations would fill --max_pending_creates first.
 hostile_seconds=$(python3 -c "print(round($minutes * 60 + 20))")
-if [ "${SOAK_BASELINE:-0}" = 1 ]; then  # the well-behaved load alone, to compare
-  echo '{}' >"$work/hostile.json"; sleep "$hostile_seconds" &
-else nice -n "${SOAK_HOSTILE_NICE:-0}" "$build/bench/posestream_hostile_clients" --server "127.0.0.1:$port" \
-  --dataset "$dataset" --model walking --token_dir "$work/tokens" --duration "${hostile_seconds}s" \
-  --max_frame_bytes "$max_frame" --json "$work/hostile.json" ${SOAK_HOSTILE:-} >"$work/hostile.log" 2>&1 &
-fi
-hostile=$!
-sleep 5
+start_hostile() {
+  if [ "${SOAK_BASELINE:-0}" = 1 ]; then  # the well-behaved load alone, to compare
+    echo '{}' >"$work/hostile.json"; sleep "$hostile_seconds" &
+  else nice -n "${SOAK_HOSTILE_NICE:-0}" "$build/bench/posestream_hostile_clients" --server "127.0.0.1:$port" \
+    --dataset "$dataset" --model walking --token_dir "$work/tokens" --duration "${hostile_seconds}s" \
+    --max_frame_bytes "$max_frame" --json "$work/hostile.json" ${SOAK_HOSTILE:-} >"$work/hostile.log" 2>&1 &
+  fi
+  hostile=$!
+}
+[ -n "${SOAK_LOADS_FIRST:-}" ] || { start_hostile; sleep 5; }
 frames=$(python3 -c "print(round($minutes * 3600))")
 loads=()
 for i in 0 1 2 3; do
@@ -79,6 +86,7 @@ for i in 0 1 2 3; do
     --json "$work/steady-$i.json" --latency_csv "$work/steady-$i.csv" >"$work/steady-$i.log" 2>&1 &
   loads+=($!)
 done
+[ -z "${SOAK_LOADS_FIRST:-}" ] || { sleep "$SOAK_LOADS_FIRST"; start_hostile; }
 for l in "${loads[@]}"; do wait "$l" || true; done
 wait "$hostile" || echo "hostile_soak: the hostile clients exited $?" >&2
 curl -s "http://127.0.0.1:$metrics_port/metrics" >"$work/metrics.txt" || true
