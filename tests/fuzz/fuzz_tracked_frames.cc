@@ -12,6 +12,8 @@
 //   [11] edit value
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -27,7 +29,7 @@ namespace {
 using namespace posestream::core;
 
 constexpr std::size_t kRecordBytes = 12;
-constexpr std::size_t kMaxRecords = 4;  // frames per input: ~5-15 ms each
+constexpr std::size_t kMaxRecords = 4;  // frames per input
 
 struct World {
   std::unique_ptr<TrackingSession> session;
@@ -39,11 +41,32 @@ struct World {
   cv::Mat background;
 };
 
+// The camera at a quarter of its 640x480 (160x120): frames, renders and
+// evidence have 1/16 of the pixels. The person stays 70 px tall, over min_area
+// and on a render grid of 40x30; the px options scale with it. Distortion is in
+// normalised coordinates, so it stays.
+constexpr double kScale = 0.25;
+
 World& TheWorld() {
   static World* w = [] {
     auto* w = new World;
     SessionConfig c;
-    c.camera = *SynthCalibration("C1", 1);
+    c.camera = Camera::Create(*SynthCalibration("C1", 1))
+                   ->Scaled(kScale)
+                   .calibration();
+    c.evidence.dilation_px = 2;
+    c.evidence.tau_px = 4;
+    c.evidence.roi_margin_px = 6;
+    c.evidence.background.min_area = 200 * kScale * kScale;
+    c.evidence.background.close_size = 3;
+    // The filter's work is renders, slow under ASan and coverage, so every
+    // count is cut to what still takes each path: a loss re-seeds from a
+    // silhouette search of reseed_samples x reseed_headings x 5 depths renders
+    // (800 by default, most of a LOST frame's time; 20 here), a frame whose
+    // particles fail the criteria draws again up to max_extra_rounds times.
+    c.filter.reseed_samples = 2;
+    c.filter.reseed_headings = 2;
+    c.filter.max_extra_rounds = 2;
     WalkOptions walk;
     walk.frames = 120;
     w->walk = *GenerateWalk(walk, w->body);
@@ -51,7 +74,7 @@ World& TheWorld() {
     for (std::size_t f = 0; f < w->walk.size(); ++f)
       seq.Append(f, w->walk[f].joints);
     c.model = *TrainMotionModel({seq});
-    c.filter.num_particles = 20;
+    c.filter.num_particles = 8;
     c.initial_pose = w->walk[0].joints;
     w->renderer = std::make_unique<SceneRenderer>(*Camera::Create(c.camera), 7);
     SynthRng rng(3);
@@ -73,6 +96,30 @@ const cv::Mat& WalkImage(World& w, std::size_t frame) {
     image = w.renderer->RenderPerson(w.walk[frame], w.body, w.look, rng);
   }
   return image;
+}
+
+// With POSESTREAM_FUZZ_STATS set, how deep the frames got, printed at exit: a
+// check that a faster target still reaches the filter and re-acquisition.
+struct Stats {
+  long frames = 0, tracked = 0, person = 0, fallback = 0, lost = 0,
+       reacquired = 0;
+};
+Stats& TheStats() {
+  static Stats* s = [] {
+    auto* s = new Stats;
+    if (std::getenv("POSESTREAM_FUZZ_STATS") != nullptr)
+      std::atexit([] {
+        const Stats& t = TheStats();
+        std::fprintf(stderr,
+                     "fuzz_tracked_frames stats: %ld frames, %ld tracked, %ld "
+                     "with a person, %ld criteria fallback, %ld answered LOST, "
+                     "%ld re-acquired\n",
+                     t.frames, t.tracked, t.person, t.fallback, t.lost,
+                     t.reacquired);
+      });
+    return s;
+  }();
+  return *s;
 }
 
 // What the record's paint byte asks for, drawn over `image`.
@@ -164,7 +211,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     // Mostly the next frame; a gap of 1-2, or the same index again (refused
     // unless it is the last frame's exact bytes).
     const int step = r[1] % 8 == 0 ? 0 : 1 + r[1] % 3;
-    (void)w.session->ProcessJpeg(w.session->last_frame_index() + step, jpeg);
+    const auto r2 =
+        w.session->ProcessJpeg(w.session->last_frame_index() + step, jpeg);
+    Stats& st = TheStats();
+    ++st.frames;
+    if (!r2.ok()) continue;
+    ++st.tracked;
+    st.person += w.session->last_evidence().has_person;
+    st.fallback += r2->estimate.criteria_fallback;
+    st.lost += r2->quality.state == TrackState::kLost;
+    st.reacquired += r2->quality.reacquired;
   }
   return 0;
 }
