@@ -1,10 +1,10 @@
 // The service's messages from a hostile client, against an in-process server
-// with small limits on loopback: CreateSession, Track, GetSession and
-// CloseSession. Debian has no libprotobuf-mutator, so the messages are made
-// structure-aware another way: the fuzzer's bytes are protobuf wire data
-// merged over a valid message (a request that creates a session, a frame that
-// is tracked), so a mutation replaces or adds fields of something that already
-// gets far, instead of being a message of random fields.
+// with small limits, over its in-process channel: CreateSession, Track,
+// GetSession and CloseSession. Debian has no libprotobuf-mutator, so the
+// messages are made structure-aware another way: the fuzzer's bytes are
+// protobuf wire data merged over a valid message (a request that creates a
+// session, a frame that is tracked), so a mutation replaces or adds fields of
+// something that already gets far, instead of being a message of random fields.
 // Input: up to kMaxCalls records [call][length: 2 bytes][payload]; call % 4:
 //   0 CreateSession: the payload merged over a valid request for session
 //     "f" + (call / 4) % 4;
@@ -62,7 +62,13 @@ Service& TheService() {
     // protobuf's complaints about strings that are not UTF-8 go.
     server::EnableLogLines(false);
     google::protobuf::SetLogHandler(nullptr);
-    const core::Calibration cal = *core::SynthCalibration("C1", 1);
+    // The camera at a quarter of 640x480 (160x120), as in
+    // fuzz_tracked_frames: creation learns the background and every frame
+    // is decoded and tracked at 1/16 of the pixels.
+    const core::Calibration cal =
+        core::Camera::Create(*core::SynthCalibration("C1", 1))
+            ->Scaled(0.25)
+            .calibration();
     const core::SynthBody body = core::SynthBody::ForHeight(1750);
     core::WalkOptions w;
     w.frames = 120;
@@ -88,13 +94,11 @@ Service& TheService() {
     o.sessions.jpeg.max_width = o.sessions.jpeg.max_height = 1024;
     s->server = std::move(*server::TrackerServer::Start(
         o, {{"walking", *core::TrainMotionModel({seq})}}));
-    s->stub = v1::PoseTracker::NewStub(
-        grpc::CreateChannel(absl::StrCat("127.0.0.1:", s->server->port()),
-                            grpc::InsecureChannelCredentials()));
+    s->stub = v1::PoseTracker::NewStub(s->server->InProcessChannel());
     v1::CreateSessionRequest& r = s->request;
     *r.mutable_camera() = wire::ToProto(cal);
     r.set_motion_model("walking");
-    r.mutable_tracker()->set_num_particles(20);
+    r.mutable_tracker()->set_num_particles(8);
     r.add_background_jpeg(Jpeg(renderer.RenderEmpty(rng), 50));
     for (int j = 0; j < core::kNumJoints; ++j) {
       v1::Point3* p = r.mutable_initial_pose()->add_joints();
@@ -102,6 +106,29 @@ Service& TheService() {
       p->set_y(walk[0].joints(1, j));
       p->set_z(walk[0].joints(2, j));
     }
+    return s;
+  }();
+  return *s;
+}
+
+// With POSESTREAM_FUZZ_STATS set, how far the calls got, printed at exit.
+struct Stats {
+  long calls = 0, created = 0, streams = 0, streams_ok = 0, answers = 0,
+       tracked = 0, lost = 0;
+};
+Stats& TheStats() {
+  static Stats* s = [] {
+    auto* s = new Stats;
+    if (std::getenv("POSESTREAM_FUZZ_STATS") != nullptr)
+      std::atexit([] {
+        const Stats& t = TheStats();
+        std::fprintf(stderr,
+                     "fuzz_service_messages stats: %ld calls, %ld sessions "
+                     "created, %ld Track streams (%ld OK), %ld answers, %ld "
+                     "tracked, %ld LOST\n",
+                     t.calls, t.created, t.streams, t.streams_ok, t.answers,
+                     t.tracked, t.lost);
+      });
     return s;
   }();
   return *s;
@@ -141,6 +168,7 @@ std::string Create(Service& s, const std::string& session,
   v1::Session out;
   const grpc::Status st = s.stub->CreateSession(ctx.get(), r, &out);
   CheckStatus(st);
+  TheStats().created += st.ok();
   return st.ok() ? out.session_id() : "";
 }
 
@@ -166,7 +194,15 @@ void Track(Service& s, const std::string& session, std::string_view payload) {
   for (v1::PoseEstimate e; rw->Read(&e);) answers.push_back(e);
   const grpc::Status st = rw->Finish();
   CheckStatus(st);
+  Stats& stats = TheStats();
+  ++stats.streams;
+  for (const v1::PoseEstimate& e : answers) {
+    ++stats.answers;
+    stats.tracked += !e.has_error();
+    stats.lost += e.track_state() == v1::LOST;
+  }
   if (!st.ok()) return;
+  ++stats.streams_ok;
   Check(answers.size() == frames.size(), "an OK stream left frames unanswered");
   for (std::size_t i = 0; i < answers.size(); ++i)
     Check(answers[i].frame_index() == frames[i].frame_index(),
@@ -203,6 +239,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string_view payload = in.substr(at + 3, n);
     at += 3 + n;
     const std::string session = absl::StrCat("f", (call / 4) % kSessions);
+    ++TheStats().calls;
     switch (call % 4) {
       case 0:
         created.push_back(Create(s, session, payload));
