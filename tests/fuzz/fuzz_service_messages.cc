@@ -24,6 +24,7 @@
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -186,12 +187,19 @@ void Track(Service& s, const std::string& session, std::string_view payload) {
   }
   auto ctx = Context(session);
   auto rw = s.stub->Track(ctx.get());
+  // Answers are read while frames are written, as a client must: the
+  // in-process transport buffers nothing, so a client that reads only after
+  // writing everything stalls the stream until its deadline (20 s an input)
+  // once the server holds an answer it cannot hand over.
+  std::vector<v1::PoseEstimate> answers;
+  std::thread reader([&] {
+    for (v1::PoseEstimate e; rw->Read(&e);) answers.push_back(e);
+  });
   std::size_t written = 0;
   while (written < frames.size() && rw->Write(frames[written])) ++written;
   frames.resize(written);
   rw->WritesDone();
-  std::vector<v1::PoseEstimate> answers;
-  for (v1::PoseEstimate e; rw->Read(&e);) answers.push_back(e);
+  reader.join();
   const grpc::Status st = rw->Finish();
   CheckStatus(st);
   Stats& stats = TheStats();
