@@ -18,6 +18,7 @@ nices=("$@")
 [ ${#nices[@]} -gt 0 ] || nices=(19 0)
 hog_sessions="${HOG_SESSIONS:-6}"
 cli="$build/client/posestream"
+. "$here/bench/server_port.sh"
 
 for nice in "${nices[@]}"; do
   work="$(mktemp -d)"
@@ -33,13 +34,7 @@ for nice in "${nices[@]}"; do
     $([ "$nice" = - ] || echo --over_share_nice "$nice") \
     --max_sessions_per_identity "$((hog_sessions + 1))" >"$work/server.log" 2>&1 &
   pid=$!
-  port=""
-  for _ in $(seq 1 100); do
-    port=$(sed -n 's/.*listening on port \([0-9]*\).*/\1/p' "$work/server.log")
-    [ -n "$port" ] && break
-    sleep 0.1
-  done
-  [ -n "$port" ] || { echo "server did not start" >&2; cat "$work/server.log" >&2; exit 1; }
+  port=$(server_port "$work/server.log") || exit 1
   # The hog runs until the steady session is done (3x its frames is plenty).
   "$cli" load --server "127.0.0.1:$port" --dataset "$dataset" --camera C1 --model walking \
     --sessions "$hog_sessions" --frames "$((frames * 3))" --rate max --auth_token_file "$work/hog.token" \

@@ -52,13 +52,8 @@ ${SOAK_SERVER_PREFIX:-} "${SOAK_SERVER_BUILD:-$build}/server/posestream-server" 
   --max_frames_per_second_per_identity "$quota" --shutdown_grace 5s ${SOAK_SERVER_FLAGS:-} >"$work/server.log" 2>&1 &
 pid=$!
 trap 'kill $(jobs -p) 2>/dev/null || true' EXIT
-port=""
-for _ in $(seq 1 600); do
-  port=$(sed -n 's/.*listening on port \([0-9]*\).*/\1/p' "$work/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "server did not start" >&2; cat "$work/server.log" >&2; exit 1; }
+. "$here/bench/server_port.sh"
+port=$(server_port "$work/server.log" 600) || exit 1
 rss() { awk '/VmRSS/ {printf "%.1f", $2 / 1024}' "/proc/$pid/status"; }
 idle=$(rss)
 ( while kill -0 "$pid" 2>/dev/null; do echo "$(date +%s) $(rss)"; sleep 1; done ) >"$work/rss.txt" 2>/dev/null &

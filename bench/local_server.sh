@@ -9,10 +9,5 @@ cp "$1" "$work/models/walking.model"
   >"$work/server.log" 2>&1 &
 pid=$!
 trap 'kill -TERM $pid 2>/dev/null || true; rm -rf "$work"' EXIT
-port=""
-for _ in $(seq 1 100); do
-  port=$(sed -n 's/.*listening on port \([0-9]*\).*/\1/p' "$work/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "server did not start" >&2; exit 1; }
+. "$here/bench/server_port.sh"
+port=$(server_port "$work/server.log") || exit 1
