@@ -90,7 +90,7 @@ double WorkerPool::UsedAt(const Share& share, Clock::time_point now) const {
 }
 
 std::map<std::string, WorkerPool::Share, std::less<>>::iterator
-WorkerPool::Next(Clock::time_point now, bool over_share) {
+WorkerPool::Next(Clock::time_point now, bool over_share, bool* divided_out) {
   // Forget idle shares, and count those the threads are divided by.
   int active = 0;
   double used_by_all = 0;
@@ -108,6 +108,7 @@ WorkerPool::Next(Clock::time_point now, bool over_share) {
     ++it;
   }
   const bool divided = options_.over_share_nice > 0 && active > 1;
+  *divided_out = divided;
   // A share's part: an equal split of what the threads did lately, with a
   // margin so that shares asking for about the same do not take turns
   // at low priority. The threads' count would be the wrong whole: a frame
@@ -147,10 +148,16 @@ void WorkerPool::Loop(bool over_share) {
           cv_.wait(lock);
           continue;
         }
-        it = Next(Clock::now(), over_share);
+        bool divided = false;
+        it = Next(Clock::now(), over_share, &divided);
         if (it != shares_.end()) break;
-        // Queued, but not for this set (yet).
-        cv_.wait_for(lock, kRecheck);
+        // Queued, but not for this set. Undivided, only a Submit can change
+        // that; divided, use decays, so a share may cross its part unseen.
+        if (divided) {
+          cv_.wait_for(lock, kRecheck);
+        } else {
+          cv_.wait(lock);
+        }
       }
       share = it->first;
       task = std::move(it->second.tasks.front().second);
@@ -168,6 +175,9 @@ void WorkerPool::Loop(bool over_share) {
     s.used_s = UsedAt(s, end) + cost_s;
     s.used_at = end;
     --s.running;
+    // A thread of the other set may be waiting with no timeout for work of
+    // its own; at shutdown it must see that there is none left.
+    if (stopping_ && queued_ == 0) cv_.notify_all();
   }
 }
 

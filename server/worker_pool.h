@@ -79,9 +79,10 @@ class WorkerPool {
 
   void Loop(bool over_share);
   // Under mu_: the share whose task a thread of the given set runs next, or
-  // shares_.end().
+  // shares_.end(). `*divided` tells whether the shares are split between the
+  // two sets now (only then can a share change sets without a Submit).
   std::map<std::string, Share, std::less<>>::iterator Next(
-      Clock::time_point now, bool over_share);
+      Clock::time_point now, bool over_share, bool* divided);
   double UsedAt(const Share& share, Clock::time_point now) const;
 
   const Options options_;
