@@ -134,6 +134,14 @@ class SecurityTest : public ::testing::Test {
     v1::ListMotionModelsResponse r;
     return c.tracker()->ListMotionModels(&ctx, {}, &r);
   }
+  // Creates session `id` (the generated test request) as c's identity.
+  static grpc::Status Create(client::Connection& c, const std::string& id) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
+    c.Prepare(&ctx, id);
+    v1::Session s;
+    return c.tracker()->CreateSession(&ctx, Request(id), &s);
+  }
   static client::ClientSecurity Token(const std::string& name) {
     client::ClientSecurity s;
     s.auth_token_file = File(name);
@@ -248,23 +256,16 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnother) {
   Start(o);
   auto alice = Connect(Token("alice.token"));
   auto bob = Connect(Token("bob.token"));
-  const auto create = [](client::Connection& c, const std::string& id) {
-    grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
-    c.Prepare(&ctx, id);
-    v1::Session s;
-    return c.tracker()->CreateSession(&ctx, Request(id), &s);
-  };
-  ASSERT_TRUE(create(*alice, "alice-1").ok());
-  ASSERT_TRUE(create(*alice, "alice-2").ok());
-  const grpc::Status third = create(*alice, "alice-3");
+  ASSERT_TRUE(Create(*alice, "alice-1").ok());
+  ASSERT_TRUE(Create(*alice, "alice-2").ok());
+  const grpc::Status third = Create(*alice, "alice-3");
   EXPECT_EQ(third.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(third.error_message().find(
                 "identity 'alice' holds its limit of 2 sessions"),
             std::string::npos)
       << third.error_message();
   // The server holds 2 of its 4: Bob is not locked out.
-  const grpc::Status bobs = create(*bob, "bob-1");
+  const grpc::Status bobs = Create(*bob, "bob-1");
   ASSERT_TRUE(bobs.ok()) << bobs.error_message();
 
   // Alice sends frames as fast as they are answered, on both her sessions.
@@ -347,20 +348,13 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnothersCreations) {
   o.create_quota.per_second = 1;
   o.create_quota.burst = 3;
   Start(o);
-  const auto create = [](client::Connection& c, const std::string& id) {
-    grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(30));
-    c.Prepare(&ctx, id);
-    v1::Session s;
-    return c.tracker()->CreateSession(&ctx, Request(id), &s);
-  };
   std::atomic<bool> stop{false};
   std::atomic<int> created{0}, over_quota{0}, other{0};
   const auto churn = [&](int k) {
     auto alice = Connect(Token("alice.token"));
     for (int n = 0; !stop; ++n) {
       const std::string id = absl::StrCat("alice-", k, "-", n);
-      const grpc::Status st = create(*alice, id);
+      const grpc::Status st = Create(*alice, id);
       if (st.ok()) {
         ++created;
         grpc::ClientContext ctx;
@@ -392,7 +386,7 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnothersCreations) {
   ASSERT_GT(over_quota, 0);
   auto bob = Connect(Token("bob.token"));
   for (int i = 0; i < 3; ++i) {
-    const grpc::Status st = create(*bob, absl::StrCat("bob-", i));
+    const grpc::Status st = Create(*bob, absl::StrCat("bob-", i));
     EXPECT_TRUE(st.ok()) << i << ": " << st.error_message();
   }
   // Long enough for Alice's rate, not only her burst, to show.
