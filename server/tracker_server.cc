@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/support/text_file.h"
+#include "core/tracking/particle_filter.h"
 #include "server/directory_snapshot_store.h"
 #include "server/log.h"
 #include "server/process_memory.h"
@@ -88,6 +89,14 @@ absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(
           "criterion II bounds are defaults and its body shape is unfitted, "
           "so it tracks far worse; retrain with `posestream train --dataset`",
           m->training.empty() ? "" : absl::StrCat(" (", m->training, ")")));
+    }
+    if (m->dynamics.travel_heading_agreement <
+        core::ParticleFilter::Options::kMinTravelAgreement) {
+      LogLine(absl::StrCat(
+          "note: model ", e.path().stem().string(),
+          " does not say that its walker faces where they go (trained by an "
+          "older version, or an activity without travel): its headings follow "
+          "the paper's random walk; retraining adds it"));
     }
     models[e.path().stem().string()] = std::move(*m);
   }

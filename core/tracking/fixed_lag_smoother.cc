@@ -67,6 +67,9 @@ Eigen::VectorXd FixedLagSmoother::SmoothedWeights(int back) const {
 }
 
 Eigen::VectorXd FixedLagSmoother::AncestryWeights(int back) const {
+  // The newest step's weights are the filter's own: normalising them again
+  // would move its answer by a rounding error.
+  if (back == 0) return At(0).weights;
   Eigen::VectorXd w = At(0).weights;
   for (int b = 0; b < back; ++b) {
     const Step& later = At(b);

@@ -12,6 +12,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "core/support/text_file.h"
+#include "core/tracking/travel_heading.h"
 
 namespace posestream::core {
 namespace {
@@ -120,6 +121,12 @@ absl::Status MotionModel::Validate() const {
     return Bad("non-finite dynamics means");
   if (!(dynamics.pelvis_height_min <= dynamics.pelvis_height_max))
     return Bad("the pelvis height range is empty");
+  if (!std::isfinite(dynamics.travel_heading_offset) ||
+      !(dynamics.travel_heading_agreement >= 0 &&
+        dynamics.travel_heading_agreement <= 1)) {
+    return Bad("the travel-heading offset must be finite and its agreement "
+               "in [0, 1]");
+  }
   const JointBounds& b = joint_bounds;
   if (!(b.head_min <= b.head_max && b.foot_min <= b.foot_max) ||
       !std::isfinite(b.head_min + b.head_max + b.foot_min + b.foot_max)) {
@@ -242,6 +249,7 @@ absl::StatusOr<MotionModel> TrainMotionModel(
   }
   double unused_sd;
   MeanStd(speed, &m.dynamics.speed, &unused_sd);
+  LearnTravelHeading(runs, states, &m.dynamics);
   std::nth_element(pelvis_z.begin(), pelvis_z.begin() + pelvis_z.size() / 2,
                    pelvis_z.end());
   m.dynamics.pelvis_height = pelvis_z[pelvis_z.size() / 2];
@@ -284,6 +292,9 @@ std::string SerializeMotionModel(const MotionModel& m) {
       y.sigma_oz,         y.speed,    y.pelvis_height, y.pelvis_height_min,
       y.pelvis_height_max};
   AppendRow(&out, "dynamics", dyn, 13);
+  const double travel[] = {y.travel_heading_offset,
+                           y.travel_heading_agreement};
+  AppendRow(&out, "travel_heading", travel, 2);
   AppendRow(&out, "sigma_g", y.sigma_g.data(), d);
   AppendRow(&out, "g_velocity", y.g_velocity.data(), d);
   std::vector<double> shape;
@@ -437,6 +448,14 @@ absl::StatusOr<MotionModel> ParseMotionModel(const std::string& text) {
       dyn[9],  Eigen::Map<Eigen::VectorXd>(rows["g_velocity"].data(), d),
       dyn[10], dyn[11],
       dyn[12]};
+  // Optional: models trained before it was learned have no such line, and
+  // their filters keep the heading a pure random walk.
+  if (const auto t = rows.find("travel_heading"); t != rows.end()) {
+    if (t->second.size() != 2)
+      return Bad("section 'travel_heading' has the wrong number of values");
+    m.dynamics.travel_heading_offset = t->second[0];
+    m.dynamics.travel_heading_agreement = t->second[1];
+  }
   const auto& sh = rows["shape"];
   for (int p = 0; p < kNumBodyParts; ++p) {
     m.shape.parts[p] = PartShape{sh[6 * p],     sh[6 * p + 1], sh[6 * p + 2],

@@ -34,6 +34,13 @@ struct Dynamics {
   // 21) but a walker's pelvis stays within a few centimetres of it, so
   // predictions are clamped.
   double pelvis_height_min = 0, pelvis_height_max = 0;
+  // A walker faces where they go: the direction of travel on the floor (over
+  // half a second, so the sway of each step averages out) minus the heading
+  // o_z, as a circular mean (rad), and how well the two agree: the mean
+  // resultant length in [0, 1] (1: always the same offset; 0: unknown or
+  // unrelated, as in models trained before this was learned).
+  double travel_heading_offset = 0;
+  double travel_heading_agreement = 0;
 };
 
 // Criterion II's learned limits (paper Eq. 3): the head's and the lower ankle's

@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/tracking/kld_sampling.h"
+#include "core/tracking/travel_heading.h"
 
 namespace posestream::core {
 namespace {
@@ -53,6 +54,9 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("max_extra_rounds must be in 0..50");
   if (!(diffusion_scale > 0 && diffusion_scale <= 100))
     return absl::InvalidArgumentError("diffusion_scale must be in (0, 100]");
+  if (!(heading_follows_travel >= 0 && heading_follows_travel <= 1))
+    return absl::InvalidArgumentError(
+        "heading_follows_travel must be in [0, 1]");
   if (!(tilt_diffusion_scale >= 0 && tilt_diffusion_scale <= 100))
     return absl::InvalidArgumentError(
         "tilt_diffusion_scale must be in [0, 100]");
@@ -370,7 +374,11 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
   const double t = options_.tilt_diffusion_scale;
   p(kOx) = dyn.mu_ox + t * dyn.sigma_ox * rng->Normal();
   p(kOy) = dyn.mu_oy + t * dyn.sigma_oy * rng->Normal();
-  p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + s * dyn.sigma_oz * rng->Normal());
+  const double turn = TurnTowardTravel(
+      p(kOz), Eigen::Vector2d(p(kRx) - p(kPrevX), p(kRy) - p(kPrevY)), dyn,
+      options_.heading_follows_travel, Options::kMinTravelAgreement);
+  p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + turn +
+                     s * dyn.sigma_oz * rng->Normal());
   for (int k = 0; k < d; ++k) {
     const double next =
         2 * p(kG + k) - p(kG + d + k) + s * dyn.sigma_g[k] * rng->Normal();

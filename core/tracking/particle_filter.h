@@ -95,6 +95,16 @@ class ParticleFilter {
     // degrees); 1 lowered the tuning seed's joint error from 26.5 to 19.9 mm
     // (standard walk) and from 228 to 170 mm (varied walk), docs/TRACKER.md.
     double tilt_diffusion_scale = 1.0;
+    // A walker faces where they go (the model's travel_heading_*): each
+    // prediction turns a particle's heading by this fraction of its angle to
+    // the particle's own direction of travel, less at speeds below the
+    // model's typical one. Only with a model whose travel and heading agree
+    // (agreement at least kMinTravelAgreement); 0 keeps the paper's random
+    // walk. 0.5 lowered the tuning seed's varied-walk joint error from 155 to
+    // 125 mm over 24 tracker seeds, its heading error from 33 to 20 degrees
+    // (docs/TRACKER.md, session 10).
+    double heading_follows_travel = 0.5;
+    static constexpr double kMinTravelAgreement = 0.9;
     // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
     // weights.
     int pso_iterations = 3;

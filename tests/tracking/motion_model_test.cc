@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "absl/strings/str_format.h"
 #include "core/support/random.h"
 #include "core/tracking/metrics.h"
 #include "core/tracking/representation_floor.h"
@@ -131,6 +132,10 @@ TEST(MotionModelTest, FileRoundTripsAndRefusesDamage) {
   EXPECT_EQ(back->basis, m.basis);
   EXPECT_EQ(back->dynamics.sigma_g, m.dynamics.sigma_g);
   EXPECT_EQ(back->sample_g, m.sample_g);
+  EXPECT_EQ(back->dynamics.travel_heading_offset,
+            m.dynamics.travel_heading_offset);
+  EXPECT_EQ(back->dynamics.travel_heading_agreement,
+            m.dynamics.travel_heading_agreement);
   EXPECT_EQ(SerializeMotionModel(*back), text);
 
   auto message = [](const std::string& t) {
@@ -151,6 +156,29 @@ TEST(MotionModelTest, FileRoundTripsAndRefusesDamage) {
   ASSERT_TRUE(SaveMotionModel(path, m).ok());
   EXPECT_TRUE(LoadMotionModel(path).ok());
   EXPECT_FALSE(LoadMotionModel(path, 100).ok());  // over the size limit
+}
+
+// The file's checksum line, FNV-1a (64 bits) of everything before it, as
+// the format defines it; to write a file of an older version by hand.
+std::string WithChecksum(const std::string& body) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : body) h = (h ^ c) * 0x100000001b3ull;
+  return body + absl::StrFormat("checksum %016x\n", h);
+}
+
+TEST(MotionModelTest, AModelWithoutTheTravelHeadingStillLoads) {
+  MotionModel m = *TrainMotionModel({KnownMotion(300, 1.0, 0.01, 0.001, 7)});
+  std::string text = SerializeMotionModel(m);
+  text.erase(text.rfind("checksum "));
+  const std::size_t line = text.find("travel_heading ");
+  ASSERT_NE(line, std::string::npos);
+  text.erase(line, text.find('\n', line) + 1 - line);
+  absl::StatusOr<MotionModel> old = ParseMotionModel(WithChecksum(text));
+  ASSERT_TRUE(old.ok()) << old.status();
+  EXPECT_EQ(old->dynamics.travel_heading_agreement, 0);
+
+  m.dynamics.travel_heading_agreement = 1.5;
+  EXPECT_NE(m.Validate().message().find("agreement"), std::string::npos);
 }
 
 TEST(MotionModelTest, RefusesTooLittleData) {
