@@ -96,6 +96,9 @@ ABSL_FLAG(double, heading_follows_travel, 0.5,
           "fraction of its angle to its own direction of travel by which each "
           "predicted particle's heading turns per frame (0..1; needs a model "
           "that learned the travel heading; 0: the paper's random walk)");
+ABSL_FLAG(double, heading_travel_dead_zone_deg, 20,
+          "disagreement between a particle's heading and its direction of "
+          "travel (degrees) that --heading_follows_travel leaves alone");
 ABSL_FLAG(double, tilt_diffusion_scale, 1.0,
           "track: multiplies the spread of the body's tilts (drawn from their "
           "learned distribution each frame)");
@@ -356,6 +359,8 @@ int RunTrackCommand() {
   o.filter.diffusion_scale = absl::GetFlag(FLAGS_diffusion_scale);
   o.filter.tilt_diffusion_scale = absl::GetFlag(FLAGS_tilt_diffusion_scale);
   o.filter.heading_follows_travel = absl::GetFlag(FLAGS_heading_follows_travel);
+  o.filter.heading_travel_dead_zone_deg =
+      absl::GetFlag(FLAGS_heading_travel_dead_zone_deg);
   o.filter.min_survivors_fraction = absl::GetFlag(FLAGS_min_survivors);
   o.filter.max_extra_rounds = absl::GetFlag(FLAGS_max_extra_rounds);
   o.filter.threads = absl::GetFlag(FLAGS_threads);

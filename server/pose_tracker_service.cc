@@ -129,13 +129,18 @@ class TrackReactor final
 
   void OnReadDone(bool ok) override {
     Actions next;
+    // The quota is charged when a frame arrives, not when a worker gets to
+    // it: a server that fell behind and catches up must not refuse frames
+    // that came in at an allowed rate.
+    const Arrival arrival{std::chrono::steady_clock::now(),
+                          ok && service_->AdmitFrame(entry_->owner)};
     {
       std::lock_guard<std::mutex> lock(mu_);
       reading_ = false;
       if (finished_) return;
       if (ok) {
         inbox_.push_back(std::move(incoming_));
-        arrivals_.push_back(std::chrono::steady_clock::now());
+        arrivals_.push_back(arrival);
         incoming_.Clear();
       } else {
         client_done_ = true;  // the client half-closed or went away
@@ -248,18 +253,18 @@ class TrackReactor final
   void Work() {
     v1::Frame frame;
     std::string next_jpeg;
-    std::chrono::steady_clock::time_point arrived;
+    Arrival arrival;
     {
       std::lock_guard<std::mutex> lock(mu_);
       frame = std::move(inbox_.front());
       inbox_.pop_front();
-      arrived = arrivals_.front();
+      arrival = arrivals_.front();
       arrivals_.pop_front();
       if (!inbox_.empty()) next_jpeg = inbox_.front().jpeg();
     }
     v1::PoseEstimate answer;
     bool answered = true;
-    if (!service_->AdmitFrame(entry_->owner)) {
+    if (!arrival.admitted) {
       RefuseOverQuota(frame, &answer);
     } else {
       const uint32_t crc = Crc32(frame.jpeg());
@@ -272,7 +277,7 @@ class TrackReactor final
         // does not step twice.
         answer.ParseFromString(*kept);
       } else {
-        Track(frame, crc, next_jpeg, arrived, &answer);
+        Track(frame, crc, next_jpeg, arrival.at, &answer);
       }
     }
     Actions next;
@@ -367,8 +372,13 @@ class TrackReactor final
   int64_t last_index_ = -1;          // of the last frame answered, for the log
   v1::Frame incoming_;               // the outstanding read's target
   std::deque<v1::Frame> inbox_;      // received, waiting to be tracked
-  // When each inbox frame arrived, for the latency budget.
-  std::deque<std::chrono::steady_clock::time_point> arrivals_;
+  // When each inbox frame arrived (for the latency budget) and whether the
+  // identity's frame quota admitted it then.
+  struct Arrival {
+    std::chrono::steady_clock::time_point at;
+    bool admitted = false;
+  };
+  std::deque<Arrival> arrivals_;
   std::deque<v1::PoseEstimate> outbox_;  // answers waiting to be written
   v1::PoseEstimate on_wire_;             // the answer being written
 };

@@ -9,7 +9,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/tracking/kld_sampling.h"
-#include "core/tracking/travel_heading.h"
 
 namespace posestream::core {
 namespace {
@@ -57,6 +56,10 @@ absl::Status ParticleFilter::Options::Validate() const {
   if (!(heading_follows_travel >= 0 && heading_follows_travel <= 1))
     return absl::InvalidArgumentError(
         "heading_follows_travel must be in [0, 1]");
+  if (!(heading_travel_dead_zone_deg >= 0 &&
+        heading_travel_dead_zone_deg <= 180))
+    return absl::InvalidArgumentError(
+        "heading_travel_dead_zone_deg must be in [0, 180]");
   if (!(tilt_diffusion_scale >= 0 && tilt_diffusion_scale <= 100))
     return absl::InvalidArgumentError(
         "tilt_diffusion_scale must be in [0, 100]");
@@ -103,6 +106,9 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
     : options_(options),
       model_(model),
       likelihood_(std::move(likelihood)),
+      travel_pull_{options.heading_follows_travel,
+                   options.heading_travel_dead_zone_deg * std::numbers::pi / 180,
+                   Options::kMinTravelAgreement},
       rng_(options.seed) {
   particles_.setZero(kG + 2 * model_.dims(), options_.num_particles);
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
@@ -376,7 +382,7 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
   p(kOy) = dyn.mu_oy + t * dyn.sigma_oy * rng->Normal();
   const double turn = TurnTowardTravel(
       p(kOz), Eigen::Vector2d(p(kRx) - p(kPrevX), p(kRy) - p(kPrevY)), dyn,
-      options_.heading_follows_travel, Options::kMinTravelAgreement);
+      travel_pull_);
   p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + turn +
                      s * dyn.sigma_oz * rng->Normal());
   for (int k = 0; k < d; ++k) {

@@ -15,6 +15,7 @@
 #include "core/tracking/fixed_lag_smoother.h"
 #include "core/tracking/likelihood.h"
 #include "core/tracking/motion_model.h"
+#include "core/tracking/travel_heading.h"
 
 namespace posestream::core {
 
@@ -95,15 +96,18 @@ class ParticleFilter {
     // degrees); 1 lowered the tuning seed's joint error from 26.5 to 19.9 mm
     // (standard walk) and from 228 to 170 mm (varied walk), docs/TRACKER.md.
     double tilt_diffusion_scale = 1.0;
-    // A walker faces where they go (the model's travel_heading_*): each
-    // prediction turns a particle's heading by this fraction of its angle to
-    // the particle's own direction of travel, less at speeds below the
-    // model's typical one. Only with a model whose travel and heading agree
-    // (agreement at least kMinTravelAgreement); 0 keeps the paper's random
-    // walk. 0.5 lowered the tuning seed's varied-walk joint error from 155 to
-    // 125 mm over 24 tracker seeds, its heading error from 33 to 20 degrees
-    // (docs/TRACKER.md, session 10).
+    // A walker faces where they go (the model's travel_heading_*, see
+    // travel_heading.h): each prediction turns a particle's heading by this
+    // fraction (0..1) of its angle to the particle's own direction of travel
+    // beyond heading_travel_dead_zone_deg, less at speeds below the model's
+    // typical one. Only with a model whose travel and heading agree (at
+    // least kMinTravelAgreement); 0 keeps the paper's random walk. On the
+    // tuning seeds' varied walks (12 tracker seeds each) 0.5 with 20 degrees
+    // lowered the joint error by 11-16 % and the CMU walk's by 1-7 %; without
+    // the dead zone the CMU walk of seed 3 lost 15 % (docs/TRACKER.md,
+    // session 10).
     double heading_follows_travel = 0.5;
+    double heading_travel_dead_zone_deg = 20;
     static constexpr double kMinTravelAgreement = 0.9;
     // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
     // weights.
@@ -252,6 +256,7 @@ class ParticleFilter {
   Options options_;
   MotionModel model_;
   std::unique_ptr<Likelihood> likelihood_;
+  TravelPull travel_pull_;  // from the options, in radians
   Rng rng_;
   Eigen::MatrixXd particles_;          // rows: 8 + 2d, cols: this step's N
   Eigen::VectorXd weights_;            // normalised

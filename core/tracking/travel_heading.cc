@@ -36,14 +36,17 @@ void LearnTravelHeading(const std::vector<std::vector<int>>& runs,
 }
 
 double TurnTowardTravel(double heading, const Eigen::Vector2d& velocity,
-                        const Dynamics& dyn, double gain,
-                        double min_agreement) {
-  if (!(gain > 0) || dyn.travel_heading_agreement < min_agreement) return 0;
+                        const Dynamics& dyn, const TravelPull& pull) {
+  const double gain = pull.gain;
+  if (!(gain > 0) || dyn.travel_heading_agreement < pull.min_agreement)
+    return 0;
   const double speed = velocity.norm();
   if (!(speed > 0) || !(dyn.speed > 0)) return 0;
   const double facing =
       std::atan2(velocity.y(), velocity.x()) - dyn.travel_heading_offset;
-  return gain * std::min(1.0, speed / dyn.speed) * WrapAngle(facing - heading);
+  const double off = WrapAngle(facing - heading);
+  const double beyond = std::max(0.0, std::abs(off) - pull.dead_zone_rad);
+  return gain * std::min(1.0, speed / dyn.speed) * std::copysign(beyond, off);
 }
 
 }  // namespace posestream::core

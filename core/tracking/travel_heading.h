@@ -23,13 +23,23 @@ namespace posestream::core {
 void LearnTravelHeading(const std::vector<std::vector<int>>& runs,
                         const std::vector<PoseState>& states, Dynamics* dyn);
 
-// The turn (rad) that brings `heading` (o_z, rad) `gain` (0..1) of the way to
-// the heading its floor velocity (mm/frame) implies, scaled down below the
-// model's typical speed. 0 when the model's agreement is below
-// `min_agreement` or nothing moves.
+struct TravelPull {
+  double gain = 0;  // the fraction (0..1) of the way turned per prediction
+  // Disagreements up to this (rad) are left to the image: travel and heading
+  // differ by that much in a real walk (16-19 degrees at the 99th percentile
+  // of the training walks), and a depth error along the camera ray turns
+  // the estimated travel further than that.
+  double dead_zone_rad = 0;
+  double min_agreement = 0.9;  // of the model's travel_heading_agreement
+};
+
+// The turn (rad) that brings `heading` (o_z, rad) `pull.gain` of the way from
+// the dead zone's edge to the heading that its floor velocity (mm/frame)
+// implies, scaled down below the model's typical speed. 0 inside the dead
+// zone, when the model's agreement is below `pull.min_agreement`, or when
+// nothing moves.
 double TurnTowardTravel(double heading, const Eigen::Vector2d& velocity,
-                        const Dynamics& dyn, double gain,
-                        double min_agreement);
+                        const Dynamics& dyn, const TravelPull& pull);
 
 }  // namespace posestream::core
 

@@ -62,39 +62,56 @@ TEST(TravelHeadingTest, StandingStillTeachesNothing) {
   EXPECT_EQ(dyn.travel_heading_offset, 0);
 }
 
-TEST(TravelHeadingTest, TurnsPartOfTheWayAndLessWhenSlow) {
+Dynamics Walker() {
   Dynamics dyn;
   dyn.speed = 20;
   dyn.travel_heading_offset = kPi / 2;
   dyn.travel_heading_agreement = 1;
+  return dyn;
+}
+
+TEST(TravelHeadingTest, TurnsPartOfTheWayAndLessWhenSlow) {
+  const Dynamics dyn = Walker();
+  const TravelPull half{.gain = 0.5};
   // Travelling along -x means facing pi / 2; from heading 0 that is a
   // quarter turn to the left.
   const Eigen::Vector2d along_minus_x(-20, 0);
-  EXPECT_NEAR(TurnTowardTravel(0, along_minus_x, dyn, 0.5, 0.9), kPi / 4,
+  EXPECT_NEAR(TurnTowardTravel(0, along_minus_x, dyn, half), kPi / 4, 1e-12);
+  EXPECT_NEAR(TurnTowardTravel(0, along_minus_x / 4, dyn, half), kPi / 16,
               1e-12);
-  EXPECT_NEAR(TurnTowardTravel(0, along_minus_x / 4, dyn, 0.5, 0.9),
-              kPi / 16, 1e-12);
-  EXPECT_NEAR(TurnTowardTravel(0, along_minus_x * 3, dyn, 0.5, 0.9), kPi / 4,
+  EXPECT_NEAR(TurnTowardTravel(0, along_minus_x * 3, dyn, half), kPi / 4,
               1e-12);  // no more than the full gain when fast
   // The short way round: from 3 rad to -pi + 0.2 rad is +0.34 rad.
   const double target = WrapAngle(kPi + 0.2);
   const Eigen::Vector2d v(20 * std::cos(target + kPi / 2),
                           20 * std::sin(target + kPi / 2));
-  EXPECT_NEAR(TurnTowardTravel(3.0, v, dyn, 1.0, 0.9),
-              WrapAngle(target - 3.0), 1e-12);
-  EXPECT_GT(TurnTowardTravel(3.0, v, dyn, 1.0, 0.9), 0);
+  const TravelPull all{.gain = 1};
+  EXPECT_NEAR(TurnTowardTravel(3.0, v, dyn, all), WrapAngle(target - 3.0),
+              1e-12);
+  EXPECT_GT(TurnTowardTravel(3.0, v, dyn, all), 0);
+}
+
+TEST(TravelHeadingTest, LeavesSmallDisagreementsToTheImage) {
+  const Dynamics dyn = Walker();
+  const TravelPull pull{.gain = 0.5, .dead_zone_rad = 0.3};
+  const Eigen::Vector2d along_minus_x(-20, 0);  // facing pi / 2
+  EXPECT_EQ(TurnTowardTravel(kPi / 2 - 0.29, along_minus_x, dyn, pull), 0);
+  EXPECT_EQ(TurnTowardTravel(kPi / 2 + 0.29, along_minus_x, dyn, pull), 0);
+  // Beyond the zone, the part outside it, either way.
+  EXPECT_NEAR(TurnTowardTravel(kPi / 2 - 1.3, along_minus_x, dyn, pull), 0.5,
+              1e-12);
+  EXPECT_NEAR(TurnTowardTravel(kPi / 2 + 1.3, along_minus_x, dyn, pull), -0.5,
+              1e-12);
 }
 
 TEST(TravelHeadingTest, NoTurnWithoutGainAgreementOrMotion) {
-  Dynamics dyn;
-  dyn.speed = 20;
-  dyn.travel_heading_offset = kPi / 2;
-  dyn.travel_heading_agreement = 1;
+  Dynamics dyn = Walker();
   const Eigen::Vector2d v(-20, 0);
-  EXPECT_EQ(TurnTowardTravel(0, v, dyn, 0, 0.9), 0);
-  EXPECT_EQ(TurnTowardTravel(0, Eigen::Vector2d::Zero(), dyn, 0.5, 0.9), 0);
+  EXPECT_EQ(TurnTowardTravel(0, v, dyn, TravelPull{.gain = 0}), 0);
+  const TravelPull half{.gain = 0.5};
+  EXPECT_EQ(TurnTowardTravel(0, Eigen::Vector2d::Zero(), dyn, half), 0);
   dyn.travel_heading_agreement = 0.5;  // e.g. a model of older training
-  EXPECT_EQ(TurnTowardTravel(0, v, dyn, 0.5, 0.9), 0);
+  EXPECT_EQ(TurnTowardTravel(0, v, dyn, half), 0);
 }
 
 }  // namespace
