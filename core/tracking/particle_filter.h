@@ -101,11 +101,11 @@ class ParticleFilter {
     // fraction (0..1) of its angle to the particle's own direction of travel
     // beyond heading_travel_dead_zone_deg, less at speeds below the model's
     // typical one. Only with a model whose travel and heading agree (at
-    // least kMinTravelAgreement); 0 keeps the paper's random walk. On the
-    // tuning seeds' varied walks (12 tracker seeds each) 0.5 with 20 degrees
-    // lowered the joint error by 11-16 % and the CMU walk's by 1-7 %; without
-    // the dead zone the CMU walk of seed 3 lost 15 % (docs/TRACKER.md,
-    // session 10).
+    // least kMinTravelAgreement); 0 keeps the paper's random walk. 0.5 with
+    // 20 degrees lowered the varied walk's joint error by 8-20 % and the CMU
+    // walk's by 1-22 % (dataset seeds 1, 3 and 4, 12 tracker seeds each);
+    // without the dead zone the CMU walk of seed 3 lost 15 %
+    // (docs/TRACKER.md, session 10).
     double heading_follows_travel = 0.5;
     double heading_travel_dead_zone_deg = 20;
     static constexpr double kMinTravelAgreement = 0.9;
