@@ -129,9 +129,10 @@ class TrackReactor final
 
   void OnReadDone(bool ok) override {
     Actions next;
-    // The quota is charged when a frame arrives, not when a worker gets to
-    // it: a server that fell behind and catches up must not refuse frames
-    // that came in at an allowed rate.
+    // The quota is charged when a frame is read, not when a worker gets to
+    // it, so that the frames read ahead of a busy worker (up to kInbox) are
+    // not charged as one burst when it catches up. Frames still held by the
+    // transport behind them are charged when they are read.
     const Arrival arrival{std::chrono::steady_clock::now(),
                           ok && service_->AdmitFrame(entry_->owner)};
     {
