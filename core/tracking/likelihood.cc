@@ -185,8 +185,15 @@ double Likelihood::FootPointAgreement(const Joints& world,
   const std::optional<Eigen::Vector3d> floor = SilhouetteFootOnFloor(e);
   if (!floor) return 1;
   const Eigen::Vector2d c = camera_.centre().head<2>();
+  // The box's bottom row is the foot lowest in the image, which is not
+  // always the one lowest in the world: walking along the camera ray, the
+  // near foot lifting off sits below the planted far one in the picture
+  // (the standard walk's false losses at frames 561-580 of seed 2's C1).
+  const std::optional<Eigen::Vector2d> l = camera_.Project(world.col(kLAnkle)),
+                                       r = camera_.Project(world.col(kRAnkle));
   const int lower =
-      world(2, kLAnkle) < world(2, kRAnkle) ? kLAnkle : kRAnkle;
+      l && r ? ((*l).y() > (*r).y() ? kLAnkle : kRAnkle)
+             : (world(2, kLAnkle) < world(2, kRAnkle) ? kLAnkle : kRAnkle);
   const double off = std::abs((world.col(lower).head<2>() - c).norm() -
                               (floor->head<2>() - c).norm());
   const double beyond = std::max(0.0, off - free_mm) / scale_mm;

@@ -79,7 +79,8 @@ class Likelihood {
       const ImageEvidence& evidence) const;
   // In [0, 1]: whether a pose (world mm) stands as far from the camera as the
   // silhouette's foot point, the one depth cue of a single view. 1 while the
-  // lower ankle's horizontal distance from the camera is within free_mm of
+  // horizontal distance from the camera of the ankle lower in the image (the
+  // foot that makes the box's bottom) is within free_mm of
   // the foot point's, then falling as a Gaussian of width scale_mm; 1 when
   // the foot point is unknown. The overlap terms cannot see an error along
   // the camera ray; this can (on the tuning seed's hard suite, 240-450 mm in

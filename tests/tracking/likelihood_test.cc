@@ -138,6 +138,32 @@ TEST_F(LikelihoodTest, TheFootPointTellsADepthError) {
   EXPECT_EQ(lik_->FootPointAgreement(farther, e), 1.0);
 }
 
+// A stride along the camera ray: the near foot, lifting off, is lower in the
+// picture than the planted far one, so it makes the box's bottom; judging the
+// depth by the foot lowest in the world would call a true pose 500 mm off.
+TEST_F(LikelihoodTest, TheFootPointIsTheFootLowestInThePicture) {
+  Eigen::Vector3d ray = pose_.col(kPelvis) - camera_->centre();
+  ray.z() = 0;
+  ray.normalize();
+  Joints stride = pose_;
+  const double ground = std::min(pose_(2, kLAnkle), pose_(2, kRAnkle));
+  stride.col(kRAnkle) -= 500 * ray;  // near, 30 mm up
+  stride(2, kRAnkle) = ground + 30;
+  stride.col(kRKnee) -= 250 * ray;
+  stride.col(kLAnkle) += 500 * ray;  // far, planted
+  stride(2, kLAnkle) = ground;
+  stride.col(kLKnee) += 250 * ray;
+  ASSERT_GT(camera_->Project(stride.col(kRAnkle))->y(),
+            camera_->Project(stride.col(kLAnkle))->y() + 10);
+  const ImageEvidence e = EvidenceOf(stride);
+  ASSERT_TRUE(lik_->SilhouetteFootOnFloor(e).has_value());
+  EXPECT_GT(lik_->FootPointAgreement(stride, e), 0.9);
+  // A metre further along the ray is still a depth error.
+  Joints farther = stride;
+  farther.colwise() += 1000 * ray;
+  EXPECT_LT(lik_->FootPointAgreement(farther, e), 0.1);
+}
+
 TEST_F(LikelihoodTest, CriterionTwoRejectsAPoseShrunkInsideTheSilhouette) {
   const ImageEvidence e = EvidenceOf(pose_);
   Joints2d px;
