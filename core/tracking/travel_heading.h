@@ -11,7 +11,7 @@ namespace posestream::core {
 
 // A walker faces where they go: over half a second the direction of travel on
 // the floor stays within a few degrees of the heading (5-7 degrees median,
-// 16 at the 99th percentile on the generated and the CMU walks). The filter's
+// 10-19 at the 99th percentile on the generated and the CMU walks). The filter's
 // heading is otherwise a random walk that the silhouette barely corrects,
 // because a body seen from the front and from the back casts nearly the same
 // shape.
@@ -26,8 +26,8 @@ void LearnTravelHeading(const std::vector<std::vector<int>>& runs,
 struct TravelPull {
   double gain = 0;  // the fraction (0..1) of the way turned per prediction
   // Disagreements up to this (rad) are left to the image: travel and heading
-  // differ by that much in a real walk (16-19 degrees at the 99th percentile
-  // of the training walks), and a depth error along the camera ray turns
+  // differ by that much in a real walk (10-19 degrees at the 99th percentile
+  // of the walks checked), and a depth error along the camera ray turns
   // the estimated travel further than that.
   double dead_zone_rad = 0;
   double min_agreement = 0.9;  // of the model's travel_heading_agreement
