@@ -155,21 +155,24 @@ TEST(WorkerPoolTest, AShareOverItsPartRunsOnTheOverShareThreadsOnly) {
   });
   WaitUntil([&] { return done.load() == 1; });
   // With a second share active, the hog is over its part (1.5x an equal
-  // split of the use: 0.75 of its own, the light share having used nothing)
-  // and moves to the over-share thread; the light share stays within its
-  // part.
-  std::promise<void> light_queued;
-  std::shared_future<void> gate = light_queued.get_future().share();
+  // split of the use: all of it is the hog's, the light share having used
+  // nothing yet) and goes to the over-share thread; the light share stays
+  // within its part. The light task holds the one normal thread until the
+  // hog's task has run, so that the hog cannot be taken by the normal thread
+  // instead, however late the nice over-share thread gets a core on a busy
+  // machine (it did, in a CI run); after 20 s it gives up, and the test fails.
+  std::promise<void> hog_ran;
+  std::shared_future<void> gate = hog_ran.get_future().share();
   pool.Submit("light", [&] {
-    gate.wait();
+    gate.wait_for(std::chrono::seconds(20));
     task("light", 1)();
     ++done;
   });
   pool.Submit("hog", [&] {
     task("hog", 1)();
     ++done;
+    hog_ran.set_value();
   });
-  light_queued.set_value();
   WaitUntil([&] { return done.load() == 3; });
   std::lock_guard<std::mutex> lock(mu);
   ASSERT_EQ(ran.size(), 3u);
