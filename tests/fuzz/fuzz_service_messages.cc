@@ -35,6 +35,7 @@
 #include "proto/proto_conversion.h"
 #include "server/log.h"
 #include "server/tracker_server.h"
+#include "tests/fuzz/fuzz_stats.h"
 
 namespace {
 
@@ -117,23 +118,15 @@ struct Stats {
   long calls = 0, created = 0, streams = 0, streams_ok = 0, answers = 0,
        tracked = 0, lost = 0;
 };
-Stats& TheStats() {
-  static Stats* s = [] {
-    auto* s = new Stats;
-    if (std::getenv("POSESTREAM_FUZZ_STATS") != nullptr)
-      std::atexit([] {
-        const Stats& t = TheStats();
-        std::fprintf(stderr,
-                     "fuzz_service_messages stats: %ld calls, %ld sessions "
-                     "created, %ld Track streams (%ld OK), %ld answers, %ld "
-                     "tracked, %ld LOST\n",
-                     t.calls, t.created, t.streams, t.streams_ok, t.answers,
-                     t.tracked, t.lost);
-      });
-    return s;
-  }();
-  return *s;
+void PrintStats(const Stats& t) {
+  std::fprintf(stderr,
+               "fuzz_service_messages stats: %ld calls, %ld sessions "
+               "created, %ld Track streams (%ld OK), %ld answers, %ld "
+               "tracked, %ld LOST\n",
+               t.calls, t.created, t.streams, t.streams_ok, t.answers,
+               t.tracked, t.lost);
 }
+Stats& TheStats() { return posestream::fuzz::FuzzStats<Stats, PrintStats>(); }
 
 void Check(bool ok, const char* what) {
   if (ok) return;

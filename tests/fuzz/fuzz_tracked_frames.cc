@@ -23,6 +23,7 @@
 #include "core/synth/synth_motion.h"
 #include "core/synth/synth_scene.h"
 #include "core/tracking/tracking_session.h"
+#include "tests/fuzz/fuzz_stats.h"
 
 namespace {
 
@@ -104,23 +105,14 @@ struct Stats {
   long frames = 0, tracked = 0, person = 0, fallback = 0, lost = 0,
        reacquired = 0;
 };
-Stats& TheStats() {
-  static Stats* s = [] {
-    auto* s = new Stats;
-    if (std::getenv("POSESTREAM_FUZZ_STATS") != nullptr)
-      std::atexit([] {
-        const Stats& t = TheStats();
-        std::fprintf(stderr,
-                     "fuzz_tracked_frames stats: %ld frames, %ld tracked, %ld "
-                     "with a person, %ld criteria fallback, %ld answered LOST, "
-                     "%ld re-acquired\n",
-                     t.frames, t.tracked, t.person, t.fallback, t.lost,
-                     t.reacquired);
-      });
-    return s;
-  }();
-  return *s;
+void PrintStats(const Stats& t) {
+  std::fprintf(stderr,
+               "fuzz_tracked_frames stats: %ld frames, %ld tracked, %ld "
+               "with a person, %ld criteria fallback, %ld answered LOST, "
+               "%ld re-acquired\n",
+               t.frames, t.tracked, t.person, t.fallback, t.lost, t.reacquired);
 }
+Stats& TheStats() { return posestream::fuzz::FuzzStats<Stats, PrintStats>(); }
 
 // What the record's paint byte asks for, drawn over `image`.
 void Paint(const uint8_t* r, const World& w, cv::Mat* image) {
