@@ -108,7 +108,7 @@ class ParticleFilter {
     // (docs/TRACKER.md, session 10).
     double heading_follows_travel = 0.5;
     double heading_travel_dead_zone_deg = 20;
-    static constexpr double kMinTravelAgreement = 0.9;
+    static constexpr double kMinTravelAgreement = TravelPull::kMinAgreement;
     // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
     // weights.
     int pso_iterations = 3;

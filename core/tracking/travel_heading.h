@@ -30,7 +30,9 @@ struct TravelPull {
   // of the walks checked), and a depth error along the camera ray turns
   // the estimated travel further than that.
   double dead_zone_rad = 0;
-  double min_agreement = 0.9;  // of the model's travel_heading_agreement
+  // Of the model's travel_heading_agreement: a walk agrees at 0.99.
+  static constexpr double kMinAgreement = 0.9;
+  double min_agreement = kMinAgreement;
 };
 
 // The turn (rad) that brings `heading` (o_z, rad) `pull.gain` of the way from
