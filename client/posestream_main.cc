@@ -178,6 +178,10 @@ ABSL_FLAG(int, threads, 1,
           "depend on it)");
 ABSL_FLAG(double, render_scale, 0.25,
           "track: scale at which the body model is rendered");
+ABSL_FLAG(double, max_solid_share, 0.4,
+          "track: a part of the silhouette into which a square of this share "
+          "of the person's height fits is an object touching the person, and "
+          "is cut away (0: off)");
 
 namespace {
 
@@ -381,6 +385,7 @@ int RunTrackCommand() {
   o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);
   o.monitor.good_above = absl::GetFlag(FLAGS_good_above);
   o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);
+  o.evidence.background.max_solid_share = absl::GetFlag(FLAGS_max_solid_share);
   if (absl::Status s = posestream::client::RunTrack(o); !s.ok()) return Fail(s);
   return 0;
 }

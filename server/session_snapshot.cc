@@ -109,6 +109,7 @@ void FillSnapshotState(const core::SessionState& state,
   box->set_y(state.last_silhouette.y);
   box->set_width(state.last_silhouette.width);
   box->set_height(state.last_silhouette.height);
+  out->set_person_height_px(state.person_height_px);
   snapshot::v1::TrackMonitor* m = out->mutable_monitor();
   m->set_state(static_cast<int>(state.monitor.state));
   m->set_bad_streak(state.monitor.bad_streak);
@@ -146,6 +147,7 @@ absl::StatusOr<core::SessionState> SessionStateOf(
   state.last_silhouette =
       cv::Rect(s.last_silhouette().x(), s.last_silhouette().y(),
                s.last_silhouette().width(), s.last_silhouette().height());
+  state.person_height_px = s.person_height_px();
   const snapshot::v1::TrackMonitor& m = s.monitor();
   if (m.state() < 0 || m.state() > 2)
     return absl::DataLossError("snapshot: unknown track state");

@@ -28,6 +28,8 @@ absl::Status BackgroundModel::Options::Validate() const {
     return absl::InvalidArgumentError("min_area must not be negative");
   if (!(max_box_fill > 0 && max_box_fill <= 1))
     return absl::InvalidArgumentError("max_box_fill must be in (0, 1]");
+  if (!(max_solid_share >= 0 && max_solid_share <= 2))
+    return absl::InvalidArgumentError("max_solid_share must be in [0, 2]");
   if (search_margin_px < 0)
     return absl::InvalidArgumentError("search_margin_px must not be negative");
   return absl::OkStatus();
@@ -166,8 +168,13 @@ void BackgroundModel::RawForegroundIn(const cv::Mat& frame,
 }
 
 absl::StatusOr<Silhouette> BackgroundModel::Extract(
-    const cv::Mat& frame, const cv::Rect& near) const {
+    const cv::Mat& frame, const cv::Rect& near, int person_height_px) const {
   if (absl::Status s = CheckFrame(frame); !s.ok()) return s;
+  const int solid_side =
+      person_height_px > 0 && options_.max_solid_share > 0
+          ? std::max(3, static_cast<int>(std::lround(options_.max_solid_share *
+                                                     person_height_px)))
+          : 0;
   const cv::Rect full(0, 0, frame.cols, frame.rows);
   const int m = options_.search_margin_px;
   const cv::Rect region =
@@ -176,7 +183,7 @@ absl::StatusOr<Silhouette> BackgroundModel::Extract(
                      near.height + 2 * m) &
                 full
           : full;
-  absl::StatusOr<Silhouette> s = ExtractIn(frame, region);
+  absl::StatusOr<Silhouette> s = ExtractIn(frame, region, solid_side);
   if (!s.ok() || region == full) return s;
   // The person left the searched region (or was not found in it): the whole
   // frame decides. A component within the clean-up kernels of the border may
@@ -190,12 +197,68 @@ absl::StatusOr<Silhouette> BackgroundModel::Extract(
       region.br().y < full.height ? region.br().y - guard : full.height;
   const cv::Rect inner(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));
   const bool cut = (s->bounds & inner) != s->bounds;
-  if (s->area == 0 || cut) return ExtractIn(frame, full);
+  if (s->area == 0 || cut) return ExtractIn(frame, full, solid_side);
   return s;
 }
 
+namespace {
+
+// The label of the person among the components 1..n-1 of `stats` (0: none):
+// the largest that is not a solid object, else the largest.
+int ChooseComponent(const cv::Mat& stats, int n,
+                    const BackgroundModel::Options& options) {
+  int best = 0, best_area = 0, person = 0, person_area = 0;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    const double box =
+        static_cast<double>(stats.at<int>(i, cv::CC_STAT_WIDTH)) *
+        stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    if (area > best_area) {
+      best = i;
+      best_area = area;
+    }
+    if (area <= options.max_box_fill * box && area > person_area) {
+      person = i;
+      person_area = area;
+    }
+  }
+  if (person > 0 && person_area >= options.min_area) return person;
+  return best_area >= options.min_area ? best : 0;
+}
+
+cv::Rect ComponentBox(const cv::Mat& stats, int label) {
+  return cv::Rect(stats.at<int>(label, cv::CC_STAT_LEFT),
+                  stats.at<int>(label, cv::CC_STAT_TOP),
+                  stats.at<int>(label, cv::CC_STAT_WIDTH),
+                  stats.at<int>(label, cv::CC_STAT_HEIGHT));
+}
+
+// `component` (CV_8U 0/255) without its solid parts: every square of side
+// `side` inside it, grown by `seam` px on each side so that the slivers along
+// a slanted edge go too. False (and `component` untouched) when no such
+// square fits, which is every frame without an occluder touching the person.
+bool CutSolidParts(cv::Mat& component, int side, int seam) {
+  cv::Mat core;
+  const cv::Mat square =
+      cv::getStructuringElement(cv::MORPH_RECT, {side, side});
+  // Outside the box counts as background, so a person cut by the frame's
+  // edge is not taken for wider than the part that shows.
+  cv::erode(component, core, square, cv::Point(-1, -1), 1,
+            cv::BORDER_CONSTANT, cv::Scalar(0));
+  if (cv::countNonZero(core) == 0) return false;
+  cv::Mat solid;
+  cv::dilate(core, solid,
+             cv::getStructuringElement(cv::MORPH_RECT,
+                                       {side + 2 * seam, side + 2 * seam}),
+             cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  component.setTo(0, solid);
+  return true;
+}
+
+}  // namespace
+
 absl::StatusOr<Silhouette> BackgroundModel::ExtractIn(
-    const cv::Mat& frame, const cv::Rect& region) const {
+    const cv::Mat& frame, const cv::Rect& region, int solid_side) const {
   Silhouette s;
   try {
     cv::Mat fg(region.size(), CV_8U);
@@ -215,33 +278,32 @@ absl::StatusOr<Silhouette> BackgroundModel::ExtractIn(
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids,
                                                    8, CV_32S);
-    // The largest component, and the largest that is not a solid object.
-    int best = 0, best_area = 0, person = 0, person_area = 0;
-    for (int i = 1; i < n; ++i) {
-      const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-      const double box =
-          static_cast<double>(stats.at<int>(i, cv::CC_STAT_WIDTH)) *
-          stats.at<int>(i, cv::CC_STAT_HEIGHT);
-      if (area > best_area) {
-        best = i;
-        best_area = area;
+    int best = ChooseComponent(stats, n, options_), best_area = 0;
+    cv::Rect box = best > 0 ? ComponentBox(stats, best) : cv::Rect();
+    cv::Mat person;  // the chosen component within `box`, 0/255
+    if (best > 0) person = labels(box) == best;
+    if (best > 0 && solid_side > 0 &&
+        CutSolidParts(person, solid_side, options_.close_size)) {
+      // The person is the largest piece left, of those not solid themselves.
+      cv::Mat piece_labels, piece_stats, piece_centroids;
+      const int pieces = cv::connectedComponentsWithStats(
+          person, piece_labels, piece_stats, piece_centroids, 8, CV_32S);
+      const int piece = ChooseComponent(piece_stats, pieces, options_);
+      if (piece > 0) {
+        const cv::Rect in_box = ComponentBox(piece_stats, piece);
+        person = piece_labels(in_box) == piece;
+        box = in_box + box.tl();
+        best_area = piece_stats.at<int>(piece, cv::CC_STAT_AREA);
+      } else {
+        best = 0;
       }
-      if (area <= options_.max_box_fill * box && area > person_area) {
-        person = i;
-        person_area = area;
-      }
-    }
-    if (person > 0 && person_area >= options_.min_area) {
-      best = person;
-      best_area = person_area;
+    } else if (best > 0) {
+      best_area = stats.at<int>(best, cv::CC_STAT_AREA);
     }
     s.mask = cv::Mat::zeros(frame.size(), CV_8U);
-    if (best > 0 && best_area >= options_.min_area) {
-      s.mask(region).setTo(255, labels == best);
-      s.bounds = cv::Rect(region.x + stats.at<int>(best, cv::CC_STAT_LEFT),
-                          region.y + stats.at<int>(best, cv::CC_STAT_TOP),
-                          stats.at<int>(best, cv::CC_STAT_WIDTH),
-                          stats.at<int>(best, cv::CC_STAT_HEIGHT));
+    if (best > 0) {
+      s.mask(box + region.tl()).setTo(255, person);
+      s.bounds = box + region.tl();
       s.area = best_area;
     }
   } catch (const cv::Exception& e) {

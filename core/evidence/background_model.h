@@ -44,6 +44,14 @@ class BackgroundModel {
     // most of their box empty (a walker fills 0.4-0.65 of it): the largest
     // other component is taken when there is one. 1 turns the test off.
     double max_box_fill = 0.8;
+    // A part of the chosen component into which a square this share of the
+    // person's height fits is a solid object touching the person (a panel
+    // passing in front): no body part is that wide (a walker's widest square,
+    // the trunk, is under 0.25 of the height). It is cut away, with a seam of
+    // close_size px, and the largest piece left is the person (none: no
+    // person). Needs the person's height (Extract's person_height_px); 0 turns
+    // the test off.
+    double max_solid_share = 0.4;
     // With a previous silhouette's box, only that box grown by this margin
     // (px) is searched; the whole frame is searched when the person is not
     // found well inside it. 0 always searches the whole frame.
@@ -73,9 +81,12 @@ class BackgroundModel {
       const Options& options, const std::vector<cv::Mat>& frames);
 
   // The largest connected foreground component of a BGR frame of the model's
-  // size. `near` (px, optional) is where the person was in the previous frame.
+  // size. `near` (px, optional) is where the person was in the previous frame;
+  // `person_height_px` (px, optional, 0: unknown) how tall the person was
+  // when last seen whole, for the solid-object test (max_solid_share).
   absl::StatusOr<Silhouette> Extract(const cv::Mat& frame,
-                                     const cv::Rect& near = {}) const;
+                                     const cv::Rect& near = {},
+                                     int person_height_px = 0) const;
   // The raw per-pixel foreground decision (before clean-up), CV_8U 0/255.
   absl::StatusOr<cv::Mat> RawForeground(const cv::Mat& frame) const;
 
@@ -88,8 +99,11 @@ class BackgroundModel {
   // The raw decision for `region` of the frame into `fg` (region-sized).
   void RawForegroundIn(const cv::Mat& frame, const cv::Rect& region,
                        cv::Mat fg) const;
+  // `solid_side` (px; 0: no test) is the side of the smallest square that
+  // marks a solid object.
   absl::StatusOr<Silhouette> ExtractIn(const cv::Mat& frame,
-                                       const cv::Rect& region) const;
+                                       const cv::Rect& region,
+                                       int solid_side) const;
   Options options_;
   cv::Mat mean_;
   // CV_32FC3: threshold_sigmas * max(spread, min_spread); the spread itself is

@@ -169,7 +169,7 @@ EvidenceExtractor::EvidenceExtractor(
 }
 
 absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
-    const cv::Mat& frame, const cv::Rect& near) const {
+    const cv::Mat& frame, const cv::Rect& near, int person_height_px) const {
   const int k = options_.reduction;
   const cv::Size grid_size = background_->size();
   if (frame.size() != grid_size &&
@@ -188,7 +188,8 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
     near_grid = cv::Rect(x0, y0, (near.br().x + k - 1) / k - x0,
                          (near.br().y + k - 1) / k - y0);
   }
-  absl::StatusOr<Silhouette> sil = background_->Extract(grid, near_grid);
+  absl::StatusOr<Silhouette> sil =
+      background_->Extract(grid, near_grid, std::max(0, person_height_px) / k);
   if (!sil.ok()) return sil.status();
   ImageEvidence e;
   e.scale = options_.render_scale;
@@ -199,6 +200,12 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
   e.bounds = cv::Rect(grid_bounds.x * k, grid_bounds.y * k,
                       grid_bounds.width * k, grid_bounds.height * k);
   e.has_person = sil->area > 0;
+  e.person_height_px = std::max(0, person_height_px);
+  if (e.has_person) {
+    e.person_height_px = std::max(
+        e.bounds.height,
+        static_cast<int>(kPersonHeightShrink * e.person_height_px));
+  }
   const cv::Size small(
       static_cast<int>(std::lround(grid_size.width * k * e.scale)),
       static_cast<int>(std::lround(grid_size.height * k * e.scale)));

@@ -17,6 +17,13 @@ namespace posestream::core {
 struct ImageEvidence {
   bool has_person = false;  // false when no silhouette was found
   cv::Rect bounds;  // the silhouette's bounding box, frame px (whole grid px)
+  // How tall the person is, frame px, for the next frame's solid-object test
+  // (BackgroundModel::Options::max_solid_share): this frame's box height when
+  // that is taller than the last value shrunk by kPersonHeightShrink, else the
+  // shrunk value, so that a part hidden for a while (camouflage, the frame's
+  // edge) does not make the person seem small at once; kept over frames
+  // without a person. 0: not seen yet.
+  int person_height_px = 0;
   int reduction = 1;  // frame px per grid px: 1, 2 or 4
   cv::Rect roi;       // region the edge evidence was computed in, grid px
   cv::Mat silhouette;  // CV_8U 0/255, grid
@@ -51,6 +58,9 @@ cv::Mat ReduceFrame(const cv::Mat& frame, int reduction);
 
 class EvidenceExtractor {
  public:
+  // Per frame; a person walking away from the camera shrinks far slower.
+  static constexpr double kPersonHeightShrink = 0.99;
+
   struct Options {
     double render_scale =
         0.25;  // E_sil is computed at this fraction of the frame size
@@ -91,9 +101,11 @@ class EvidenceExtractor {
   // Evidence of one BGR frame: of the frame size (reduced by ReduceFrame) or
   // already on the evidence grid (the background's size), such as a JPEG
   // decoded at 1 / reduction. `near` (frame px, optional) is the previous
-  // frame's silhouette box, where the person is looked for first.
+  // frame's silhouette box, where the person is looked for first;
+  // `person_height_px` the previous frame's ImageEvidence::person_height_px.
   absl::StatusOr<ImageEvidence> Extract(const cv::Mat& frame,
-                                        const cv::Rect& near = {}) const;
+                                        const cv::Rect& near = {},
+                                        int person_height_px = 0) const;
   const BackgroundModel& background() const { return *background_; }
   const Options& options() const { return options_; }
 

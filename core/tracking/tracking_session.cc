@@ -97,6 +97,7 @@ SessionState TrackingSession::ExportState() const {
   s.frames_failed = frames_failed_;
   s.last_frame_index = last_frame_index_;
   s.last_silhouette = last_evidence_.bounds;
+  s.person_height_px = last_evidence_.person_height_px;
   s.monitor = monitor_.state();
   return s;
 }
@@ -108,6 +109,9 @@ absl::Status TrackingSession::RestoreState(const SessionState& s) {
   if ((s.last_silhouette & frame) != s.last_silhouette)
     return absl::InvalidArgumentError(
         "session state's silhouette box is outside the frame");
+  if (s.person_height_px < 0 || s.person_height_px > 4 * camera_.height())
+    return absl::InvalidArgumentError(
+        "session state's person height is not in 0..4 frame heights");
   if (s.monitor.bad_streak < 0 || s.monitor.good_streak < 0 ||
       s.monitor.reacquisitions < 0 || s.monitor.frames_lost < 0)
     return absl::InvalidArgumentError("session state has negative counts");
@@ -125,6 +129,7 @@ absl::Status TrackingSession::RestoreState(const SessionState& s) {
   if (smoother_) smoother_->Clear();
   last_evidence_.bounds = s.last_silhouette;
   last_evidence_.has_person = s.last_silhouette.area() > 0;
+  last_evidence_.person_height_px = s.person_height_px;
   return absl::OkStatus();
 }
 
@@ -142,7 +147,7 @@ absl::Status TrackingSession::CheckIndex(int64_t frame_index) const {
 
 TrackingSession::PreparedFrame TrackingSession::Prepare(
     const JpegDecoder& decoder, std::string_view jpeg,
-    const cv::Rect& near) const {
+    const cv::Rect& near, int person_height_px) const {
   PreparedFrame p;
   const int64_t t0 = NowNs();
   absl::StatusOr<cv::Mat> bgr =
@@ -154,7 +159,7 @@ TrackingSession::PreparedFrame TrackingSession::Prepare(
     p.evidence = bgr.status();
     return p;
   }
-  p.evidence = extractor_->Extract(*bgr, near);
+  p.evidence = extractor_->Extract(*bgr, near, person_height_px);
   p.evidence_us = (NowNs() - t1) / 1000;
   return p;
 }
@@ -168,10 +173,12 @@ absl::StatusOr<FrameResult> TrackingSession::ProcessJpeg(
   }
   PreparedFrame p;
   if (lookahead_ && lookahead_near_ == last_evidence_.bounds &&
+      lookahead_person_height_px_ == last_evidence_.person_height_px &&
       lookahead_jpeg_ == jpeg) {
     p = std::move(*lookahead_);
   } else {
-    p = Prepare(decoder_, jpeg, last_evidence_.bounds);
+    p = Prepare(decoder_, jpeg, last_evidence_.bounds,
+                last_evidence_.person_height_px);
   }
   lookahead_.reset();
   if (!p.evidence.ok()) {
@@ -182,8 +189,10 @@ absl::StatusOr<FrameResult> TrackingSession::ProcessJpeg(
     // If this frame is tracked, the next one is searched near its silhouette.
     lookahead_jpeg_.assign(next_jpeg);
     lookahead_near_ = p.evidence->bounds;
+    lookahead_person_height_px_ = p.evidence->person_height_px;
     side_.Start([this] {
-      lookahead_ = Prepare(side_decoder_, lookahead_jpeg_, lookahead_near_);
+      lookahead_ = Prepare(side_decoder_, lookahead_jpeg_, lookahead_near_,
+                           lookahead_person_height_px_);
     });
   }
   absl::StatusOr<FrameResult> result =

@@ -68,6 +68,7 @@ struct SessionState {
   FilterState filter;
   int64_t frames_processed = 0, frames_failed = 0, last_frame_index = -1;
   cv::Rect last_silhouette;  // px; where the next frame's person is looked for
+  int person_height_px = 0;  // px; ImageEvidence::person_height_px
   TrackMonitorState monitor;
 };
 
@@ -137,9 +138,10 @@ class TrackingSession {
         absl::FailedPreconditionError("not prepared");
     int64_t decode_us = 0, evidence_us = 0;
   };
-  // The evidence depends only on the bytes and the box searched near.
+  // The evidence depends only on the bytes, the box searched near and the
+  // person's height.
   PreparedFrame Prepare(const JpegDecoder& decoder, std::string_view jpeg,
-                        const cv::Rect& near) const;
+                        const cv::Rect& near, int person_height_px) const;
   absl::StatusOr<FrameResult> Track(int64_t frame_index, ImageEvidence evidence,
                                     const PreparedFrame& costs,
                                     int64_t start_ns);
@@ -164,6 +166,7 @@ class TrackingSession {
   JpegDecoder side_decoder_;
   std::string lookahead_jpeg_;
   cv::Rect lookahead_near_;
+  int lookahead_person_height_px_ = 0;
   std::optional<PreparedFrame> lookahead_;
   SideTask side_;  // last: its thread stops before the members it reads go
 };

@@ -144,6 +144,92 @@ TEST(BackgroundModelTest, ASolidObjectLargerThanThePersonIsNotThePerson) {
   EXPECT_FALSE(BackgroundModel::Create(off, learn).ok());
 }
 
+// A board passing in front of the person and touching them makes one
+// component with them, which the box-fill test lets through (the person's
+// part keeps its fill under 0.8). Given the person's height, the board's
+// solid part is cut away and the person's part is the silhouette; without
+// it, the union is.
+TEST(BackgroundModelTest, ASolidObjectTouchingThePersonIsCutAway) {
+  std::vector<cv::Mat> background;
+  std::optional<VideoReader> video;
+  OpenWalkingC1(&background, &video);
+  cv::Mat frame;
+  ASSERT_TRUE(video->Read(&frame));
+  std::vector<cv::Mat> learn(background.begin(), background.begin() + 20);
+  const auto model = *BackgroundModel::Create({}, learn);
+  const auto person = model->Extract(frame);
+  ASSERT_TRUE(person.ok() && person->area > 0);
+  const cv::Rect& p = person->bounds;
+  // A board as tall as the frame allows and 0.6 of the person's height wide,
+  // overlapping the person's roomier side by a fifth of their box.
+  const bool left = p.x > 640 - p.br().x;
+  const int w = static_cast<int>(0.6 * p.height);
+  const int overlap = p.width / 5;
+  const int x = left ? p.x + overlap - w : p.br().x - overlap;
+  const cv::Rect board = cv::Rect(x, 20, w, 440) & cv::Rect(0, 0, 640, 480);
+  ASSERT_GT(board.width, p.height / 2);
+  cv::rectangle(frame, board, cv::Scalar(150, 110, 70), cv::FILLED);
+  const auto joined = model->Extract(frame);
+  ASSERT_TRUE(joined.ok());
+  EXPECT_EQ(joined->bounds, joined->bounds | board) << "the union is chosen";
+  const auto cut = model->Extract(frame, {}, p.height);
+  ASSERT_TRUE(cut.ok());
+  ASSERT_GT(cut->area, 0);
+  EXPECT_EQ(cut->bounds & board, cv::Rect()) << "no pixel of the board left";
+  EXPECT_GT(cut->area, person->area / 2) << "most of the person kept";
+  EXPECT_EQ(cut->bounds & p, cut->bounds) << "inside the person's own box";
+  // The board alone (the person hidden behind it) is no person.
+  cv::Mat hidden = frame.clone();
+  cv::rectangle(hidden, board | p, cv::Scalar(150, 110, 70), cv::FILLED);
+  const auto none = model->Extract(hidden, {}, p.height);
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none->area, 0);
+  // 0 turns the test off.
+  BackgroundModel::Options off;
+  off.max_solid_share = 0;
+  const auto off_cut = (*BackgroundModel::Create(off, learn))->Extract(
+      frame, {}, p.height);
+  ASSERT_TRUE(off_cut.ok());
+  EXPECT_EQ(off_cut->bounds, joined->bounds);
+  off.max_solid_share = -0.1;
+  EXPECT_FALSE(BackgroundModel::Create(off, learn).ok());
+}
+
+// No body part is as wide as 0.4 of the person's height: on the walk, the
+// test never changes a silhouette, so the standard suite's answers are those
+// without it. The evidence carries the height from frame to frame.
+TEST(EvidenceTest, TheSolidObjectTestLeavesAWalkerAlone) {
+  std::vector<cv::Mat> background;
+  std::optional<VideoReader> video;
+  ASSERT_NO_FATAL_FAILURE(OpenWalkingC1(&background, &video));
+  const auto extractor = *EvidenceExtractor::Create({}, background);
+  cv::Mat frame;
+  cv::Rect near;
+  int height = 0, frames = 0;
+  for (int f = 0; f < 120 && video->Read(&frame); ++f) {
+    const auto with = extractor->Extract(frame, near, height);
+    const auto without = extractor->Extract(frame, near);
+    ASSERT_TRUE(with.ok() && without.ok());
+    ASSERT_EQ(with->bounds, without->bounds) << "frame " << f;
+    ASSERT_EQ(cv::countNonZero(with->silhouette != without->silhouette), 0);
+    if (with->has_person) {
+      EXPECT_EQ(with->person_height_px,
+                std::max(with->bounds.height,
+                         static_cast<int>(
+                             EvidenceExtractor::kPersonHeightShrink * height)));
+      ++frames;
+    }
+    near = with->bounds;
+    height = with->person_height_px;
+  }
+  EXPECT_GT(frames, 100);
+  // A frame without a person keeps the height.
+  const auto empty = extractor->Extract(background[0], near, height);
+  ASSERT_TRUE(empty.ok());
+  EXPECT_FALSE(empty->has_person);
+  EXPECT_EQ(empty->person_height_px, height);
+}
+
 TEST(EvidenceTest, RenderScaleImagesEqualTheWholeFrameOnes) {
   std::vector<cv::Mat> background;
   std::optional<VideoReader> video;

@@ -211,5 +211,26 @@ TEST(SnapshotFileTest, ARequestGivenApartMakesTheSameSnapshot) {
             s.SerializeAsString());
 }
 
+// The session's own state beside the filter's goes into the snapshot and
+// comes back: the silhouette box and the person's height (the solid-object
+// test's scale).
+TEST(SnapshotFileTest, TheSessionStateRoundTrips) {
+  core::SessionState state;
+  state.filter.rng.words = {1, 2, 3, 4};
+  state.filter.particles = Eigen::MatrixXd::Constant(3, 2, 0.25);
+  state.filter.weights = Eigen::VectorXd::Constant(2, 0.5);
+  state.last_silhouette = cv::Rect(10, 20, 30, 40);
+  state.person_height_px = 257;
+  state.monitor.frames_lost = 6;
+  snapshot::v1::SessionSnapshot s;
+  FillSnapshotState(state, &s);
+  absl::StatusOr<core::SessionState> back = SessionStateOf(s);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->last_silhouette, state.last_silhouette);
+  EXPECT_EQ(back->person_height_px, 257);
+  EXPECT_EQ(back->monitor.frames_lost, 6);
+  EXPECT_EQ(back->filter.particles, state.filter.particles);
+}
+
 }  // namespace
 }  // namespace posestream::server
