@@ -124,6 +124,10 @@ ABSL_FLAG(double, lost_below, 0.45,
 ABSL_FLAG(double, good_above, 0.6,
           "track: confidence at which a frame counts as good (TRACKING after "
           "8 in a row)");
+ABSL_FLAG(double, pelvis_offset_margin, 1.25,
+          "track: ICPF prunes a pose whose pelvis stands further off the "
+          "segment between its ankles than this multiple of the farthest of "
+          "the training poses (0: off)");
 ABSL_FLAG(double, ground_slack_mm, 500,
           "track: how far (mm) beyond the silhouette's foot point on the "
           "floor the pelvis may be (ICPF's ground bound)");
@@ -373,6 +377,7 @@ int RunTrackCommand() {
   o.filter.likelihood.limb_outside_share =
       absl::GetFlag(FLAGS_limb_outside_share);
   o.filter.ground_slack_mm = absl::GetFlag(FLAGS_ground_slack_mm);
+  o.filter.pelvis_offset_margin = absl::GetFlag(FLAGS_pelvis_offset_margin);
   o.filter.adaptive.enabled = absl::GetFlag(FLAGS_adaptive_particles);
   o.filter.adaptive.min_particles = absl::GetFlag(FLAGS_min_particles);
   o.filter.adaptive.epsilon = absl::GetFlag(FLAGS_kld_epsilon);

@@ -1,6 +1,7 @@
 #include "core/geometry/pose.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -66,6 +67,15 @@ Joints JointsFromState(const PoseState& s) {
   for (int k = 1; k < kNumJoints; ++k)
     j.col(k) = r * s.local.col(k - 1) + s.root;
   return j;
+}
+
+double PelvisOffsetFromFeet(const Joints& j) {
+  const Eigen::Vector2d a = j.col(kLAnkle).head<2>();
+  const Eigen::Vector2d ab = j.col(kRAnkle).head<2>() - a;
+  const Eigen::Vector2d ap = j.col(kPelvis).head<2>() - a;
+  const double length2 = ab.squaredNorm();
+  const double t = length2 > 0 ? std::clamp(ap.dot(ab) / length2, 0.0, 1.0) : 0;
+  return (ap - t * ab).norm();
 }
 
 double WrapAngle(double a) {

@@ -42,6 +42,11 @@ Joints JointsFromState(const PoseState& state);
 // Wraps an angle (rad) into (-pi, pi].
 double WrapAngle(double radians);
 
+// How far (mm, on the floor: x and y of world mm) the pelvis stands off the
+// segment between the two ankles. A walker's stays within about 10 cm of it
+// (the pelvis is over the stance foot or between the feet).
+double PelvisOffsetFromFeet(const Joints& world_joints);
+
 }  // namespace posestream::core
 
 #endif  // POSESTREAM_CORE_GEOMETRY_POSE_H_

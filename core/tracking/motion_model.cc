@@ -127,6 +127,8 @@ absl::Status MotionModel::Validate() const {
     return Bad("the travel-heading offset must be finite and its agreement "
                "in [0, 1]");
   }
+  if (!(max_pelvis_offset_mm >= 0 && max_pelvis_offset_mm <= 10000))
+    return Bad("the pelvis offset must be in 0..10000 mm");
   const JointBounds& b = joint_bounds;
   if (!(b.head_min <= b.head_max && b.foot_min <= b.foot_max) ||
       !std::isfinite(b.head_min + b.head_max + b.foot_min + b.foot_max)) {
@@ -154,6 +156,7 @@ absl::StatusOr<MotionModel> TrainMotionModel(
   std::vector<PoseState> states;
   std::vector<std::vector<int>> runs;
   std::vector<double> head_ankle;
+  double max_pelvis_offset = 0;
   for (const PoseSequence& seq : sequences) {
     for (std::size_t i = 0; i < seq.size(); ++i) {
       absl::StatusOr<PoseState> s = StateFromJoints(seq.poses[i]);
@@ -166,6 +169,7 @@ absl::StatusOr<MotionModel> TrainMotionModel(
       const Joints& j = seq.poses[i];
       head_ankle.push_back(j(2, kHead) -
                            std::min(j(2, kLAnkle), j(2, kRAnkle)));
+      max_pelvis_offset = std::max(max_pelvis_offset, PelvisOffsetFromFeet(j));
     }
   }
   if (states.size() < 10)
@@ -173,6 +177,7 @@ absl::StatusOr<MotionModel> TrainMotionModel(
         absl::StrCat("need at least 10 training poses, got ", states.size()));
 
   MotionModel m;
+  m.max_pelvis_offset_mm = max_pelvis_offset;
   const int n = static_cast<int>(states.size());
   Eigen::MatrixXd data(kLocalDims, n);
   for (int i = 0; i < n; ++i) data.col(i) = Flatten(states[i].local);
@@ -295,6 +300,7 @@ std::string SerializeMotionModel(const MotionModel& m) {
   const double travel[] = {y.travel_heading_offset,
                            y.travel_heading_agreement};
   AppendRow(&out, "travel_heading", travel, 2);
+  AppendRow(&out, "pelvis_offset", &m.max_pelvis_offset_mm, 1);
   AppendRow(&out, "sigma_g", y.sigma_g.data(), d);
   AppendRow(&out, "g_velocity", y.g_velocity.data(), d);
   std::vector<double> shape;
@@ -455,6 +461,12 @@ absl::StatusOr<MotionModel> ParseMotionModel(const std::string& text) {
       return Bad("section 'travel_heading' has the wrong number of values");
     m.dynamics.travel_heading_offset = t->second[0];
     m.dynamics.travel_heading_agreement = t->second[1];
+  }
+  // Optional too (session 11): without it the filter leaves the balance alone.
+  if (const auto t = rows.find("pelvis_offset"); t != rows.end()) {
+    if (t->second.size() != 1)
+      return Bad("section 'pelvis_offset' has the wrong number of values");
+    m.max_pelvis_offset_mm = t->second[0];
   }
   const auto& sh = rows["shape"];
   for (int p = 0; p < kNumBodyParts; ++p) {

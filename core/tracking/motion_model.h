@@ -63,6 +63,10 @@ struct MotionModel {
   JointBounds joint_bounds;
   Eigen::MatrixXd sample_g;       // d x S: training poses in the PCA space
   Eigen::Matrix2Xd sample_tilt;   // 2 x S: their (ox, oy), rad
+  // The largest PelvisOffsetFromFeet of the training poses (mm): how far a
+  // walker's pelvis may stand off their feet. 0 in models trained before it
+  // was learned, whose filters do without the test.
+  double max_pelvis_offset_mm = 0;
   double explained_variance = 0;  // fraction kept by the d components
   // How the model was trained, in words (the motion files, whether images
   // were used, repairs); empty in files written before it was recorded.

@@ -69,6 +69,8 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("pso_iterations must be in 0..20");
   if (!(ground_slack_mm >= 0 && ground_slack_mm <= 10000))
     return absl::InvalidArgumentError("ground_slack_mm must be in 0..10000");
+  if (!(pelvis_offset_margin >= 0 && pelvis_offset_margin <= 100))
+    return absl::InvalidArgumentError("pelvis_offset_margin must be in 0..100");
   if (reseed_samples < 1 || reseed_samples > 1000 || reseed_headings < 1 ||
       reseed_headings > 64) {
     return absl::InvalidArgumentError(
@@ -484,6 +486,12 @@ int ParticleFilter::AdaptiveCount() const {
   return KldSampleCount(bins.Count(), a.epsilon, a.z);
 }
 
+bool ParticleFilter::Balanced(const Joints& joints) const {
+  const double bound =
+      options_.pelvis_offset_margin * model_.max_pelvis_offset_mm;
+  return bound <= 0 || PelvisOffsetFromFeet(joints) <= bound;
+}
+
 bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
                                     const ImageEvidence& e,
                                     Joints* joints) const {
@@ -492,6 +500,7 @@ bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
   }
   *joints = JointsOf(p);
   if (options_.algorithm != Algorithm::kIcpf) return true;
+  if (!Balanced(*joints)) return false;
   if (!options_.limb_constraint && !options_.joint_constraint) return true;
   return likelihood_->PassesCriteria(*joints, e, options_.limb_constraint,
                                      options_.joint_constraint);
@@ -612,15 +621,16 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
     // The ground bound alone still holds where any particle meets it: the
     // true pose may fail criterion I (camouflage, occlusion), but it never
     // stands beyond the silhouette's foot point.
+    // Nor does it stand with its pelvis off its feet.
     int within = 0;
     for (int i = 0; i < n; ++i) {
-      alive_[i] = WithinGroundLimit(particles_.col(i));
+      joints_[i] = JointsOf(particles_.col(i));
+      alive_[i] = WithinGroundLimit(particles_.col(i)) &&
+                  (options_.algorithm != Algorithm::kIcpf ||
+                   Balanced(joints_[i]));
       within += alive_[i];
     }
     if (within == 0) std::fill(alive_.begin(), alive_.begin() + n, 1);
-    for (int i = 0; i < n; ++i) {
-      if (alive_[i]) joints_[i] = JointsOf(particles_.col(i));
-    }
   }
   Eigen::VectorXd cost =
       Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());

@@ -79,6 +79,15 @@ class ParticleFilter {
     // bottom and moves the foot point away, never nearer.
     bool ground_constraint = true;
     double ground_slack_mm = 500;
+    // A walker's pelvis stays over their feet: on the floor, within about
+    // 10 cm of the segment between the ankles (PelvisOffsetFromFeet). ICPF
+    // prunes a pose whose pelvis stands further off than this multiple of the
+    // model's max_pelvis_offset_mm, before it is projected; the fallback
+    // keeps the test. Without it the filter's estimates stood 50-90 mm off
+    // their feet at the median, 100-400 mm in their worst frames, against
+    // the truth's 30 (hard suite, tuning seed). 0 (or a model without the
+    // bound) turns it off.
+    double pelvis_offset_margin = 1.25;
     // Re-drawing from the prediction while the criteria leave fewer than
     // min_survivors_fraction * N (the paper's closing remark): with few
     // survivors the posterior collapses and the track drifts (0.1 lost C1 and
@@ -224,6 +233,8 @@ class ParticleFilter {
   // ground_limit_mm_; infinite when the foot point is unknown).
   void SetGroundLimit(const ImageEvidence& evidence);
   bool WithinGroundLimit(const Eigen::VectorXd& particle) const;
+  // max_pelvis_offset_mm holds (or is off).
+  bool Balanced(const Joints& joints) const;
   // Pose hypotheses under the silhouette, best (lowest cost) first; with
   // `prune_by_criteria`, only those whose head and feet pass criterion II are
   // rendered (a training pose in a guessed heading rarely has every limb

@@ -82,6 +82,24 @@ TEST(PoseTest, DegeneratePosesAreRefused) {
   EXPECT_FALSE(StateFromJoints(j).ok());
 }
 
+// On the floor only: the pelvis over the segment between the ankles is 0 off
+// it whatever its height; beside the segment, the distance to it; beyond an
+// end, the distance to that ankle.
+TEST(PoseTest, PelvisOffsetFromFeetIsTheFloorDistanceToTheAnkleSegment) {
+  Joints j = Joints::Zero();
+  j.col(kLAnkle) << 0, 0, 80;
+  j.col(kRAnkle) << 400, 0, 120;
+  j.col(kPelvis) << 150, 0, 950;
+  EXPECT_NEAR(PelvisOffsetFromFeet(j), 0, 1e-12);
+  j.col(kPelvis) << 150, -60, 950;
+  EXPECT_NEAR(PelvisOffsetFromFeet(j), 60, 1e-12);
+  j.col(kPelvis) << 700, 400, 950;
+  EXPECT_NEAR(PelvisOffsetFromFeet(j), 500, 1e-12);
+  j.col(kRAnkle) = j.col(kLAnkle);  // feet together: the distance to them
+  j.col(kPelvis) << 30, 40, 900;
+  EXPECT_NEAR(PelvisOffsetFromFeet(j), 50, 1e-12);
+}
+
 TEST(PoseTest, WrapAngle) {
   EXPECT_NEAR(WrapAngle(3 * std::numbers::pi), std::numbers::pi, 1e-12);
   EXPECT_NEAR(WrapAngle(-3 * std::numbers::pi / 2), std::numbers::pi / 2,

@@ -181,6 +181,31 @@ TEST(MotionModelTest, AModelWithoutTheTravelHeadingStillLoads) {
   EXPECT_NE(m.Validate().message().find("agreement"), std::string::npos);
 }
 
+// The balance bound is the training poses' largest pelvis offset, kept in the
+// file; a file without it (trained before session 11) loads with 0, which
+// turns the filter's test off.
+TEST(MotionModelTest, LearnsHowFarThePelvisStandsOffTheFeet) {
+  const PoseSequence motion = KnownMotion(300, 1.0, 0.01, 0.001, 7);
+  const MotionModel m = *TrainMotionModel({motion});
+  double largest = 0;
+  for (const Joints& j : motion.poses)
+    largest = std::max(largest, PelvisOffsetFromFeet(j));
+  EXPECT_GT(largest, 0);
+  EXPECT_EQ(m.max_pelvis_offset_mm, largest);
+  std::string text = SerializeMotionModel(m);
+  EXPECT_EQ(ParseMotionModel(text)->max_pelvis_offset_mm, largest);
+  text.erase(text.rfind("checksum "));
+  const std::size_t line = text.find("pelvis_offset ");
+  ASSERT_NE(line, std::string::npos);
+  text.erase(line, text.find('\n', line) + 1 - line);
+  absl::StatusOr<MotionModel> old = ParseMotionModel(WithChecksum(text));
+  ASSERT_TRUE(old.ok()) << old.status();
+  EXPECT_EQ(old->max_pelvis_offset_mm, 0);
+  MotionModel bad = m;
+  bad.max_pelvis_offset_mm = -1;
+  EXPECT_NE(bad.Validate().message().find("pelvis offset"), std::string::npos);
+}
+
 TEST(MotionModelTest, RefusesTooLittleData) {
   PoseSequence tiny = KnownMotion(5, 1.0, 0.01, 0.001, 8);
   EXPECT_FALSE(TrainMotionModel({tiny}).ok());

@@ -87,6 +87,7 @@ TEST(ParticleFilterTest, CondensationIsIcpfWithoutTheCriteria) {
   ParticleFilter::Options icpf;
   icpf.num_particles = 100;
   icpf.limb_constraint = icpf.joint_constraint = false;
+  icpf.pelvis_offset_margin = 0;  // the balance test too
   ParticleFilter::Options condensation = icpf;
   condensation.algorithm = Algorithm::kCondensation;
   const auto a = RunFilter(icpf, 10), b = RunFilter(condensation, 10);
@@ -227,6 +228,33 @@ TEST(ParticleFilterTest, GroundBoundPrunesPositionsBehindTheFootPoint) {
   };
   EXPECT_EQ(pruned(false), 0);
   EXPECT_EQ(pruned(true), 100);
+}
+
+// A pose whose pelvis stands 600 mm off its feet (the legs moved, the body
+// left where it was) is pruned by the balance test alone; the true pose is
+// not. With the margin at 0 neither is.
+TEST(ParticleFilterTest, BalancePrunesAPelvisOffItsFeet) {
+  const Fixture& d = Data();
+  const ImageEvidence e = *d.extractor->Extract(d.frames[0]);
+  ASSERT_GT(d.model.max_pelvis_offset_mm, 0);
+  auto pruned = [&](double margin, bool off_feet) {
+    ParticleFilter::Options o;
+    o.num_particles = 100;
+    o.max_extra_rounds = 0;
+    o.pelvis_offset_margin = margin;
+    o.limb_constraint = o.joint_constraint = o.ground_constraint = false;
+    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+    Joints pose = d.truth.poses[0];
+    if (off_feet) {
+      for (const int j : {kLHip, kLKnee, kLAnkle, kRHip, kRKnee, kRAnkle})
+        pose(0, j) += 600;
+    }
+    EXPECT_TRUE(filter->InitFromJoints(pose).ok());
+    return filter->Step(e, 0).particles_pruned;
+  };
+  EXPECT_EQ(pruned(1.25, false), 0);
+  EXPECT_EQ(pruned(1.25, true), 100);
+  EXPECT_EQ(pruned(0, true), 0);
 }
 
 // KLD-sampling: on a track started at the true pose the posterior is tight,
