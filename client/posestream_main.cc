@@ -154,6 +154,9 @@ ABSL_FLAG(double, kld_g_bin_fraction,
           posestream::core::ParticleFilter::Options().adaptive.g_bin_fraction,
           "track: KLD-sampling's bin on each PCA coefficient, as a fraction of "
           "its bound (0: not binned)");
+ABSL_FLAG(double, fallback_below, 0.05,
+          "track: ICPF weighs a frame without criteria I and II when fewer "
+          "than this share of the particles pass them");
 ABSL_FLAG(int, max_extra_rounds, 8,
           "track: at most this many ICPF re-draw rounds per frame");
 // replay / load
@@ -371,6 +374,7 @@ int RunTrackCommand() {
       absl::GetFlag(FLAGS_heading_travel_dead_zone_deg);
   o.filter.min_survivors_fraction = absl::GetFlag(FLAGS_min_survivors);
   o.filter.max_extra_rounds = absl::GetFlag(FLAGS_max_extra_rounds);
+  o.filter.fallback_below_fraction = absl::GetFlag(FLAGS_fallback_below);
   o.filter.threads = absl::GetFlag(FLAGS_threads);
   o.filter.likelihood.a = absl::GetFlag(FLAGS_likelihood_a);
   o.filter.likelihood.b = absl::GetFlag(FLAGS_likelihood_b);

@@ -49,6 +49,9 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError(
         "min_survivors_fraction must be in [0, 1]");
   }
+  if (!(fallback_below_fraction >= 0 && fallback_below_fraction <= 1))
+    return absl::InvalidArgumentError(
+        "fallback_below_fraction must be in [0, 1]");
   if (max_extra_rounds < 0 || max_extra_rounds > 50)
     return absl::InvalidArgumentError("max_extra_rounds must be in 0..50");
   if (!(diffusion_scale > 0 && diffusion_scale <= 100))
@@ -616,7 +619,9 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
     pruned.resize(still_pruned);
     est.particles_pruned += static_cast<int>(still_pruned);
   }
-  if (survivors == 0) {  // never let the criteria kill the track
+  const int enough = std::max(
+      1, static_cast<int>(std::ceil(options_.fallback_below_fraction * n)));
+  if (survivors < enough) {  // never let the criteria kill the track
     est.criteria_fallback = true;
     // The ground bound alone still holds where any particle meets it: the
     // true pose may fail criterion I (camouflage, occlusion), but it never

@@ -94,6 +94,13 @@ class ParticleFilter {
     // C2 of the tuning seed).
     double min_survivors_fraction = 0.8;
     int max_extra_rounds = 8;
+    // When fewer than this share of N pass even after the re-draws, the
+    // frame is weighed without criteria I and II, as when none pass: a
+    // posterior of a handful of particles collapses onto one of them. On the
+    // hard events 12-17 % of the frames had fewer than 50 of 500 evaluated;
+    // 0.05 recovered 23, 22 and 23 of 24 events within 30 frames on dataset
+    // seeds 1, 3 and 4 (17, 16 and 22 with 0: only when none pass).
+    double fallback_below_fraction = 0.05;
     // Multiplies every dynamics sigma. The sigmas learned from smooth motion
     // capture are the motion's own accelerations; a filter needs more spread
     // than that to correct its errors (1 lost the track on the tuning seed, 8

@@ -257,6 +257,30 @@ TEST(ParticleFilterTest, BalancePrunesAPelvisOffItsFeet) {
   EXPECT_EQ(pruned(0, true), 0);
 }
 
+// Below fallback_below_fraction of survivors the frame is weighed without
+// criteria I and II: at 1, every frame that prunes anything falls back and
+// evaluates every particle; at 0 (only when none pass) the walk never does.
+TEST(ParticleFilterTest, TooFewSurvivorsFallBackToNoCriteria) {
+  ParticleFilter::Options o;
+  o.num_particles = 100;
+  o.ground_constraint = false;  // the fallback keeps these two
+  o.pelvis_offset_margin = 0;
+  o.fallback_below_fraction = 1;
+  int fell_back = 0;
+  for (const Estimate& e : RunFilter(o, 12)) {
+    EXPECT_EQ(e.criteria_fallback, e.particles_pruned > 0);
+    if (e.criteria_fallback) {
+      EXPECT_EQ(e.particles_evaluated, 100);
+    }
+    fell_back += e.criteria_fallback;
+  }
+  EXPECT_GT(fell_back, 0);
+  o.fallback_below_fraction = 0;
+  for (const Estimate& e : RunFilter(o, 12)) EXPECT_FALSE(e.criteria_fallback);
+  o.fallback_below_fraction = 1.5;
+  EXPECT_FALSE(ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
+}
+
 // KLD-sampling: on a track started at the true pose the posterior is tight,
 // so the count falls below the maximum (not below the floor); a re-seed asks
 // for every particle again; the cap bounds it; a state of fewer particles is
