@@ -238,6 +238,7 @@ cv::Rect ComponentBox(const cv::Mat& stats, int label) {
 // a slanted edge go too. False (and `component` untouched) when no such
 // square fits, which is every frame without an occluder touching the person.
 bool CutSolidParts(cv::Mat& component, int side, int seam) {
+  if (component.cols < side || component.rows < side) return false;
   cv::Mat core;
   const cv::Mat square =
       cv::getStructuringElement(cv::MORPH_RECT, {side, side});
