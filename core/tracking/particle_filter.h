@@ -41,8 +41,10 @@ struct Estimate {
   int particles_evaluated = 0;  // bottom-layer evaluations
   int particles_pruned = 0;     // rejected by the criteria
   int extra_rounds = 0;         // re-draws because too few survived
-  bool criteria_fallback =
-      false;  // no candidate survived: the criteria were skipped this frame
+  // Too few candidates survived (ParticleFilter::Options::
+  // fallback_below_fraction): criteria
+  // I and II were skipped this frame.
+  bool criteria_fallback = false;
   int particles_reseeded = 0;  // replaced by silhouette-driven hypotheses
   int particles_used = 0;      // this step's particle count (adaptive)
 };

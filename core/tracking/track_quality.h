@@ -22,8 +22,8 @@ struct TrackQuality {
   // In [0, 1]: sqrt(model_on_silhouette * silhouette_covered) of the
   // estimate's rendered body, times its head-and-foot agreement with the
   // silhouette's box, times its depth's agreement with the silhouette's foot
-  // point, halved when the criteria found no candidate; 0 when the frame has
-  // no silhouette.
+  // point, halved when the criteria fell back (too few candidates passed);
+  // 0 when the frame has no silhouette.
   double confidence = 0;
   TrackState state = TrackState::kTracking;
   bool reacquired = false;  // this frame ended a loss (REACQUIRING -> TRACKING)
@@ -56,7 +56,7 @@ class TrackMonitor {
   // `model_on_silhouette` and `silhouette_covered` as in LikelihoodTerms, of
   // the frame's estimate, `head_foot_agreement` as
   // Likelihood::HeadAndFootAgreement; `has_person`: the frame has a
-  // silhouette; `criteria_fallback`: no candidate passed the criteria;
+  // silhouette; `criteria_fallback`: too few candidates passed the criteria;
   // `depth_agreement` as Likelihood::FootPointAgreement.
   TrackQuality Update(bool has_person, double model_on_silhouette,
                       double silhouette_covered, double head_foot_agreement,
