@@ -42,8 +42,7 @@ struct Estimate {
   int particles_pruned = 0;     // rejected by the criteria
   int extra_rounds = 0;         // re-draws because too few survived
   // Too few candidates survived (ParticleFilter::Options::
-  // fallback_below_fraction): criteria
-  // I and II were skipped this frame.
+  // fallback_below_fraction): criteria I and II were skipped this frame.
   bool criteria_fallback = false;
   int particles_reseeded = 0;  // replaced by silhouette-driven hypotheses
   int particles_used = 0;      // this step's particle count (adaptive)
