@@ -98,6 +98,13 @@ absl::StatusOr<std::map<std::string, core::MotionModel>> LoadModelDirectory(
           "older version, or an activity without travel): its headings follow "
           "the paper's random walk; retraining adds it"));
     }
+    if (m->max_pelvis_offset_mm <= 0) {
+      LogLine(absl::StrCat(
+          "note: model ", e.path().stem().string(),
+          " does not say how far its walker's pelvis stands off their feet "
+          "(trained by an older version): ICPF does without that test; "
+          "retraining adds it"));
+    }
     models[e.path().stem().string()] = std::move(*m);
   }
   return models;
