@@ -124,6 +124,9 @@ ABSL_FLAG(double, lost_below, 0.45,
 ABSL_FLAG(double, good_above, 0.6,
           "track: confidence at which a frame counts as good (TRACKING after "
           "8 in a row)");
+ABSL_FLAG(int, frames_to_trust, 8,
+          "track: good frames in a row that end a loss (REACQUIRING -> "
+          "TRACKING)");
 ABSL_FLAG(double, pelvis_offset_margin, 1.25,
           "track: ICPF prunes a pose whose pelvis stands further off the "
           "segment between its ankles than this multiple of the farthest of "
@@ -393,6 +396,7 @@ int RunTrackCommand() {
   o.smoothing_method = absl::GetFlag(FLAGS_smoothing_method);
   o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);
   o.monitor.good_above = absl::GetFlag(FLAGS_good_above);
+  o.monitor.frames_to_trust = absl::GetFlag(FLAGS_frames_to_trust);
   o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);
   o.evidence.background.max_solid_share = absl::GetFlag(FLAGS_max_solid_share);
   if (absl::Status s = posestream::client::RunTrack(o); !s.ok()) return Fail(s);
