@@ -111,15 +111,21 @@ void OpenWalkingC1(std::vector<cv::Mat>* background,
   video->emplace(std::move(*reader));
 }
 
+// The walk's first frame and 20 background frames to learn from.
+void FirstFrameAndBackground(cv::Mat* frame, std::vector<cv::Mat>* learn) {
+  std::vector<cv::Mat> background;
+  std::optional<VideoReader> video;
+  ASSERT_NO_FATAL_FAILURE(OpenWalkingC1(&background, &video));
+  ASSERT_TRUE(video->Read(frame));
+  learn->assign(background.begin(), background.begin() + 20);
+}
+
 // A solid board larger than the person, apart from them, is not taken for
 // the person; with the test off (max_box_fill 1) the largest component wins.
 TEST(BackgroundModelTest, ASolidObjectLargerThanThePersonIsNotThePerson) {
-  std::vector<cv::Mat> background;
-  std::optional<VideoReader> video;
-  OpenWalkingC1(&background, &video);
   cv::Mat frame;
-  ASSERT_TRUE(video->Read(&frame));
-  std::vector<cv::Mat> learn(background.begin(), background.begin() + 20);
+  std::vector<cv::Mat> learn;
+  ASSERT_NO_FATAL_FAILURE(FirstFrameAndBackground(&frame, &learn));
   const auto person = (*BackgroundModel::Create({}, learn))->Extract(frame);
   ASSERT_TRUE(person.ok() && person->area > 0);
   // A board larger than the person's box, on the roomier side of the frame,
@@ -150,12 +156,9 @@ TEST(BackgroundModelTest, ASolidObjectLargerThanThePersonIsNotThePerson) {
 // solid part is cut away and the person's part is the silhouette; without
 // it, the union is.
 TEST(BackgroundModelTest, ASolidObjectTouchingThePersonIsCutAway) {
-  std::vector<cv::Mat> background;
-  std::optional<VideoReader> video;
-  OpenWalkingC1(&background, &video);
   cv::Mat frame;
-  ASSERT_TRUE(video->Read(&frame));
-  std::vector<cv::Mat> learn(background.begin(), background.begin() + 20);
+  std::vector<cv::Mat> learn;
+  ASSERT_NO_FATAL_FAILURE(FirstFrameAndBackground(&frame, &learn));
   const auto model = *BackgroundModel::Create({}, learn);
   const auto person = model->Extract(frame);
   ASSERT_TRUE(person.ok() && person->area > 0);

@@ -166,14 +166,21 @@ std::string WithChecksum(const std::string& body) {
   return body + absl::StrFormat("checksum %016x\n", h);
 }
 
-TEST(MotionModelTest, AModelWithoutTheTravelHeadingStillLoads) {
-  MotionModel m = *TrainMotionModel({KnownMotion(300, 1.0, 0.01, 0.001, 7)});
+// The model's file without the line of one section, as a version before that
+// section would have written it; "" if there is no such line.
+std::string WithoutSection(const MotionModel& m, const std::string& section) {
   std::string text = SerializeMotionModel(m);
   text.erase(text.rfind("checksum "));
-  const std::size_t line = text.find("travel_heading ");
-  ASSERT_NE(line, std::string::npos);
+  const std::size_t line = text.find(section + " ");
+  if (line == std::string::npos) return "";
   text.erase(line, text.find('\n', line) + 1 - line);
-  absl::StatusOr<MotionModel> old = ParseMotionModel(WithChecksum(text));
+  return WithChecksum(text);
+}
+
+TEST(MotionModelTest, AModelWithoutTheTravelHeadingStillLoads) {
+  MotionModel m = *TrainMotionModel({KnownMotion(300, 1.0, 0.01, 0.001, 7)});
+  absl::StatusOr<MotionModel> old =
+      ParseMotionModel(WithoutSection(m, "travel_heading"));
   ASSERT_TRUE(old.ok()) << old.status();
   EXPECT_EQ(old->dynamics.travel_heading_agreement, 0);
 
@@ -192,13 +199,10 @@ TEST(MotionModelTest, LearnsHowFarThePelvisStandsOffTheFeet) {
     largest = std::max(largest, PelvisOffsetFromFeet(j));
   EXPECT_GT(largest, 0);
   EXPECT_EQ(m.max_pelvis_offset_mm, largest);
-  std::string text = SerializeMotionModel(m);
-  EXPECT_EQ(ParseMotionModel(text)->max_pelvis_offset_mm, largest);
-  text.erase(text.rfind("checksum "));
-  const std::size_t line = text.find("pelvis_offset ");
-  ASSERT_NE(line, std::string::npos);
-  text.erase(line, text.find('\n', line) + 1 - line);
-  absl::StatusOr<MotionModel> old = ParseMotionModel(WithChecksum(text));
+  EXPECT_EQ(ParseMotionModel(SerializeMotionModel(m))->max_pelvis_offset_mm,
+            largest);
+  absl::StatusOr<MotionModel> old =
+      ParseMotionModel(WithoutSection(m, "pelvis_offset"));
   ASSERT_TRUE(old.ok()) << old.status();
   EXPECT_EQ(old->max_pelvis_offset_mm, 0);
   MotionModel bad = m;
