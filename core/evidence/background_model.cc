@@ -290,7 +290,10 @@ absl::StatusOr<Silhouette> BackgroundModel::ExtractIn(
       const int pieces = cv::connectedComponentsWithStats(
           person, piece_labels, piece_stats, piece_centroids, 8, CV_32S);
       const int piece = ChooseComponent(piece_stats, pieces, options_);
-      if (piece > 0) {
+      // A piece shorter than half the person (a foot beside the panel) is
+      // not enough of them to place a body on.
+      if (piece > 0 && 2 * piece_stats.at<int>(piece, cv::CC_STAT_HEIGHT) >=
+                           solid_side / options_.max_solid_share) {
         const cv::Rect in_box = ComponentBox(piece_stats, piece);
         person = piece_labels(in_box) == piece;
         box = in_box + box.tl();

@@ -48,9 +48,10 @@ class BackgroundModel {
     // person's height fits is a solid object touching the person (a panel
     // passing in front): no body part is that wide (a walker's widest square,
     // the trunk, is under 0.25 of the height). It is cut away, with a seam of
-    // close_size px, and the largest piece left is the person (none: no
-    // person). Needs the person's height (Extract's person_height_px); 0 turns
-    // the test off.
+    // close_size px, and the largest piece left is the person, if it is at
+    // least half their height (else no person: a foot beside the panel is
+    // too little to place a body on). Needs the person's height (Extract's
+    // person_height_px); 0 turns the test off.
     double max_solid_share = 0.4;
     // With a previous silhouette's box, only that box grown by this margin
     // (px) is searched; the whole frame is searched when the person is not

@@ -181,15 +181,27 @@ TEST(BackgroundModelTest, ASolidObjectTouchingThePersonIsCutAway) {
   EXPECT_EQ(cut->bounds & board, cv::Rect()) << "no pixel of the board left";
   EXPECT_GT(cut->area, person->area / 2) << "most of the person kept";
   EXPECT_EQ(cut->bounds & p, cut->bounds) << "inside the person's own box";
-  // The board alone (the person hidden behind it) is no person.
+  // The board alone (the person hidden behind it) is no person, and neither
+  // is what shows below it when it hides their upper 70 %: a piece shorter
+  // than half the person.
   cv::Mat hidden = frame.clone();
   cv::rectangle(hidden, board | p, cv::Scalar(150, 110, 70), cv::FILLED);
   const auto none = model->Extract(hidden, {}, p.height);
   ASSERT_TRUE(none.ok());
   EXPECT_EQ(none->area, 0);
-  // 0 turns the test off.
+  cv::Mat legs = frame.clone();
+  const cv::Rect upper = (board | p) & cv::Rect(0, 0, 640, p.y + 7 * p.height / 10);
+  cv::rectangle(legs, upper, cv::Scalar(150, 110, 70), cv::FILLED);
+  const auto feet = model->Extract(legs, {}, p.height);
+  ASSERT_TRUE(feet.ok());
+  EXPECT_EQ(feet->area, 0);
   BackgroundModel::Options off;
   off.max_solid_share = 0;
+  const auto union_of_both =
+      (*BackgroundModel::Create(off, learn))->Extract(legs, {}, p.height);
+  ASSERT_TRUE(union_of_both.ok());
+  EXPECT_GT(union_of_both->area, 0) << "without the cut, board and legs";
+  // 0 turns the test off.
   const auto off_cut = (*BackgroundModel::Create(off, learn))->Extract(
       frame, {}, p.height);
   ASSERT_TRUE(off_cut.ok());
