@@ -626,13 +626,13 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
     // The ground bound alone still holds where any particle meets it: the
     // true pose may fail criterion I (camouflage, occlusion), but it never
     // stands beyond the silhouette's foot point.
-    // Nor does it stand with its pelvis off its feet.
+    // Nor does it stand with its pelvis off its feet. (Only ICPF prunes, so
+    // only ICPF falls back.)
     int within = 0;
     for (int i = 0; i < n; ++i) {
       joints_[i] = JointsOf(particles_.col(i));
-      alive_[i] = WithinGroundLimit(particles_.col(i)) &&
-                  (options_.algorithm != Algorithm::kIcpf ||
-                   Balanced(joints_[i]));
+      alive_[i] =
+          WithinGroundLimit(particles_.col(i)) && Balanced(joints_[i]);
       within += alive_[i];
     }
     if (within == 0) std::fill(alive_.begin(), alive_.begin() + n, 1);
