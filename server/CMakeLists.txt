@@ -1,6 +1,7 @@
 # The tracking service: sessions, limits, the gRPC service, and posestream-server.
 add_library(posestream_server_lib
   answer_history.cc
+  delayed_calls.cc
   directory_snapshot_store.cc
   identity_rate_quota.cc
   limit_refusal.cc

@@ -1,5 +1,7 @@
 #include "server/pose_tracker_service.h"
 
+#include <algorithm>
+#include <cmath>
 #include <deque>
 #include <optional>
 #include <vector>
@@ -113,7 +115,8 @@ class TrackReactor final
   // what it has and then finishes by itself (it sees the drain).
   bool ClaimForDrain() {
     std::lock_guard<std::mutex> lock(mu_);
-    if (finished_ || acting_ > 0 || working_ || writing_ || !outbox_.empty())
+    if (finished_ || acting_ > 0 || working_ || writing_ || read_paused_ ||
+        !outbox_.empty())
       return false;
     finished_ = true;
     return true;
@@ -143,6 +146,8 @@ class TrackReactor final
         inbox_.push_back(std::move(incoming_));
         arrivals_.push_back(arrival);
         incoming_.Clear();
+        refused_in_a_row_ = arrival.admitted ? 0 : refused_in_a_row_ + 1;
+        PauseReading(service_->ReadPauseAfter(refused_in_a_row_));
       } else {
         client_done_ = true;  // the client half-closed or went away
       }
@@ -192,6 +197,22 @@ class TrackReactor final
     bool read = false, work = false, write = false;
   };
 
+  // Under mu_: no read starts for `pause` (0: none). The stream cannot
+  // finish meanwhile, so the reactor outlives the callback.
+  void PauseReading(std::chrono::milliseconds pause) {
+    if (pause.count() <= 0) return;
+    read_paused_ = true;
+    service_->delayed_.At(std::chrono::steady_clock::now() + pause, [this] {
+      Actions next;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        read_paused_ = false;
+        next = Plan();
+      }
+      Act(next);
+    });
+  }
+
   // Under mu_: starts whatever can go on now. The caller must then Act, which
   // also finishes the stream when that is due.
   Actions Plan() {
@@ -208,7 +229,8 @@ class TrackReactor final
       working_ = true;
       a.work = true;
     }
-    if (!reading_ && !client_done_ && !stopping && inbox_.size() < kInbox) {
+    if (!reading_ && !read_paused_ && !client_done_ && !stopping &&
+        inbox_.size() < kInbox) {
       reading_ = true;
       a.read = true;
     }
@@ -220,7 +242,8 @@ class TrackReactor final
   // its end first (OnDone deletes the reactor); a read or write still on the
   // wire does not matter, as OnDone waits for its reaction.
   std::optional<grpc::Status> FinishDue() {
-    if (finished_ || acting_ > 0 || working_) return std::nullopt;
+    if (finished_ || acting_ > 0 || working_ || read_paused_)
+      return std::nullopt;
     std::optional<grpc::Status> status;
     const bool answered = !writing_ && outbox_.empty();
     if (end_) {
@@ -368,6 +391,10 @@ class TrackReactor final
   std::mutex mu_;
   bool reading_ = false, working_ = false, writing_ = false;
   bool client_done_ = false, finished_ = false;
+  // The identity's quota refused the last refused_in_a_row_ frames read; the
+  // next read waits until a DelayedCalls callback clears read_paused_.
+  bool read_paused_ = false;
+  int refused_in_a_row_ = 0;
   int acting_ = 0;  // threads between a Plan and the end of its Act
   std::optional<grpc::Status> end_;  // a failure that ends the stream
   int64_t last_index_ = -1;          // of the last frame answered, for the log
@@ -396,7 +423,7 @@ PoseTrackerService::PoseTrackerService(
     SessionManager* sessions, WorkerPool* workers, WorkerPool* creators,
     int max_pending_creates, ServerMetrics* metrics,
     const TokenAuthenticator* authenticator, IdentityRateQuota* frame_quota,
-    IdentityRateQuota* create_quota)
+    IdentityRateQuota* create_quota, std::chrono::milliseconds quota_pause)
     : sessions_(sessions),
       workers_(workers),
       creators_(creators),
@@ -404,7 +431,46 @@ PoseTrackerService::PoseTrackerService(
       metrics_(metrics),
       authenticator_(authenticator),
       frame_quota_(frame_quota),
-      create_quota_(create_quota) {}
+      create_quota_(create_quota),
+      quota_pause_(quota_pause) {}
+
+std::chrono::milliseconds PoseTrackerService::ReadPauseAfter(
+    int streak) const {
+  if (streak <= 0 || quota_pause_.count() <= 0 || frame_quota_ == nullptr ||
+      frame_quota_->options().per_second <= 0)
+    return std::chrono::milliseconds(0);
+  // One frame interval of the quota, doubled for every further refusal.
+  const double interval_ms = 1000 / frame_quota_->options().per_second;
+  const double pause_ms = interval_ms * std::pow(2.0, std::min(streak - 1, 30));
+  return std::chrono::milliseconds(static_cast<int64_t>(std::ceil(
+      std::min(pause_ms, static_cast<double>(quota_pause_.count())))));
+}
+
+grpc::ServerUnaryReactor* PoseTrackerService::RefuseCreation(
+    grpc::CallbackServerContext* ctx, const std::string& identity,
+    const grpc::Status& status) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    int& paused = paused_refusals_[identity];
+    if (quota_pause_.count() <= 0 || draining_ ||
+        paused >= kMaxPausedRefusals) {
+      if (paused == 0) paused_refusals_.erase(identity);
+      return FinishUnary(ctx, status);
+    }
+    ++paused;
+  }
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  delayed_.At(std::chrono::steady_clock::now() + quota_pause_,
+              [this, reactor, identity, status] {
+                {
+                  std::lock_guard<std::mutex> lock(mu_);
+                  if (--paused_refusals_[identity] == 0)
+                    paused_refusals_.erase(identity);
+                }
+                reactor->Finish(status);
+              });
+  return reactor;
+}
 
 bool PoseTrackerService::AdmitFrame(const std::string& identity) {
   return frame_quota_ == nullptr ||
@@ -444,8 +510,8 @@ grpc::ServerUnaryReactor* PoseTrackerService::CreateSession(
   if (create_quota_ != nullptr &&
       !create_quota_->TryTake(*who, IdentityRateQuota::Clock::now())) {
     metrics_->RecordLimitRefusal("max_creates_per_second_per_identity");
-    return FinishUnary(
-        ctx,
+    return RefuseCreation(
+        ctx, *who,
         grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                      absl::StrCat("identity '", *who, "' is over its quota of ",
                                   create_quota_->options().per_second,
@@ -555,6 +621,7 @@ grpc::ServerUnaryReactor* PoseTrackerService::ListMotionModels(
 
 void PoseTrackerService::BeginDrain() {
   draining_ = true;
+  delayed_.Flush();  // paused refusals are answered, paused streams end
   std::vector<TrackReactor*> waiting;
   {
     std::lock_guard<std::mutex> lock(mu_);

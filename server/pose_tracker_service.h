@@ -4,11 +4,15 @@
 #include <grpcpp/grpcpp.h>
 
 #include <atomic>
+#include <chrono>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
+#include <string>
 
 #include "posestream/v1/tracker.grpc.pb.h"
+#include "server/delayed_calls.h"
 #include "server/identity_rate_quota.h"
 #include "server/server_metrics.h"
 #include "server/session_manager.h"
@@ -35,13 +39,19 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   // identity's frames per second; frames over it are refused. `create_quota`
   // (may be null: none) bounds each identity's CreateSession calls per
   // second; calls over it are refused with RESOURCE_EXHAUSTED before they
-  // queue for the creation thread.
+  // queue for the creation thread. `quota_pause` (0: none) slows down an
+  // identity over a quota: its refused CreateSession calls are answered that
+  // long after they came (at most kMaxPausedRefusals per identity at a time;
+  // more are answered at once), and a stream whose frame was refused reads
+  // its next one after a pause that starts at one frame interval of the quota
+  // and doubles with every refusal in a row, up to `quota_pause`.
   PoseTrackerService(SessionManager* sessions, WorkerPool* workers,
                      WorkerPool* creators, int max_pending_creates,
                      ServerMetrics* metrics,
                      const TokenAuthenticator* authenticator = nullptr,
                      IdentityRateQuota* frame_quota = nullptr,
-                     IdentityRateQuota* create_quota = nullptr);
+                     IdentityRateQuota* create_quota = nullptr,
+                     std::chrono::milliseconds quota_pause = {});
   ~PoseTrackerService() override;
 
   grpc::ServerUnaryReactor* CreateSession(
@@ -67,6 +77,11 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   int open_streams() const;
   int pending_creates() const { return pending_creates_; }
 
+  // Refused CreateSession calls of one identity that may wait out their pause
+  // at once: each holds its request (up to --max_message_bytes) until it is
+  // answered.
+  static constexpr int kMaxPausedRefusals = 4;
+
  private:
   friend class TrackReactor;
   void Register(TrackReactor* r);
@@ -78,6 +93,15 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
 
   // Takes one frame of `identity`'s quota; false when it is over it.
   bool AdmitFrame(const std::string& identity);
+  // How long a stream waits before its next read after `streak` frames in a
+  // row were refused by the quota (0: at once).
+  std::chrono::milliseconds ReadPauseAfter(int streak) const;
+
+  // Answers a CreateSession refused by the quota, after the pause when
+  // `identity` has a place for one more paused refusal, else at once.
+  grpc::ServerUnaryReactor* RefuseCreation(grpc::CallbackServerContext* ctx,
+                                           const std::string& identity,
+                                           const grpc::Status& status);
 
   // The body of CreateSession, run on the creators' pool.
   grpc::Status CreateNow(const v1::CreateSessionRequest& request,
@@ -94,8 +118,12 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   IdentityRateQuota* create_quota_;
   std::atomic<bool> draining_{false};
   std::atomic<int> frames_in_work_{0};  // frames being processed now
+  const std::chrono::milliseconds quota_pause_;
   mutable std::mutex mu_;
   std::set<TrackReactor*> streams_;
+  std::map<std::string, int> paused_refusals_;  // by identity, under mu_
+  // Last, so that it runs what waits before anything it calls into goes.
+  DelayedCalls delayed_;
 };
 
 }  // namespace posestream::server

@@ -136,6 +136,8 @@ absl::Status TrackerServer::Options::Validate() const {
       (http2_stream_window_kb < 64 || http2_stream_window_kb > 65536))
     return absl::InvalidArgumentError(
         "http2_stream_window_kb must be 0 or in 64..65536");
+  if (quota_pause.count() < 0 || quota_pause.count() > 60000)
+    return absl::InvalidArgumentError("quota_pause must be in 0..60000 ms");
   if (absl::Status s = frame_quota.Validate(); !s.ok()) return s;
   if (absl::Status s = create_quota.Validate(); !s.ok()) return s;
   return sessions.Validate();
@@ -183,7 +185,7 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
   t->service_ = std::make_unique<PoseTrackerService>(
       t->sessions_.get(), t->workers_.get(), t->creators_.get(),
       options.max_pending_creates, t->metrics_.get(), t->authenticator_.get(),
-      t->frame_quota_.get(), t->create_quota_.get());
+      t->frame_quota_.get(), t->create_quota_.get(), options.quota_pause);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

@@ -54,6 +54,15 @@ class TrackerServer {
     // waiting. The burst lets a client start its --max_sessions_per_identity
     // (8) sessions at once.
     IdentityRateQuota::Options create_quota{.per_second = 2, .burst = 8};
+    // An identity over a quota is slowed down, not only refused: a refused
+    // CreateSession is answered this long after it came, and a stream whose
+    // frame was refused reads its next frame after a pause that starts at one
+    // frame interval of the quota and doubles with each refusal in a row, up
+    // to this (PoseTrackerService). A client that retries at once then sends
+    // one request per pause, and flow control holds back the rest: in the
+    // hostile soak two churners' refused requests were about 420 MB/s on
+    // loopback. 0: refusals are answered and streams read on at once.
+    std::chrono::milliseconds quota_pause{1000};
     int max_message_bytes = 8 << 20;  // gRPC receive limit per message
     // Each Track stream's HTTP/2 receive window (KiB): what a client may send
     // ahead of what the service has read. gRPC's BDP probing otherwise grows it

@@ -3,6 +3,7 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include "client/connection.h"
 #include "client/health_check.h"
 #include "core/support/text_file.h"
+#include "server/pose_tracker_service.h"
 #include "server/token_authenticator.h"
 #include "server/tracker_server.h"
 #include "tests/server/service_test_data.h"
@@ -253,6 +255,9 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnother) {
   o.sessions.max_sessions_per_identity = 2;
   o.frame_quota.per_second = 2;
   o.frame_quota.burst = 10;
+  // Refusals answered at once: this test counts them (the pause has its own,
+  // AnIdentityOverItsFrameQuotaIsSlowedDown).
+  o.quota_pause = std::chrono::milliseconds(0);
   Start(o);
   auto alice = Connect(Token("alice.token"));
   auto bob = Connect(Token("bob.token"));
@@ -411,6 +416,128 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnothersCreations) {
       << metrics;
   EXPECT_EQ(metrics.find("limit=\"max_pending_creates\""), std::string::npos)
       << metrics;
+}
+
+// An identity over its frame quota is slowed down, not only refused: after a
+// refused frame its stream reads the next one only after a pause (one frame
+// interval, doubling with each refusal in a row, up to quota_pause), so a
+// client that writes as fast as it can gets far fewer frames read, and
+// refused, than it sends; Bob, within his quota, is not held up.
+TEST_F(SecurityTest, AnIdentityOverItsFrameQuotaIsSlowedDown) {
+  constexpr auto kFor = std::chrono::seconds(2);
+  const auto flood = [&](std::chrono::milliseconds pause) {
+    TrackerServer::Options o;
+    o.auth_token_file = File("tokens");
+    o.frame_quota.per_second = 10;
+    o.frame_quota.burst = 10;
+    o.quota_pause = pause;
+    Start(o);
+    auto alice = Connect(Token("alice.token"));
+    EXPECT_TRUE(Create(*alice, "alice-1").ok());
+    grpc::ClientContext ctx;
+    alice->Prepare(&ctx, "alice-1");
+    auto rw = alice->tracker()->Track(&ctx);
+    int refused = 0, answered = 0;
+    std::thread reader([&] {
+      for (v1::PoseEstimate e; rw->Read(&e); ++answered)
+        refused += e.error().code() == grpc::StatusCode::RESOURCE_EXHAUSTED;
+    });
+    // 500 frames/s: the stream window holds far more of these small frames
+    // than that, so writing never blocks, whether the server reads or not.
+    const auto start = std::chrono::steady_clock::now();
+    for (int f = 0; std::chrono::steady_clock::now() < start + kFor; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg("not a JPEG");  // admitted ones cost an error each
+      if (!rw->Write(frame)) break;
+      std::this_thread::sleep_until(start + f * std::chrono::milliseconds(2));
+    }
+    ctx.TryCancel();  // what was not read by now stays unread
+    reader.join();
+    EXPECT_EQ(rw->Finish().error_code(), grpc::StatusCode::CANCELLED);
+    // Bob, within his burst, is answered as if Alice were not there.
+    auto bob = Connect(Token("bob.token"));
+    EXPECT_TRUE(Create(*bob, "bob-1").ok());
+    auto offline = Offline();
+    grpc::ClientContext bob_ctx;
+    bob_ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+    bob->Prepare(&bob_ctx, "bob-1");
+    auto bob_rw = bob->tracker()->Track(&bob_ctx);
+    for (int f = 0; f < 4; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg(TestData().frames[f]);
+      EXPECT_TRUE(bob_rw->Write(frame));
+      v1::PoseEstimate e;
+      EXPECT_TRUE(bob_rw->Read(&e));
+      ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
+    }
+    bob_rw->WritesDone();
+    EXPECT_TRUE(bob_rw->Finish().ok());
+    server_.reset();
+    std::printf("quota_pause %lld ms: %d of alice's frames answered, %d "
+                "refused in %lld s\n",
+                static_cast<long long>(pause.count()), answered, refused,
+                static_cast<long long>(kFor.count()));
+    return refused;
+  };
+  const int at_once = flood(std::chrono::milliseconds(0));
+  const int paused = flood(std::chrono::milliseconds(400));
+  // Paused: after her burst of 10, each refusal waits one frame interval
+  // (100 ms), by when a token has come, so about one refusal per frame
+  // admitted: 20 in 2 s; leave room for a slow machine.
+  EXPECT_LE(paused, 30);
+  EXPECT_GT(paused, 0);
+  EXPECT_GT(at_once, 5 * paused);
+}
+
+// A CreateSession refused by the quota is answered only after the pause
+// (nothing earlier), at most kMaxPausedRefusals of an identity's at a time
+// (the rest at once), and a draining server answers the paused ones at once.
+TEST_F(SecurityTest, RefusedCreationsWaitOutThePause) {
+  TrackerServer::Options o;
+  o.auth_token_file = File("tokens");
+  o.create_quota.per_second = 0.01;
+  o.create_quota.burst = 1;
+  o.quota_pause = std::chrono::seconds(2);
+  Start(o);
+  auto alice = Connect(Token("alice.token"));
+  ASSERT_TRUE(Create(*alice, "alice-0").ok());
+  constexpr int kCalls = PoseTrackerService::kMaxPausedRefusals + 2;
+  std::vector<double> seconds(kCalls);
+  std::vector<grpc::StatusCode> codes(kCalls);
+  std::vector<std::thread> calls;
+  for (int i = 0; i < kCalls; ++i) {
+    calls.emplace_back([&, i] {
+      const auto start = std::chrono::steady_clock::now();
+      codes[i] = Create(*alice, absl::StrCat("alice-", i + 1)).error_code();
+      seconds[i] = std::chrono::duration<double>(
+                       std::chrono::steady_clock::now() - start)
+                       .count();
+    });
+  }
+  for (std::thread& t : calls) t.join();
+  std::sort(seconds.begin(), seconds.end());
+  for (int i = 0; i < kCalls; ++i)
+    EXPECT_EQ(codes[i], grpc::StatusCode::RESOURCE_EXHAUSTED) << i;
+  // Two had no place to wait; the others waited out the 2 s.
+  EXPECT_LT(seconds[1], 2.0) << seconds[1];
+  EXPECT_GE(seconds[2], 1.99) << seconds[2];
+
+  // A paused refusal does not hold up a drain.
+  o.quota_pause = std::chrono::seconds(60);
+  Start(o);
+  alice = Connect(Token("alice.token"));
+  ASSERT_TRUE(Create(*alice, "alice-0").ok());
+  const auto start = std::chrono::steady_clock::now();
+  std::thread paused([&] {
+    EXPECT_EQ(Create(*alice, "alice-1").error_code(),
+              grpc::StatusCode::RESOURCE_EXHAUSTED);
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  server_->Shutdown(std::chrono::seconds(5));
+  paused.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30));
 }
 
 // Without tokens every caller is the one anonymous identity: the per-identity
