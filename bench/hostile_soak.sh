@@ -94,9 +94,13 @@ server_exit=0; wait "$pid" || server_exit=$?
 # session the documented steady-state ceiling (20 MB, docs/PERFORMANCE.md), and
 # per stream its receive window (--http2_stream_window_kb, 1 MiB), the message
 # being received and the frames it may hold (2 waiting and 1 being tracked),
-# each up to --max_message_bytes, over the idle server.
+# each up to --max_message_bytes, over the idle server; and the requests held
+# outside a stream, each up to --max_message_bytes: the creations waiting or
+# running (--max_pending_creates, 8) and per identity (5 here) the 2 refused
+# creations that wait out --quota_pause_ms.
 window_mb=1
-bound=$(python3 -c "print(round($idle + $max_sessions * (20 + $window_mb + 4 * $max_message / 2**20)))")
+held_requests=$((8 + 5 * 2))
+bound=$(python3 -c "print(round($idle + $max_sessions * (20 + $window_mb + 4 * $max_message / 2**20) + $held_requests * $max_message / 2**20))")
 python3 - "$work" "$idle" "$hwm" "$bound" "$alive" "$server_exit" "$frames" <<'PY'
 import csv, json, re, sys
 work, idle, hwm, bound = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])

@@ -80,7 +80,7 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   // Refused CreateSession calls of one identity that may wait out their pause
   // at once: each holds its request (up to --max_message_bytes) until it is
   // answered.
-  static constexpr int kMaxPausedRefusals = 4;
+  static constexpr int kMaxPausedRefusals = 2;
 
  private:
   friend class TrackReactor;

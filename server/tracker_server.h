@@ -61,7 +61,8 @@ class TrackerServer {
     // to this (PoseTrackerService). A client that retries at once then sends
     // one request per pause, and flow control holds back the rest: in the
     // hostile soak two churners' refused requests were about 420 MB/s on
-    // loopback. 0: refusals are answered and streams read on at once.
+    // loopback. Each waiting call holds its request (kMaxPausedRefusals per
+    // identity). 0: refusals are answered and streams read on at once.
     std::chrono::milliseconds quota_pause{1000};
     int max_message_bytes = 8 << 20;  // gRPC receive limit per message
     // Each Track stream's HTTP/2 receive window (KiB): what a client may send
