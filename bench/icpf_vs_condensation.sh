@@ -4,6 +4,7 @@
 # filter step (per_frame.csv's filter_ms: prediction, criteria and re-draws,
 # bottom layer, estimate; decode and evidence excluded) of each run.
 #   bench/icpf_vs_condensation.sh DATASET MODEL_FILE [CAMERAS] [SEEDS] [PARTICLES]
+# ICPF_FLAGS (environment): more `track` flags for the ICPF runs only.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
@@ -21,7 +22,7 @@ for cam in $cameras; do
     for alg in "${order[@]}"; do
       "$build/client/posestream" track --dataset "$dataset" --model "$model" --camera "$cam" \
         --algorithm "$alg" --particles "$particles" --seed "$seed" --threads 1 \
-        --out "$work/${cam}_${seed}_$alg" >/dev/null 2>&1
+        $([ "$alg" = icpf ] && echo "${ICPF_FLAGS:-}") --out "$work/${cam}_${seed}_$alg" >/dev/null 2>&1
     done
     order=("${order[1]}" "${order[0]}")  # the other one first next time
     for alg in icpf condensation; do

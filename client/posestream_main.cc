@@ -109,6 +109,10 @@ ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
 ABSL_FLAG(double, limb_outside_share, 0,
           "track: share of criterion I's limb points that may miss the "
           "silhouette (0: all must be inside, as in the paper)");
+ABSL_FLAG(double, min_survivors_tracking, 0.8,
+          "track: while the track is TRACKING, ICPF re-draws only "
+          "until this share of the particles passes the criteria (the lower "
+          "of this and --min_survivors)");
 ABSL_FLAG(double, reseed_fraction, 0.3,
           "track: share of the particles re-seeded from the silhouette in "
           "each frame the track is LOST (0: no re-acquisition)");
@@ -392,6 +396,7 @@ int RunTrackCommand() {
   o.filter.adaptive.heading_bin_rad = absl::GetFlag(FLAGS_kld_heading_bin_rad);
   o.filter.adaptive.g_bin_fraction = absl::GetFlag(FLAGS_kld_g_bin_fraction);
   o.reseed_fraction = absl::GetFlag(FLAGS_reseed_fraction);
+  o.min_survivors_tracking = absl::GetFlag(FLAGS_min_survivors_tracking);
   o.smoothing_lag = absl::GetFlag(FLAGS_smoothing_lag);
   o.smoothing_method = absl::GetFlag(FLAGS_smoothing_method);
   o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);

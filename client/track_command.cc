@@ -79,6 +79,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   config.filter = filter_options;
   config.evidence = o.evidence;
   config.reseed_fraction = o.reseed_fraction;
+  config.min_survivors_while_tracking = o.min_survivors_tracking;
   config.monitor = o.monitor;
   config.smoothing_lag = o.smoothing_lag;
   if (o.smoothing_method == "backward") {

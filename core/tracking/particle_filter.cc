@@ -121,6 +121,7 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
   team_ = std::make_unique<ThreadTeam>(options_.threads);
   active_threads_ = options_.threads;
   particle_cap_ = next_count_ = options_.num_particles;
+  min_survivors_fraction_ = options_.min_survivors_fraction;
   particle_rngs_.assign(options_.num_particles, Rng(0));
   joints_.resize(options_.num_particles);
   alive_.resize(options_.num_particles);
@@ -172,6 +173,10 @@ void ParticleFilter::SetActiveThreads(int threads) {
 
 void ParticleFilter::SetParticleCap(int particles) {
   particle_cap_ = std::clamp(particles, 1, options_.num_particles);
+}
+
+void ParticleFilter::SetMinSurvivorsFraction(double fraction) {
+  min_survivors_fraction_ = std::clamp(fraction, 0.0, 1.0);
 }
 
 Joints ParticleFilter::JointsOf(const Eigen::VectorXd& p) const {
@@ -583,7 +588,7 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
       static_cast<int>(std::count(alive_.begin(), alive_.begin() + n, 1));
   est.particles_pruned = n - survivors;
   const int wanted =
-      static_cast<int>(std::ceil(options_.min_survivors_fraction * n));
+      static_cast<int>(std::ceil(min_survivors_fraction_ * n));
   // Re-draws: in each round every pruned particle tries one more prediction
   // from a random parent.
   std::vector<int> pruned;  // in index order

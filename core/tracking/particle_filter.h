@@ -189,6 +189,10 @@ class ParticleFilter {
   // 1..num_particles), below which even the adaptive count stays: a server
   // sheds particles this way when it falls behind its frame budget.
   void SetParticleCap(int particles);
+  // The share of the particles the next steps re-draw for (clamped to 0..1;
+  // Options::min_survivors_fraction until set): a session asks for fewer while
+  // its track is sure (SessionConfig::min_survivors_while_tracking).
+  void SetMinSurvivorsFraction(double fraction);
   int particle_cap() const { return particle_cap_; }
   // The particle count of the current set.
   int particle_count() const { return static_cast<int>(particles_.cols()); }
@@ -283,6 +287,7 @@ class ParticleFilter {
   std::unique_ptr<ThreadTeam> team_;
   int active_threads_ = 1;
   int particle_cap_ = 0;      // at most num_particles
+  double min_survivors_fraction_ = 0;  // Options' until SetMinSurvivorsFraction
   int next_count_ = 0;        // particles of the next step (adaptive)
   uint64_t steps_taken_ = 0;  // labels the particles' random streams
   // Per-step working sets, kept so that a step allocates nothing.

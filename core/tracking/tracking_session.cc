@@ -58,6 +58,10 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
   if (absl::Status s = config.monitor.Validate(); !s.ok()) return s;
   if (!(config.reseed_fraction >= 0 && config.reseed_fraction <= 1))
     return absl::InvalidArgumentError("reseed_fraction must be in [0, 1]");
+  if (!(config.min_survivors_while_tracking >= 0 &&
+        config.min_survivors_while_tracking <= 1))
+    return absl::InvalidArgumentError(
+        "min_survivors_while_tracking must be in [0, 1]");
   FixedLagSmoother::Options smoothing;
   smoothing.lag = config.smoothing_lag;
   if (absl::Status s = smoothing.Validate(); !s.ok()) return s;
@@ -223,6 +227,12 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   r.frame_index = frame_index;
   if (monitor_.state().state == TrackState::kLost)
     filter_->RequestReseed(config_.reseed_fraction);
+  // Decided by the state before this frame, which a snapshot keeps.
+  filter_->SetMinSurvivorsFraction(
+      monitor_.state().state == TrackState::kTracking
+          ? std::min(config_.min_survivors_while_tracking,
+                     config_.filter.min_survivors_fraction)
+          : config_.filter.min_survivors_fraction);
   r.estimate = filter_->Step(evidence, steps);
   r.answer_effective_sample_size = r.estimate.effective_sample_size;
   // How well the answer explains this frame's silhouette: one more render.

@@ -35,6 +35,16 @@ struct SessionConfig {
   // The share of the particles re-seeded from the silhouette in every frame
   // the track is LOST (sensor resetting; 0 turns re-acquisition off).
   double reseed_fraction = 0.3;
+  // While the monitor answers TRACKING, ICPF re-draws only until this share
+  // of the particles passes the criteria (the lower of this and
+  // filter.min_survivors_fraction; the latter otherwise): each survivor not
+  // bought is an evaluation saved. 0.6 made the standard walk's filter step
+  // 18.9 % cheaper than CONDENSATION's (median of 6 pairs, against -1.3 %) at
+  // +0.6 mm, but recovered 2, 3 and 1 fewer of the 24 hard events within 30
+  // frames on dataset seeds 1, 3 and 4, so the default (0.8, as
+  // min_survivors_fraction) leaves every frame to the full rule
+  // (docs/TRACKER.md, session 12).
+  double min_survivors_while_tracking = 0.8;
   // Fixed-lag smoothing (FixedLagSmoother): frame t is answered once frame
   // t + smoothing_lag has been tracked, from the particles of t weighed by
   // what came after. 0 (the default, for live streams) answers at once. The

@@ -534,7 +534,12 @@ TEST_F(SecurityTest, RefusedCreationsWaitOutThePause) {
     EXPECT_EQ(Create(*alice, "alice-1").error_code(),
               grpc::StatusCode::RESOURCE_EXHAUSTED);
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Shut down once the refusal waits (it is counted before its pause).
+  while (server_->metrics().Text().find(
+             "limit=\"max_creates_per_second_per_identity\"} 1") ==
+             std::string::npos &&
+         std::chrono::steady_clock::now() < start + TestDeadline(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   server_->Shutdown(std::chrono::seconds(5));
   paused.join();
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30));

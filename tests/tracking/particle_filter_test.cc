@@ -113,6 +113,33 @@ TEST(ParticleFilterTest, CriteriaPruneAndReportRedraws) {
             200);  // frame 0: every particle sits on the true pose
 }
 
+// A session that trusts its track asks for fewer survivors: the re-draws stop
+// once that share passes, so fewer particles are evaluated.
+TEST(ParticleFilterTest, FewerSurvivorsWantedMeansFewerEvaluated) {
+  const Fixture& d = Data();
+  ParticleFilter::Options o;
+  o.num_particles = 200;
+  int evaluated[2] = {0, 0};
+  for (const int k : {0, 1}) {
+    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+    if (k == 1) filter->SetMinSurvivorsFraction(0.4);
+    for (int f = 0; f < 12; ++f) {
+      const ImageEvidence e = *d.extractor->Extract(d.frames[f]);
+      if (f == 0) {
+        ASSERT_TRUE(filter->InitFromJoints(d.truth.poses[0]).ok());
+      }
+      const Estimate est = filter->Step(e, f == 0 ? 0 : 1);
+      if (f == 0) continue;  // every particle sits on the true pose
+      evaluated[k] += est.particles_evaluated;
+      // Either enough passed, or the re-draws ran out.
+      if (!est.criteria_fallback && est.extra_rounds < o.max_extra_rounds) {
+        EXPECT_GE(est.particles_evaluated, k == 0 ? 160 : 80) << f;
+      }
+    }
+  }
+  EXPECT_LT(evaluated[1], evaluated[0]);
+}
+
 TEST(ParticleFilterTest, TracksTheGeneratedWalkWithinABound) {
   ParticleFilter::Options o;
   o.num_particles = 300;
