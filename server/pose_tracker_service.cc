@@ -449,16 +449,15 @@ std::chrono::milliseconds PoseTrackerService::ReadPauseAfter(
 grpc::ServerUnaryReactor* PoseTrackerService::RefuseCreation(
     grpc::CallbackServerContext* ctx, const std::string& identity,
     const grpc::Status& status) {
-  {
+  bool pause = false;
+  if (quota_pause_.count() > 0 && !draining_) {
     std::lock_guard<std::mutex> lock(mu_);
     int& paused = paused_refusals_[identity];
-    if (quota_pause_.count() <= 0 || draining_ ||
-        paused >= kMaxPausedRefusals) {
-      if (paused == 0) paused_refusals_.erase(identity);
-      return FinishUnary(ctx, status);
-    }
-    ++paused;
+    pause = paused < kMaxPausedRefusals;
+    paused += pause;
+    if (paused == 0) paused_refusals_.erase(identity);
   }
+  if (!pause) return FinishUnary(ctx, status);
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
   delayed_.At(std::chrono::steady_clock::now() + quota_pause_,
               [this, reactor, identity, status] {

@@ -144,6 +144,28 @@ class SecurityTest : public ::testing::Test {
     v1::Session s;
     return c.tracker()->CreateSession(&ctx, Request(id), &s);
   }
+  // Streams the test video's first `frames` frames on session `id` as c's
+  // identity, one at a time, and expects every answer to be the offline
+  // tracker's.
+  static void ExpectTrackedAsOffline(client::Connection& c,
+                                     const std::string& id, int frames) {
+    auto offline = Offline();
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+    c.Prepare(&ctx, id);
+    auto rw = c.tracker()->Track(&ctx);
+    for (int f = 0; f < frames; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg(TestData().frames[f]);
+      ASSERT_TRUE(rw->Write(frame));
+      v1::PoseEstimate e;
+      ASSERT_TRUE(rw->Read(&e));
+      ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
+    }
+    rw->WritesDone();
+    EXPECT_TRUE(rw->Finish().ok());
+  }
   static client::ClientSecurity Token(const std::string& name) {
     client::ClientSecurity s;
     s.auth_token_file = File(name);
@@ -299,24 +321,7 @@ TEST_F(SecurityTest, OneIdentityCannotStarveAnother) {
   const auto start = std::chrono::steady_clock::now();
   std::thread flood1(flood, "alice-1"), flood2(flood, "alice-2");
   // Meanwhile Bob tracks 8 frames, within his own burst of 10.
-  auto offline = Offline();
-  {
-    grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
-    bob->Prepare(&ctx, "bob-1");
-    auto rw = bob->tracker()->Track(&ctx);
-    for (int f = 0; f < 8; ++f) {
-      v1::Frame frame;
-      frame.set_frame_index(f);
-      frame.set_jpeg(TestData().frames[f]);
-      ASSERT_TRUE(rw->Write(frame));
-      v1::PoseEstimate e;
-      ASSERT_TRUE(rw->Read(&e));
-      ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
-    }
-    rw->WritesDone();
-    EXPECT_TRUE(rw->Finish().ok());
-  }
+  ExpectTrackedAsOffline(*bob, "bob-1", 8);
   flood1.join();
   flood2.join();
   const double seconds =
@@ -458,22 +463,7 @@ TEST_F(SecurityTest, AnIdentityOverItsFrameQuotaIsSlowedDown) {
     // Bob, within his burst, is answered as if Alice were not there.
     auto bob = Connect(Token("bob.token"));
     EXPECT_TRUE(Create(*bob, "bob-1").ok());
-    auto offline = Offline();
-    grpc::ClientContext bob_ctx;
-    bob_ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
-    bob->Prepare(&bob_ctx, "bob-1");
-    auto bob_rw = bob->tracker()->Track(&bob_ctx);
-    for (int f = 0; f < 4; ++f) {
-      v1::Frame frame;
-      frame.set_frame_index(f);
-      frame.set_jpeg(TestData().frames[f]);
-      EXPECT_TRUE(bob_rw->Write(frame));
-      v1::PoseEstimate e;
-      EXPECT_TRUE(bob_rw->Read(&e));
-      ExpectSame(e, *offline->ProcessJpeg(f, TestData().frames[f]));
-    }
-    bob_rw->WritesDone();
-    EXPECT_TRUE(bob_rw->Finish().ok());
+    ExpectTrackedAsOffline(*bob, "bob-1", 4);
     server_.reset();
     std::printf("quota_pause %lld ms: %d of alice's frames answered, %d "
                 "refused in %lld s\n",
