@@ -33,12 +33,12 @@ ABSL_FLAG(double, max_creates_per_second_per_identity, 2,
 ABSL_FLAG(double, create_burst_per_identity, 8,
           "CreateSession calls one identity may make at once (0: one "
           "second's worth of --max_creates_per_second_per_identity)");
-ABSL_FLAG(int, quota_pause_ms, 1000,
+ABSL_FLAG(int, quota_pause_ms, 0,
           "an identity over a quota is slowed down: a refused CreateSession "
           "is answered this long after it came, and a stream whose frame was "
           "refused reads its next frame after a pause that starts at one "
           "frame interval and doubles with each refusal in a row, up to this "
-          "(ms, 0..60000; 0: at once)");
+          "(ms, 0..60000; 0, the default: at once)");
 ABSL_FLAG(int, answers_kept, 16,
           "answers kept per session for frames a client sends again after "
           "losing their answers");
