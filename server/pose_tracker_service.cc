@@ -452,10 +452,9 @@ grpc::ServerUnaryReactor* PoseTrackerService::RefuseCreation(
   bool pause = false;
   if (quota_pause_.count() > 0 && !draining_) {
     std::lock_guard<std::mutex> lock(mu_);
-    int& paused = paused_refusals_[identity];
+    int& paused = paused_refusals_[identity];  // inserted as 0: pauses
     pause = paused < kMaxPausedRefusals;
     paused += pause;
-    if (paused == 0) paused_refusals_.erase(identity);
   }
   if (!pause) return FinishUnary(ctx, status);
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
