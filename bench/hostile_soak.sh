@@ -96,10 +96,11 @@ server_exit=0; wait "$pid" || server_exit=$?
 # being received and the frames it may hold (2 waiting and 1 being tracked),
 # each up to --max_message_bytes, over the idle server; and the requests held
 # outside a stream, each up to --max_message_bytes: the creations waiting or
-# running (--max_pending_creates, 8) and per identity (5 here) the 2 refused
-# creations that wait out --quota_pause_ms.
+# running (the server's default --max_pending_creates, 8) and per identity of
+# the token file the 2 refused creations that wait out --quota_pause_ms.
 window_mb=1
-held_requests=$((8 + 5 * 2))
+identities=$(wc -l <"$work/tokens/all")
+held_requests=$((8 + identities * 2))
 bound=$(python3 -c "print(round($idle + $max_sessions * (20 + $window_mb + 4 * $max_message / 2**20) + $held_requests * $max_message / 2**20))")
 python3 - "$work" "$idle" "$hwm" "$bound" "$alive" "$server_exit" "$frames" <<'PY'
 import csv, json, re, sys
