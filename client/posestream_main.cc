@@ -122,6 +122,10 @@ ABSL_FLAG(int, smoothing_lag, 0,
 ABSL_FLAG(std::string, smoothing_method, "ancestry",
           "track: ancestry (the current weights down the resampling lineage) "
           "or backward (forward filtering, backward smoothing: N^2 per frame)");
+ABSL_FLAG(bool, smoothing_average, true,
+          "track: with --smoothing_lag K, answer the mean of the smoothed "
+          "poses (about the pelvis) of the K frames either side (false: the "
+          "frame's own smoothed pose)");
 ABSL_FLAG(double, lost_below, 0.45,
           "track: confidence under which a frame counts as bad (LOST after "
           "4 in a row)");
@@ -399,6 +403,7 @@ int RunTrackCommand() {
   o.min_survivors_tracking = absl::GetFlag(FLAGS_min_survivors_tracking);
   o.smoothing_lag = absl::GetFlag(FLAGS_smoothing_lag);
   o.smoothing_method = absl::GetFlag(FLAGS_smoothing_method);
+  o.smoothing_average = absl::GetFlag(FLAGS_smoothing_average);
   o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);
   o.monitor.good_above = absl::GetFlag(FLAGS_good_above);
   o.monitor.frames_to_trust = absl::GetFlag(FLAGS_frames_to_trust);

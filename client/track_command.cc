@@ -82,6 +82,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   config.min_survivors_while_tracking = o.min_survivors_tracking;
   config.monitor = o.monitor;
   config.smoothing_lag = o.smoothing_lag;
+  config.smoothing_average = o.smoothing_average;
   if (o.smoothing_method == "backward") {
     config.smoothing_method = core::FixedLagSmoother::Method::kBackward;
   } else if (o.smoothing_method != "ancestry") {
@@ -269,7 +270,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   const std::string json = absl::StrFormat(
       "{\n  \"video\": \"%s\",\n  \"algorithm\": \"%s\",\n  \"constraints\": "
       "\"%s\",\n  \"init\": \"%s\",\n  \"smoothing_lag\": %d,\n  "
-      "\"smoothing_method\": \"%s\",\n"
+      "\"smoothing_method\": \"%s\",\n  \"smoothing_average\": %s,\n"
       "  \"particles\": %d,\n  \"seed\": %d,\n  \"frames\": %d,\n  "
       "\"frames_with_truth\": %d,\n"
       "  \"joint_error_mm\": %s,\n  \"max_joint_error_mm\": %s,\n  "
@@ -291,7 +292,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "\"flagged_above_300mm\": %.4f, \"frames_mpjpe_below_100mm\": %d, "
       "\"tracking_below_100mm\": %.4f}\n}\n",
       id.Stem(), core::AlgorithmName(filter_options.algorithm), o.constraints,
-      o.init, o.smoothing_lag, o.smoothing_method, filter_options.num_particles,
+      o.init, o.smoothing_lag, o.smoothing_method,
+      o.smoothing_average ? "true" : "false", filter_options.num_particles,
       filter_options.seed, poses.size(), metrics.count(),
       core::MeanStdJson(metrics.JointError()),
       core::MeanStdJson(metrics.MaxJointError()),

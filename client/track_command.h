@@ -26,6 +26,7 @@ struct TrackCommandOptions {
   core::TrackMonitor::Options monitor;
   int smoothing_lag = 0;  // frames; core::SessionConfig::smoothing_lag
   std::string smoothing_method = "ancestry";  // ancestry|backward
+  bool smoothing_average = true;  // core::SessionConfig::smoothing_average
   std::string out;
   int max_frames = -1;  // all when < 0
   core::ParticleFilter::Options filter;

@@ -1,5 +1,6 @@
 #include "core/tracking/tracking_session.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
@@ -130,6 +131,7 @@ absl::Status TrackingSession::RestoreState(const SessionState& s) {
   // smoothed on, and smoothing starts afresh.
   held_.clear();
   smoothed_.clear();
+  answered_.clear();
   if (smoother_) smoother_->Clear();
   last_evidence_.bounds = s.last_silhouette;
   last_evidence_.has_person = s.last_silhouette.area() > 0;
@@ -265,23 +267,62 @@ void TrackingSession::Smooth(const FrameResult& live) {
   held_.push_back(live);
   const int lag = config_.smoothing_lag;
   while (static_cast<int>(held_.size()) > lag) {
-    smoothed_.push_back(Smoothed(std::move(held_.front()), lag));
+    smoothed_.push_back(Smoothed(0, lag));
     held_.pop_front();
   }
 }
 
-FrameResult TrackingSession::Smoothed(FrameResult held, int back) const {
-  const Eigen::VectorXd weights = smoother_->SmoothedWeights(back);
-  const Estimate s = filter_->EstimateOf(smoother_->Particles(back), weights);
+Estimate TrackingSession::SmoothedEstimate(int back) const {
+  return filter_->EstimateOf(smoother_->Particles(back),
+                             smoother_->SmoothedWeights(back));
+}
+
+namespace {
+
+Joints PelvisRelative(const Joints& joints) {
+  return joints.colwise() - joints.col(0);
+}
+
+}  // namespace
+
+FrameResult TrackingSession::Smoothed(int k, int back) {
+  FrameResult held = held_[k];
+  const Estimate s = SmoothedEstimate(back);
   held.answer_effective_sample_size = s.effective_sample_size;
   held.estimate.state = s.state;
   held.estimate.g = s.g;
   held.estimate.joints = s.joints;
-  for (int j = 0; j < kNumJoints; ++j) {
-    held.joints_2d.col(j) =
-        camera_.Project(s.joints.col(j)).value_or(Eigen::Vector2d::Zero());
-  }
   held.lag_frames = back;
+  const int lag = config_.smoothing_lag;
+  const Joints own = PelvisRelative(s.joints);
+  if (config_.smoothing_average) {
+    // Only frames in one unbroken run of indices: across a cut the person
+    // was somewhere else.
+    int later = 0;
+    while (later < back && held_[k + later + 1].frame_index ==
+                               held.frame_index + later + 1)
+      ++later;
+    int earlier = 0;
+    const int answered = static_cast<int>(answered_.size());
+    while (earlier < answered &&
+           answered_[answered - 1 - earlier].frame_index ==
+               held.frame_index - earlier - 1)
+      ++earlier;
+    const int half = std::min({lag, later, earlier});
+    Joints sum = own;
+    for (int j = 1; j <= half; ++j) {
+      sum += PelvisRelative(SmoothedEstimate(back - j).joints);
+      sum += answered_[answered - j].relative;
+    }
+    held.estimate.joints =
+        (sum / (2 * half + 1)).colwise() + s.joints.col(0);
+  }
+  answered_.push_back({held.frame_index, own});
+  while (static_cast<int>(answered_.size()) > lag) answered_.pop_front();
+  for (int j = 0; j < kNumJoints; ++j) {
+    held.joints_2d.col(j) = camera_.Project(held.estimate.joints.col(j))
+                                .value_or(Eigen::Vector2d::Zero());
+  }
   return held;
 }
 
@@ -295,7 +336,7 @@ std::vector<FrameResult> TrackingSession::FlushSmoothed() {
   std::vector<FrameResult> out = TakeSmoothed();
   // held_[k] was tracked held_.size() - 1 - k steps before the last.
   const int n = static_cast<int>(held_.size());
-  for (int k = 0; k < n; ++k) out.push_back(Smoothed(held_[k], n - 1 - k));
+  for (int k = 0; k < n; ++k) out.push_back(Smoothed(k, n - 1 - k));
   held_.clear();
   return out;
 }

@@ -52,6 +52,15 @@ struct SessionConfig {
   int smoothing_lag = 0;  // tracked frames, 0..FixedLagSmoother::kMaxLag
   FixedLagSmoother::Method smoothing_method =
       FixedLagSmoother::Method::kAncestry;
+  // With a lag, the answer's joints are a centred average: the pelvis-relative
+  // smoothed poses of the consecutive frames up to smoothing_lag either side
+  // of it (the later ones given every frame tracked so far, the earlier ones
+  // as they were answered), about its own smoothed pelvis. The window is as
+  // wide on both sides, so it adds no delay of its own. The weights alone
+  // take 3 % off the tuning seed's standard-walk joint error at lag 5, the
+  // average 11 % (docs/TRACKER.md, session 13). false: the frame's own
+  // smoothed pose.
+  bool smoothing_average = true;
 };
 
 struct FrameResult {
@@ -158,8 +167,14 @@ class TrackingSession {
   // Records the step just taken and moves the answers that are final now to
   // smoothed_.
   void Smooth(const FrameResult& live);
-  // A held answer with its pose from the particles `back` steps ago.
-  FrameResult Smoothed(FrameResult held, int back) const;
+  // The answer of held_[k], tracked `back` steps before the last: its pose
+  // from the particles of that step, averaged over the window when
+  // smoothing_average is set. Call for the oldest held frame first; it
+  // remembers the pose for the windows of the frames after it.
+  FrameResult Smoothed(int k, int back);
+  // The estimate of the step `back` steps before the last, given every step
+  // since.
+  Estimate SmoothedEstimate(int back) const;
 
   SessionConfig config_;
   Camera camera_;
@@ -170,6 +185,14 @@ class TrackingSession {
   std::unique_ptr<FixedLagSmoother> smoother_;  // null when smoothing_lag 0
   std::deque<FrameResult> held_;  // tracked, not yet answered; oldest first
   std::vector<FrameResult> smoothed_;  // final, not yet taken
+  // The smoothed poses (joints minus the pelvis, mm) of the last
+  // smoothing_lag frames answered, oldest first: the earlier half of a
+  // window.
+  struct AnsweredPose {
+    int64_t frame_index = 0;
+    Joints relative;
+  };
+  std::deque<AnsweredPose> answered_;
   ImageEvidence last_evidence_;
   int64_t frames_processed_ = 0, frames_failed_ = 0, last_frame_index_ = -1;
   // The look-ahead: the next frame's evidence, made beside a filter step.

@@ -282,6 +282,76 @@ TEST(FixedLagSmootherTest, EveryFrameIsAnsweredOnceInOrderAndTheFilterIsUnchange
   EXPECT_TRUE(any_differs);  // smoothing changed something
 }
 
+// Every answer of `session` over the test video's first `frames` frames but
+// `skipped`, in order.
+std::vector<FrameResult> AnswersOf(TrackingSession& session, int frames,
+                                   int skipped) {
+  std::vector<FrameResult> answers;
+  for (int f = 0; f < frames; ++f) {
+    if (f == skipped) continue;
+    absl::StatusOr<FrameResult> live = session.ProcessJpeg(f, Data().jpeg[f]);
+    EXPECT_TRUE(live.ok()) << f;
+    if (live.ok() && session.smoothing_lag() == 0) answers.push_back(*live);
+    for (FrameResult& r : session.TakeSmoothed()) answers.push_back(r);
+  }
+  for (FrameResult& r : session.FlushSmoothed()) answers.push_back(r);
+  return answers;
+}
+
+Joints PelvisRelative(const Joints& j) { return j.colwise() - j.col(0); }
+
+// The averaged answer of frame t is the mean, about the pelvis, of the
+// smoothed poses of the consecutive frames up to K either side, each given the
+// frames tracked when t's answer was made (frame s given those frames is what
+// a session with the lag that reaches them answers for s without the
+// average), placed on t's own smoothed pelvis; the window never crosses a gap
+// in the frame indices and is as wide on both sides.
+TEST(FixedLagSmootherTest, TheAverageIsTheCentredMeanOfTheWindowsPoses) {
+  constexpr int kLag = 3, kFrames = 16, kSkipped = 7;
+  std::vector<std::vector<FrameResult>> own(kLag + 1);  // by lag, no average
+  for (int lag = 0; lag <= kLag; ++lag) {  // lag 0: the filter's answers
+    SessionConfig c = Data().config;
+    c.smoothing_lag = lag;
+    c.smoothing_average = false;
+    own[lag] = AnswersOf(**TrackingSession::Create(c, Data().background),
+                         kFrames, kSkipped);
+  }
+  SessionConfig c = Data().config;
+  c.smoothing_lag = kLag;
+  ASSERT_TRUE(c.smoothing_average);  // the default
+  const std::vector<FrameResult> averaged =
+      AnswersOf(**TrackingSession::Create(c, Data().background), kFrames,
+                kSkipped);
+  const int n = static_cast<int>(averaged.size());
+  ASSERT_EQ(n, kFrames - 1);
+  const auto consecutive = [&](int p, int q) {  // positions p <= q
+    return own[0][q].frame_index - own[0][p].frame_index == q - p;
+  };
+  for (int p = 0; p < n; ++p) {
+    const int seen = std::min(p + kLag, n - 1);  // the last position tracked
+    int half = 0;
+    while (half < kLag && p - half - 1 >= 0 && p + half + 1 <= seen &&
+           consecutive(p - half - 1, p + half + 1))
+      ++half;
+    Joints sum = Joints::Zero();
+    for (int q = p - half; q <= p + half; ++q) {
+      const int lag = q <= p ? std::min(kLag, n - 1 - q) : seen - q;
+      sum += PelvisRelative(own[lag][q].estimate.joints);
+    }
+    const Joints& centre = own[std::min(kLag, n - 1 - p)][p].estimate.joints;
+    const Joints expected =
+        (sum / (2 * half + 1)).colwise() + centre.col(0);
+    EXPECT_TRUE(averaged[p].estimate.joints.isApprox(expected, 1e-9))
+        << "position " << p << " (frame " << averaged[p].frame_index
+        << "), half-width " << half;
+    EXPECT_EQ(averaged[p].estimate.state.root, own[std::min(kLag, n - 1 - p)][p]
+                                                   .estimate.state.root);
+  }
+  // Frames 6 and 8 border the gap: 6 has no later neighbour in its run.
+  EXPECT_TRUE(averaged[6].estimate.joints.isApprox(
+      own[kLag][6].estimate.joints, 1e-12));
+}
+
 TEST(FixedLagSmootherTest, BackwardSessionAnswersEveryFrameAndStaysFinite) {
   SessionConfig c = Data().config;
   c.smoothing_lag = 3;
