@@ -57,7 +57,7 @@ absl::Status RunLoad(const LoadOptions& o) {
       runs[k].id = *id;
       StreamOptions so;
       so.rate_fps = o.source.rate_fps;
-      so.window = o.source.window;
+      so.window = StreamWindow(o.source);
       so.total_frames = o.frames;
       runs[k].result = StreamFrames(**connection, *id, frames, so);
       runs[k].status = runs[k].result.status;

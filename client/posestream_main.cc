@@ -117,8 +117,10 @@ ABSL_FLAG(double, reseed_fraction, 0.3,
           "track: share of the particles re-seeded from the silhouette in "
           "each frame the track is LOST (0: no re-acquisition)");
 ABSL_FLAG(int, smoothing_lag, 0,
-          "track: answer frame t after frame t+K has been tracked, smoothed "
-          "over the particles' ancestry (K frames of latency; 0: at once)");
+          "track, replay, load: answer frame t after frame t+K has been "
+          "tracked, smoothed over the particles' ancestry (K frames of "
+          "latency; 0: at once; replay and load keep at least K+1 frames in "
+          "flight)");
 ABSL_FLAG(std::string, smoothing_method, "ancestry",
           "track: ancestry (the current weights down the resampling lineage) "
           "or backward (forward filtering, backward smoothing: N^2 per frame)");
@@ -448,6 +450,7 @@ absl::Status ReadSource(posestream::client::ReplaySource* s) {
   s->tracker.set_seed(absl::GetFlag(FLAGS_seed));
   s->tracker.set_fixed_particle_count(!absl::GetFlag(FLAGS_adaptive_particles));
   s->tracker.set_min_particles(absl::GetFlag(FLAGS_min_particles));
+  s->tracker.set_smoothing_lag(absl::GetFlag(FLAGS_smoothing_lag));
   if (absl::GetFlag(FLAGS_window) < 1)
     return absl::InvalidArgumentError("--window must be at least 1");
   return absl::OkStatus();

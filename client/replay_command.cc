@@ -61,7 +61,7 @@ absl::Status RunReplay(const ReplayOptions& o) {
 
   StreamOptions so;
   so.rate_fps = o.source.rate_fps;
-  so.window = o.source.window;
+  so.window = StreamWindow(o.source);
   const bool tty = o.progress && isatty(STDERR_FILENO);
   if (tty) {
     so.progress = [](int done, int total) {

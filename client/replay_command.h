@@ -1,6 +1,7 @@
 #ifndef POSESTREAM_CLIENT_REPLAY_COMMAND_H_
 #define POSESTREAM_CLIENT_REPLAY_COMMAND_H_
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 
@@ -25,9 +26,16 @@ struct ReplaySource {
   int64_t first_frame = 0, last_frame = -1;
   std::string
       init;  // auto|ground_truth; empty: auto
+  // Frames in flight; with tracker.smoothing_lag K, at least K + 1 are kept
+  // in flight (StreamWindow), as the server answers frame t after frame t + K.
   int window = 4;
   int background_frames = 60;
 };
+
+// The frames a stream of `source` keeps in flight.
+inline int StreamWindow(const ReplaySource& source) {
+  return std::max(source.window, source.tracker.smoothing_lag() + 1);
+}
 
 struct ReplayOptions {
   ReplaySource source;

@@ -147,6 +147,7 @@ void FillEstimate(const core::FrameResult& r, v1::PoseEstimate* out) {
   s->set_particles_used(r.estimate.particles_used);
   out->set_confidence(r.quality.confidence);
   out->set_track_state(TrackStateToProto(r.quality.state));
+  out->set_lag_frames(r.lag_frames);
 }
 
 v1::TrackState TrackStateToProto(core::TrackState state) {

@@ -56,6 +56,11 @@ std::string SessionIdOf(const grpc::CallbackServerContext* ctx) {
 // so its decode and evidence overlap the filter step. The bounds keep a client
 // that stops reading from costing more than a few frames and answers: reads
 // stop when the inbox is full, and work stops while kOutbox answers wait.
+// With a smoothing lag a tracked frame's answer comes only once the frames
+// after it are tracked: every frame takes a slot in pending_, in the order
+// read, and answers leave for the outbox from its head as their slots fill,
+// so they stay one per frame and in order. When the client half-closes (or
+// the stream is stopping), the frames still held are answered (Flush).
 // Finish is always called outside mu_, once (guarded by finished_), because
 // OnDone deletes the reactor; the session is let go of just before (End).
 // Locks: a session's `mu` may be held while taking a reactor's mu_ (Supersede),
@@ -83,6 +88,7 @@ class TrackReactor final
       --acting_;  // Plan counts itself
       if (entry.ok()) {
         entry_ = std::move(*entry);
+        lagged_ = entry_->tracker->smoothing_lag() > 0;
       } else {
         end_ = ToGrpcStatus(entry.status());
       }
@@ -116,7 +122,7 @@ class TrackReactor final
   bool ClaimForDrain() {
     std::lock_guard<std::mutex> lock(mu_);
     if (finished_ || acting_ > 0 || working_ || writing_ || read_paused_ ||
-        !outbox_.empty())
+        !outbox_.empty() || FlushDue())
       return false;
     finished_ = true;
     return true;
@@ -194,8 +200,35 @@ class TrackReactor final
 
   // What Plan decided, done by Act outside mu_.
   struct Actions {
-    bool read = false, work = false, write = false;
+    bool read = false, work = false, write = false, flush = false;
   };
+
+  // Under mu_: the held frames are still to be answered and no frame of
+  // this stream will be tracked any more.
+  bool FlushDue() const {
+    const bool stopping = end_.has_value() || service_->draining();
+    return lagged_ && !flushed_ &&
+           ((client_done_ && inbox_.empty()) || stopping);
+  }
+
+  // Under mu_: `answers` into their frames' slots, then every answer at the
+  // head of pending_ that is ready into the outbox.
+  void Deliver(std::vector<v1::PoseEstimate> answers) {
+    for (v1::PoseEstimate& a : answers) {
+      for (Slot& slot : pending_) {
+        if (!slot.ready && slot.frame_index == a.frame_index()) {
+          slot.answer = std::move(a);
+          slot.ready = true;
+          break;
+        }
+      }
+    }
+    while (!pending_.empty() && pending_.front().ready) {
+      last_index_ = pending_.front().frame_index;
+      outbox_.push_back(std::move(pending_.front().answer));
+      pending_.pop_front();
+    }
+  }
 
   // Under mu_: no read starts for `pause` (0: none). The stream cannot
   // finish meanwhile, so the reactor outlives the callback.
@@ -228,6 +261,9 @@ class TrackReactor final
     if (!working_ && !stopping && !inbox_.empty() && outbox_.size() < kOutbox) {
       working_ = true;
       a.work = true;
+    } else if (!working_ && FlushDue()) {
+      working_ = true;
+      a.flush = true;
     }
     if (!reading_ && !read_paused_ && !client_done_ && !stopping &&
         inbox_.size() < kInbox) {
@@ -245,7 +281,10 @@ class TrackReactor final
     if (finished_ || acting_ > 0 || working_ || read_paused_)
       return std::nullopt;
     std::optional<grpc::Status> status;
-    const bool answered = !writing_ && outbox_.empty();
+    // Held frames are answered before a normal end (a failed stream leaves
+    // them to ReleaseStream, which keeps them for the client's next stream).
+    const bool answered =
+        !writing_ && outbox_.empty() && pending_.empty() && !FlushDue();
     if (end_) {
       status = end_;
     } else if (answered && service_->draining()) {
@@ -265,6 +304,7 @@ class TrackReactor final
     // Frames are shared out by identity, so that one identity's many streams
     // do not queue ahead of another's one.
     if (a.work) service_->workers_->Submit(entry_->owner, [this] { Work(); });
+    if (a.flush) service_->workers_->Submit(entry_->owner, [this] { Flush(); });
     std::optional<grpc::Status> finish;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -288,6 +328,8 @@ class TrackReactor final
     }
     v1::PoseEstimate answer;
     bool answered = true;
+    bool held = false;  // tracked, its answer held by the smoother
+    std::vector<v1::PoseEstimate> final_answers;
     if (!arrival.admitted) {
       RefuseOverQuota(frame, &answer);
     } else {
@@ -301,7 +343,8 @@ class TrackReactor final
         // does not step twice.
         answer.ParseFromString(*kept);
       } else {
-        Track(frame, crc, next_jpeg, arrival.at, &answer);
+        held = Track(frame, crc, next_jpeg, arrival.at, &answer);
+        if (lagged_) final_answers = TakeFinalAnswers(*entry_, false);
       }
     }
     Actions next;
@@ -309,9 +352,32 @@ class TrackReactor final
       std::lock_guard<std::mutex> lock(mu_);
       working_ = false;
       if (answered) {
-        last_index_ = frame.frame_index();
-        outbox_.push_back(std::move(answer));
+        pending_.push_back({frame.frame_index(), !held, std::move(answer)});
+        Deliver(std::move(final_answers));
       }
+      next = Plan();
+    }
+    Act(next);
+  }
+
+  // The client has half-closed (or the stream is stopping): the frames whose
+  // answers the smoother holds are answered with what followed them.
+  void Flush() {
+    std::vector<v1::PoseEstimate> final_answers;
+    {
+      std::lock_guard<std::mutex> session_lock(entry_->mu);
+      // Taken over: the new stream's AcquireStream has answered them.
+      if (entry_->stream == this)
+        final_answers = TakeFinalAnswers(*entry_, true);
+    }
+    Actions next;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      working_ = false;
+      flushed_ = true;
+      Deliver(std::move(final_answers));
+      // A slot left empty would be a frame never answered; none is, as the
+      // smoother answers every frame it holds.
       next = Plan();
     }
     Act(next);
@@ -333,8 +399,9 @@ class TrackReactor final
   }
 
   // Tracks `frame` (its JPEG's CRC-32 `crc`, received at `arrived`) into
-  // `answer`; the caller holds the session's lock.
-  void Track(const v1::Frame& frame, uint32_t crc, const std::string& next_jpeg,
+  // `answer`; the caller holds the session's lock. True when the answer is
+  // held for smoothing instead (it comes from TakeFinalAnswers later).
+  bool Track(const v1::Frame& frame, uint32_t crc, const std::string& next_jpeg,
              std::chrono::steady_clock::time_point arrived,
              v1::PoseEstimate* answer) {
     // A session may use the workers that no other frame is using now; a
@@ -362,9 +429,13 @@ class TrackReactor final
       entry_->tracker->SetParticleCap(entry_->budget->AfterFrame(latency_ms));
     }
     if (result.ok()) {
-      wire::FillEstimate(*result, answer);
-      entry_->answers.Add(
-          {frame.frame_index(), crc, answer->SerializeAsString()});
+      if (lagged_) {
+        entry_->held.push_back({frame.frame_index(), crc});
+      } else {
+        wire::FillEstimate(*result, answer);
+        entry_->answers.Add(
+            {frame.frame_index(), crc, answer->SerializeAsString()});
+      }
       // The sessions-by-state gauge reads this without the session's lock; it
       // is refreshed by the reaper and at create and close, never from here:
       // counting takes the manager's lock, which is taken before a session's
@@ -374,13 +445,14 @@ class TrackReactor final
                                 std::memory_order_relaxed);
       service_->metrics_->RecordFrame(*result);
       service_->sessions_->AfterFrame(entry_);
-    } else {
-      answer->set_frame_index(frame.frame_index());
-      const grpc::Status s = ToGrpcStatus(result.status());
-      answer->mutable_error()->set_code(static_cast<int>(s.error_code()));
-      answer->mutable_error()->set_message(s.error_message());
-      service_->metrics_->RecordFrameError(CodeName(s.error_code()));
+      return lagged_;
     }
+    answer->set_frame_index(frame.frame_index());
+    const grpc::Status s = ToGrpcStatus(result.status());
+    answer->mutable_error()->set_code(static_cast<int>(s.error_code()));
+    answer->mutable_error()->set_message(s.error_message());
+    service_->metrics_->RecordFrameError(CodeName(s.error_code()));
+    return false;
   }
 
   PoseTrackerService* service_;
@@ -391,6 +463,9 @@ class TrackReactor final
   std::mutex mu_;
   bool reading_ = false, working_ = false, writing_ = false;
   bool client_done_ = false, finished_ = false;
+  // The session answers with a smoothing lag; flushed_: its held frames have
+  // been answered (Flush), so nothing of this stream is held any more.
+  bool lagged_ = false, flushed_ = false;
   // The identity's quota refused the last refused_in_a_row_ frames read; the
   // next read waits until a DelayedCalls callback clears read_paused_.
   bool read_paused_ = false;
@@ -407,6 +482,14 @@ class TrackReactor final
     bool admitted = false;
   };
   std::deque<Arrival> arrivals_;
+  // Every frame read and processed, in order, with its answer once it has
+  // one (at once, except a tracked frame of a lagged session).
+  struct Slot {
+    int64_t frame_index = 0;
+    bool ready = false;
+    v1::PoseEstimate answer;
+  };
+  std::deque<Slot> pending_;
   std::deque<v1::PoseEstimate> outbox_;  // answers waiting to be written
   v1::PoseEstimate on_wire_;             // the answer being written
 };

@@ -39,6 +39,10 @@ ABSL_FLAG(int, quota_pause_ms, 0,
           "refused reads its next frame after a pause that starts at one "
           "frame interval and doubles with each refusal in a row, up to this "
           "(ms, 0..60000; 0, the default: at once)");
+ABSL_FLAG(int, max_smoothing_lag, 10,
+          "largest TrackerConfig.smoothing_lag a session may ask for (frames; "
+          "0: no smoothing; also under --answers_kept; refused with "
+          "--snapshot_every_frames)");
 ABSL_FLAG(int, answers_kept, 16,
           "answers kept per session for frames a client sends again after "
           "losing their answers");
@@ -140,6 +144,7 @@ int main(int argc, char** argv) {
   o.sessions.max_sessions_per_identity =
       absl::GetFlag(FLAGS_max_sessions_per_identity);
   o.sessions.answers_kept = absl::GetFlag(FLAGS_answers_kept);
+  o.sessions.max_smoothing_lag = absl::GetFlag(FLAGS_max_smoothing_lag);
   o.frame_quota.per_second =
       absl::GetFlag(FLAGS_max_frames_per_second_per_identity);
   o.create_quota.per_second =

@@ -1,5 +1,6 @@
 #include "server/session_manager.h"
 
+#include <algorithm>
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -48,6 +49,11 @@ absl::Status SessionManager::Options::Validate() const {
         "max_sessions_per_identity must be in 1..100000");
   if (answers_kept < 1 || answers_kept > 1024)
     return absl::InvalidArgumentError("answers_kept must be in 1..1024");
+  if (max_smoothing_lag < 0 || max_smoothing_lag > core::FixedLagSmoother::kMaxLag)
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_smoothing_lag must be in 0..",
+                     core::FixedLagSmoother::kMaxLag));
+
   if (session_threads < 0 || session_threads > 64)
     return absl::InvalidArgumentError("session_threads must be in 0..64");
   if (!snapshot_dir.empty() && !snapshot_store.empty())
@@ -141,6 +147,21 @@ SessionManager::BuildTracker(const v1::CreateSessionRequest& request,
   config.filter = *filter;
   config.filter.threads = std::max(1, options_.session_threads);
   config.jpeg = options_.jpeg;
+  const int lag = request.tracker().smoothing_lag();
+  // Under answers_kept: a client resending after a reconnect finds the held
+  // frames' answers among the kept ones.
+  const int max_lag =
+      std::min(options_.max_smoothing_lag, options_.answers_kept - 1);
+  if (lag < 0 || lag > max_lag)
+    return absl::InvalidArgumentError(absl::StrCat(
+        "tracker.smoothing_lag must be in 0..", max_lag,
+        " (--max_smoothing_lag, and under --answers_kept), got ", lag));
+  if (lag > 0 && options_.snapshot_every_frames > 0)
+    return absl::FailedPreconditionError(
+        "tracker.smoothing_lag needs a server without "
+        "--snapshot_every_frames: a periodic snapshot does not carry the "
+        "frames whose answers are held");
+  config.smoothing_lag = lag;
   if (request.has_initial_pose()) {
     absl::StatusOr<core::Joints> pose =
         wire::JointsFromProto(request.initial_pose());
@@ -337,8 +358,11 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::AcquireStream(
   std::function<void()> end_superseded;
   {
     std::lock_guard<std::mutex> lock((*entry)->mu);
-    if ((*entry)->stream != nullptr)
+    if ((*entry)->stream != nullptr) {
       end_superseded = (*entry)->stream->Supersede();
+      // The old stream's held frames: answered to whoever resends them.
+      TakeFinalAnswers(**entry, /*flush=*/true);
+    }
     (*entry)->stream = stream;
     (*entry)->last_used = std::chrono::steady_clock::now();
   }
@@ -346,10 +370,35 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::AcquireStream(
   return entry;
 }
 
+std::vector<v1::PoseEstimate> TakeFinalAnswers(SessionEntry& entry,
+                                               bool flush) {
+  std::vector<v1::PoseEstimate> out;
+  std::vector<core::FrameResult> final = flush
+                                             ? entry.tracker->FlushSmoothed()
+                                             : entry.tracker->TakeSmoothed();
+  for (const core::FrameResult& r : final) {
+    // Final answers come in the order their frames were tracked.
+    while (!entry.held.empty() && entry.held.front().first < r.frame_index)
+      entry.held.pop_front();
+    uint32_t crc = 0;
+    if (!entry.held.empty() && entry.held.front().first == r.frame_index) {
+      crc = entry.held.front().second;
+      entry.held.pop_front();
+    }
+    v1::PoseEstimate& answer = out.emplace_back();
+    wire::FillEstimate(r, &answer);
+    entry.answers.Add({r.frame_index, crc, answer.SerializeAsString()});
+  }
+  return out;
+}
+
 void SessionManager::ReleaseStream(const std::shared_ptr<SessionEntry>& entry,
                                    const StreamHolder* stream) {
   std::lock_guard<std::mutex> lock(entry->mu);
   if (entry->stream != stream) return;  // taken over: not ours to release
+  // Frames whose answers the stream did not write wait among the kept
+  // answers for the client's next stream.
+  TakeFinalAnswers(*entry, /*flush=*/true);
   entry->stream = nullptr;
   entry->last_used = std::chrono::steady_clock::now();
 }

@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -47,7 +48,17 @@ struct SessionEntry {
   std::atomic<int> track_state{0};
   // The latency budget's particle cap (--frame_budget_ms); empty when off.
   std::optional<ParticleBudget> budget;
+  // With a smoothing lag: the frames tracked whose answers the tracker still
+  // holds, oldest first (index, CRC-32 of the JPEG), to keep their answers
+  // under the right key once they are final.
+  std::deque<std::pair<int64_t, uint32_t>> held;
 };
+
+// With the entry's lock held: the answers that the entry's tracker has made
+// final (all it holds when `flush`, as when a stream ends), in frame order,
+// now also among the kept answers.
+std::vector<v1::PoseEstimate> TakeFinalAnswers(SessionEntry& entry,
+                                               bool flush);
 
 class SessionManager {
  public:
@@ -62,6 +73,13 @@ class SessionManager {
     std::chrono::milliseconds session_ttl{300000};
     int max_background_frames = 120;
     int max_particles = 5000;
+    // Largest TrackerConfig.smoothing_lag a session may ask for (0: none).
+    // Each lag frame holds one more particle set (about 80 KB at 500
+    // particles), and a client resending after a reconnect finds the held
+    // frames' answers among the kept ones, so a session's lag also stays
+    // under answers_kept. Refused while snapshot_every_frames is set: a
+    // periodic snapshot does not carry the held frames.
+    int max_smoothing_lag = 10;
     // Sessions shed particles while their answers come later than this.
     ParticleBudget::Options budget;
     // Threads one session's filter may use (0: as many as the server has

@@ -108,6 +108,39 @@ TEST_F(ClientTest, ReplayWritesItsFilesAndEqualsTrack) {
   EXPECT_EQ(replayed, tracked);  // same frames, decoder, session code and seed
 }
 
+// With a smoothing lag the server answers frame t after frame t + K, and the
+// stream's half-close answers the last K: the same poses as `track` with the
+// lag (the replay keeps K + 1 frames in flight, more than its window of 4).
+TEST_F(ClientTest, ReplayWithASmoothingLagEqualsTrackWithIt) {
+  constexpr int kLag = 4;
+  ReplayOptions r;
+  r.source = Source();
+  r.source.tracker.set_smoothing_lag(kLag);
+  r.out = testing::TempDir() + "/replay_lag";
+  r.progress = false;
+  ASSERT_TRUE(RunReplay(r).ok());
+  EXPECT_NE(Slurp(r.out + "/metrics.json").find("\"frames_failed\": 0"),
+            std::string::npos);
+
+  TrackCommandOptions t;
+  t.dataset = kDataset;
+  t.model = model_path_;
+  t.out = testing::TempDir() + "/track_lag";
+  t.max_frames = 40;
+  t.filter.num_particles = 60;
+  t.filter.seed = 5;
+  t.smoothing_lag = kLag;
+  ASSERT_TRUE(RunTrack(t).ok());
+  const std::string replayed = Slurp(r.out + "/poses.csv");
+  EXPECT_EQ(std::count(replayed.begin(), replayed.end(), '\n'), 41);
+  EXPECT_EQ(replayed, Slurp(t.out + "/poses.csv"));
+  // And not the unsmoothed answers.
+  t.smoothing_lag = 0;
+  t.out = testing::TempDir() + "/track_no_lag";
+  ASSERT_TRUE(RunTrack(t).ok());
+  EXPECT_NE(replayed, Slurp(t.out + "/poses.csv"));
+}
+
 TEST_F(ClientTest, LoadRunsConcurrentSessions) {
   LoadOptions l;
   l.source = Source();

@@ -92,6 +92,7 @@ Service& TheService() {
     o.sessions.max_background_frames = 2;
     o.sessions.max_particles = 40;
     o.sessions.answers_kept = 4;
+    o.sessions.max_smoothing_lag = 3;  // lagged sessions hold their answers
     o.sessions.jpeg.max_bytes = 128 << 10;
     o.sessions.jpeg.max_width = o.sessions.jpeg.max_height = 1024;
     s->server = std::move(*server::TrackerServer::Start(

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -439,6 +440,96 @@ TEST_F(ServerTest, ADroppedConnectionIsTakenOverAtOnceAndLosesNoFrame) {
       std::string::npos);
   lossy_ctx.TryCancel();  // completes locally; the relay is silent
   lossy_rw->Finish();
+}
+
+// With a smoothing lag K the answers stay one per frame and in order, frame t's
+// coming once frame t + K is in. When the connection drops, the frames whose
+// answers were held are answered to the stream that takes the session over
+// (smoothed with what was tracked, lag_frames < K), so none is lost or refused.
+TEST_F(ServerTest, ALaggedSessionLosesNoHeldAnswerWhenItsConnectionDrops) {
+  constexpr int kLag = 3;
+  v1::CreateSessionRequest request = Request("lagged");
+  request.mutable_tracker()->set_smoothing_lag(kLag);
+  {
+    grpc::ClientContext ctx;
+    v1::Session out;
+    ASSERT_TRUE(stub_->CreateSession(&ctx, request, &out).ok());
+  }
+  const auto& frames = TestData().frames;
+  TcpRelay relay(server_->port());
+  auto lossy = v1::PoseTracker::NewStub(
+      grpc::CreateChannel("127.0.0.1:" + std::to_string(relay.port()),
+                          grpc::InsecureChannelCredentials()));
+  grpc::ClientContext lossy_ctx;
+  lossy_ctx.AddMetadata("x-session-id", "lagged");
+  lossy_ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+  auto lossy_rw = lossy->Track(&lossy_ctx);
+  std::vector<v1::PoseEstimate> answers;
+  for (int f = 0; f < 8; ++f) {
+    v1::Frame frame;
+    frame.set_frame_index(f);
+    frame.set_jpeg(frames[f]);
+    ASSERT_TRUE(lossy_rw->Write(frame));
+    if (f < kLag) continue;  // nothing is answered before frame K is in
+    ASSERT_TRUE(lossy_rw->Read(&answers.emplace_back()));
+    EXPECT_EQ(answers.back().frame_index(), f - kLag);
+    EXPECT_EQ(answers.back().lag_frames(), kLag);
+  }
+  relay.Freeze();  // frames 5-7 tracked, their answers held
+  Stream s = Open("lagged");
+  std::thread writer([&] {
+    for (int f = 5; f < 12; ++f) {
+      v1::Frame frame;
+      frame.set_frame_index(f);
+      frame.set_jpeg(frames[f]);
+      EXPECT_TRUE(s.rw->Write(frame));
+    }
+    s.rw->WritesDone();
+  });
+  for (v1::PoseEstimate e; s.rw->Read(&e);) answers.push_back(e);
+  writer.join();
+  EXPECT_TRUE(s.rw->Finish().ok());
+  ASSERT_EQ(answers.size(), 12u);
+  for (int f = 0; f < 12; ++f) {
+    EXPECT_EQ(answers[f].frame_index(), f);
+    EXPECT_FALSE(answers[f].has_error()) << f << answers[f].error().message();
+  }
+  // 5, 6 and 7 were answered when the old stream gave way, with what had been
+  // tracked by then; the half-close answered the last three alike.
+  EXPECT_EQ(answers[5].lag_frames(), 2);
+  EXPECT_EQ(answers[7].lag_frames(), 0);
+  EXPECT_EQ(answers[8].lag_frames(), kLag);
+  EXPECT_EQ(answers[11].lag_frames(), 0);
+  lossy_ctx.TryCancel();
+  lossy_rw->Finish();
+}
+
+TEST_F(ServerTest, SmoothingLagsBeyondTheLimitsAreRefused) {
+  const auto create = [&](int lag) {
+    v1::CreateSessionRequest r = Request("");
+    r.mutable_tracker()->set_smoothing_lag(lag);
+    grpc::ClientContext ctx;
+    v1::Session out;
+    return stub_->CreateSession(&ctx, r, &out);
+  };
+  const grpc::Status too_long = create(11);  // the default limit is 10
+  EXPECT_EQ(too_long.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(too_long.error_message().find("max_smoothing_lag"),
+            std::string::npos);
+  EXPECT_EQ(create(-1).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_TRUE(create(10).ok());
+
+  TrackerServer::Options o;
+  o.address = "127.0.0.1:0";
+  o.sessions.snapshot_dir = testing::TempDir() + "/lag_snapshots";
+  o.sessions.snapshot_every_frames = 10;
+  std::filesystem::create_directories(o.sessions.snapshot_dir);
+  StartLocalService(o);
+  const grpc::Status periodic = create(2);
+  EXPECT_EQ(periodic.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(periodic.error_message().find("snapshot_every_frames"),
+            std::string::npos);
+  EXPECT_TRUE(create(0).ok());
 }
 
 // A session keeps the answers of its last `answers_kept` tracked frames: a
