@@ -116,16 +116,33 @@ class TrackReactor final
     return [this, status = *finish] { Finish(status); };
   }
 
-  // For draining: claims the finish of a stream that has nothing of its own
-  // in flight (it waits for the client); a stream tracking or writing answers
-  // what it has and then finishes by itself (it sees the drain).
-  bool ClaimForDrain() {
+  // For draining, under the service's lock: kClaimed claims the finish of a
+  // stream that has nothing of its own in flight (it waits for the client;
+  // the caller then Ends it); kFlush marks one that is idle but holds
+  // smoothed frames as acting, so that it stays alive until the caller's
+  // FlushForDrain answers them. A stream tracking or writing answers what it
+  // has and then finishes by itself (it sees the drain).
+  enum class DrainStep { kNone, kClaimed, kFlush };
+  DrainStep ForDrain() {
     std::lock_guard<std::mutex> lock(mu_);
     if (finished_ || acting_ > 0 || working_ || writing_ || read_paused_ ||
-        !outbox_.empty() || FlushDue())
-      return false;
+        !outbox_.empty())
+      return DrainStep::kNone;
+    if (FlushDue()) {
+      ++acting_;
+      return DrainStep::kFlush;
+    }
     finished_ = true;
-    return true;
+    return DrainStep::kClaimed;
+  }
+  void FlushForDrain() {
+    Actions next;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      --acting_;  // ForDrain's
+      next = Plan();
+    }
+    Act(next);
   }
 
   // Lets go of the session, then sends `status`: a client that opens its next
@@ -703,16 +720,26 @@ grpc::ServerUnaryReactor* PoseTrackerService::ListMotionModels(
 void PoseTrackerService::BeginDrain() {
   draining_ = true;
   delayed_.Flush();  // paused refusals are answered, paused streams end
-  std::vector<TrackReactor*> waiting;
+  std::vector<TrackReactor*> waiting, holding;
   {
     std::lock_guard<std::mutex> lock(mu_);
     for (TrackReactor* r : streams_) {
-      if (r->ClaimForDrain()) waiting.push_back(r);
+      switch (r->ForDrain()) {
+        case TrackReactor::DrainStep::kClaimed:
+          waiting.push_back(r);
+          break;
+        case TrackReactor::DrainStep::kFlush:
+          holding.push_back(r);
+          break;
+        case TrackReactor::DrainStep::kNone:
+          break;
+      }
     }
   }
-  // Claimed reactors cannot reach OnDone before their Finish, so they are alive
-  // here.
+  // Claimed reactors cannot reach OnDone before their Finish, nor flushing
+  // ones while they count as acting, so they are alive here.
   for (TrackReactor* r : waiting) r->End(TrackReactor::Unavailable());
+  for (TrackReactor* r : holding) r->FlushForDrain();
 }
 
 int PoseTrackerService::open_streams() const {

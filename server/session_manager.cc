@@ -507,6 +507,9 @@ int SessionManager::SaveSnapshots() {
     SnapshotWriter::Encoder encode;
     {
       std::lock_guard<std::mutex> entry_lock(entry->mu);
+      // A stream still open past the grace may leave held frames: answered
+      // now, so that the snapshot's last answer is its last frame's.
+      TakeFinalAnswers(*entry, /*flush=*/true);
       encode = CaptureSnapshot(entry);
     }
     if (writer_->Write(entry->id, std::move(encode))) ++queued;

@@ -74,7 +74,7 @@ class SessionManager {
     int max_background_frames = 120;
     int max_particles = 5000;
     // Largest TrackerConfig.smoothing_lag a session may ask for (0: none).
-    // Each lag frame holds one more particle set (about 80 KB at 500
+    // Each lag frame holds one more particle set (60-90 KB at 500
     // particles), and a client resending after a reconnect finds the held
     // frames' answers among the kept ones, so a session's lag also stays
     // under answers_kept. Refused while snapshot_every_frames is set: a

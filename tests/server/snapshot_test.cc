@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <thread>
 
 #include "core/support/text_file.h"
 #include "core/tracking/tracking_session.h"
@@ -84,6 +87,74 @@ TEST_F(SnapshotTest, ARestartedServerContinuesTheSessionExactly) {
   const std::vector<v1::PoseEstimate> after = Stream("persist", 29, 60);
   ASSERT_EQ(after.size(), 31u);
   for (int f = 29; f < 60; ++f) ExpectSame(after[f - 29], expected[f]);
+}
+
+// A drain answers a lagged session's held frames before the snapshot is
+// written, so the restarted server has every answer: the resent last frame
+// gets its kept answer and the session goes on, smoothing afresh.
+TEST_F(SnapshotTest, ADrainAnswersALaggedSessionsHeldFramesFirst) {
+  constexpr int kLag = 3;
+  Start();
+  {
+    v1::CreateSessionRequest r = Request("lagged");
+    r.mutable_tracker()->set_smoothing_lag(kLag);
+    grpc::ClientContext ctx;
+    v1::Session out;
+    ASSERT_TRUE(stub_->CreateSession(&ctx, r, &out).ok());
+  }
+  // Frames [from, to) written while the answers are read; the stream
+  // half-closes only when `half_close`.
+  const auto stream = [&](int from, int to, bool half_close,
+                          std::vector<v1::PoseEstimate>* answers,
+                          const std::function<void()>& when_tracked) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + TestDeadline(60));
+    ctx.AddMetadata("x-session-id", "lagged");
+    auto rw = stub_->Track(&ctx);
+    std::thread writer([&] {
+      for (int f = from; f < to; ++f) {
+        v1::Frame frame;
+        frame.set_frame_index(f);
+        frame.set_jpeg(TestData().frames[f]);
+        EXPECT_TRUE(rw->Write(frame));
+      }
+      if (half_close) rw->WritesDone();
+    });
+    std::thread drain;
+    for (v1::PoseEstimate e; rw->Read(&e);) {
+      answers->push_back(e);
+      // The answer of `to` - 1 - K comes once every frame is tracked.
+      if (e.frame_index() == to - 1 - kLag && when_tracked)
+        drain = std::thread(when_tracked);
+    }
+    writer.join();
+    if (drain.joinable()) drain.join();
+    return rw->Finish();
+  };
+  std::vector<v1::PoseEstimate> before;
+  const grpc::Status drained = stream(0, 10, false, &before, [&] {
+    server_->Shutdown(std::chrono::milliseconds(2000));
+  });
+  EXPECT_EQ(drained.error_code(), grpc::StatusCode::UNAVAILABLE);
+  ASSERT_EQ(before.size(), 10u);  // the held 7-9 too, before the end
+  for (int f = 0; f < 10; ++f) {
+    EXPECT_EQ(before[f].frame_index(), f);
+    EXPECT_EQ(before[f].lag_frames(), std::min(kLag, 9 - f));
+  }
+  server_.reset();
+
+  Start();
+  v1::Session s;
+  ASSERT_EQ(Get("lagged", &s), grpc::StatusCode::OK);
+  EXPECT_EQ(s.last_frame_index(), 9);
+  std::vector<v1::PoseEstimate> after;
+  EXPECT_TRUE(stream(9, 15, true, &after, nullptr).ok());
+  ASSERT_EQ(after.size(), 6u);
+  EXPECT_EQ(after[0].SerializeAsString(), before[9].SerializeAsString());
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(after[k].frame_index(), 9 + k);
+    EXPECT_FALSE(after[k].has_error()) << after[k].error().message();
+  }
 }
 
 TEST_F(SnapshotTest, ASharedStoreHandsASessionOverOnFirstUse) {
