@@ -72,6 +72,17 @@ class ClientTest : public testing::Test {
     s.last_frame = 39;
     return s;
   }
+  // `posestream track` on what Source() replays, into TempDir() + `out`.
+  TrackCommandOptions Track(const std::string& out) const {
+    TrackCommandOptions t;
+    t.dataset = kDataset;
+    t.model = model_path_;
+    t.out = testing::TempDir() + out;
+    t.max_frames = 40;
+    t.filter.num_particles = 60;
+    t.filter.seed = 5;
+    return t;
+  }
   std::string model_path_;
   std::unique_ptr<server::TrackerServer> server_;
 };
@@ -90,13 +101,7 @@ TEST_F(ClientTest, ReplayWritesItsFilesAndEqualsTrack) {
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("data:image/jpeg;base64,"), std::string::npos);
 
-  TrackCommandOptions t;
-  t.dataset = kDataset;
-  t.model = model_path_;
-  t.out = testing::TempDir() + "/track";
-  t.max_frames = 40;
-  t.filter.num_particles = 60;
-  t.filter.seed = 5;
+  const TrackCommandOptions t = Track("/track");
   ASSERT_TRUE(RunTrack(t).ok());
   const std::string replayed = Slurp(r.out + "/poses.csv"),
                     tracked = Slurp(t.out + "/poses.csv");
@@ -122,13 +127,7 @@ TEST_F(ClientTest, ReplayWithASmoothingLagEqualsTrackWithIt) {
   EXPECT_NE(Slurp(r.out + "/metrics.json").find("\"frames_failed\": 0"),
             std::string::npos);
 
-  TrackCommandOptions t;
-  t.dataset = kDataset;
-  t.model = model_path_;
-  t.out = testing::TempDir() + "/track_lag";
-  t.max_frames = 40;
-  t.filter.num_particles = 60;
-  t.filter.seed = 5;
+  TrackCommandOptions t = Track("/track_lag");
   t.smoothing_lag = kLag;
   ASSERT_TRUE(RunTrack(t).ok());
   const std::string replayed = Slurp(r.out + "/poses.csv");
