@@ -49,11 +49,11 @@ absl::Status SessionManager::Options::Validate() const {
         "max_sessions_per_identity must be in 1..100000");
   if (answers_kept < 1 || answers_kept > 1024)
     return absl::InvalidArgumentError("answers_kept must be in 1..1024");
-  if (max_smoothing_lag < 0 || max_smoothing_lag > core::FixedLagSmoother::kMaxLag)
+  if (max_smoothing_lag < 0 ||
+      max_smoothing_lag > core::FixedLagSmoother::kMaxLag)
     return absl::InvalidArgumentError(
         absl::StrCat("max_smoothing_lag must be in 0..",
                      core::FixedLagSmoother::kMaxLag));
-
   if (session_threads < 0 || session_threads > 64)
     return absl::InvalidArgumentError("session_threads must be in 0..64");
   if (!snapshot_dir.empty() && !snapshot_store.empty())
