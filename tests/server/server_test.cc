@@ -530,6 +530,17 @@ TEST_F(ServerTest, SmoothingLagsBeyondTheLimitsAreRefused) {
   EXPECT_NE(periodic.error_message().find("snapshot_every_frames"),
             std::string::npos);
   EXPECT_TRUE(create(0).ok());
+
+  for (const int bad : {-1, core::FixedLagSmoother::kMaxLag + 1}) {
+    TrackerServer::Options refused;
+    refused.address = "127.0.0.1:0";
+    refused.sessions.max_smoothing_lag = bad;
+    EXPECT_EQ(TrackerServer::Start(refused, {{"walking", TestData().model}})
+                  .status()
+                  .code(),
+              absl::StatusCode::kInvalidArgument)
+        << bad;
+  }
 }
 
 // A session keeps the answers of its last `answers_kept` tracked frames: a
