@@ -72,6 +72,13 @@ class ServerTest : public LocalServiceTest {
     s.rw->WritesDone();
     return s.rw->Finish();
   }
+  // What TrackerServer::Start says to `o` (on a free port).
+  static absl::StatusCode StartCode(TrackerServer::Options o) {
+    o.address = "127.0.0.1:0";
+    return TrackerServer::Start(o, {{"walking", TestData().model}})
+        .status()
+        .code();
+  }
   // grpc.health.v1 for the whole server: true SERVING, false NOT_SERVING.
   bool Health() {
     absl::StatusOr<bool> serving = client::CheckServing(
@@ -533,13 +540,8 @@ TEST_F(ServerTest, SmoothingLagsBeyondTheLimitsAreRefused) {
 
   for (const int bad : {-1, core::FixedLagSmoother::kMaxLag + 1}) {
     TrackerServer::Options refused;
-    refused.address = "127.0.0.1:0";
     refused.sessions.max_smoothing_lag = bad;
-    EXPECT_EQ(TrackerServer::Start(refused, {{"walking", TestData().model}})
-                  .status()
-                  .code(),
-              absl::StatusCode::kInvalidArgument)
-        << bad;
+    EXPECT_EQ(StartCode(refused), absl::StatusCode::kInvalidArgument) << bad;
   }
 }
 
@@ -566,13 +568,8 @@ TEST_F(ServerTest, AnswersAreKeptForTheLastFramesOnly) {
   EXPECT_TRUE(Close(s).ok());
   for (int kept : {0, 100001}) {
     TrackerServer::Options bad;
-    bad.address = "127.0.0.1:0";
     bad.sessions.answers_kept = kept;
-    EXPECT_EQ(TrackerServer::Start(bad, {{"walking", TestData().model}})
-                  .status()
-                  .code(),
-              absl::StatusCode::kInvalidArgument)
-        << kept;
+    EXPECT_EQ(StartCode(bad), absl::StatusCode::kInvalidArgument) << kept;
   }
 }
 
