@@ -30,6 +30,11 @@ void DelayedCalls::Flush() {
   cv_.notify_all();
 }
 
+bool DelayedCalls::idle() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return calls_.empty() && running_ == 0;
+}
+
 int DelayedCalls::waiting() const {
   std::lock_guard<std::mutex> lock(mu_);
   return static_cast<int>(calls_.size());
@@ -50,10 +55,12 @@ void DelayedCalls::Loop() {
     }
     std::function<void()> call = std::move(first->second);
     calls_.erase(first);
+    ++running_;
     // Outside the lock: a callback may schedule another.
     lock.unlock();
     call();
     lock.lock();
+    --running_;
   }
 }
 

@@ -36,6 +36,9 @@ class DelayedCalls {
   // server that drains.
   void Flush();
   int waiting() const;
+  // No callback waits or runs: what a drain waits for before the transport
+  // stops, or a flushed refusal's answer could be cut off.
+  bool idle() const;
 
  private:
   void Loop();
@@ -44,6 +47,7 @@ class DelayedCalls {
   std::condition_variable cv_;
   std::multimap<Clock::time_point, std::function<void()>> calls_;
   bool flushing_ = false, stopping_ = false;
+  int running_ = 0;  // callbacks taken off calls_ and not yet returned
   std::thread thread_;
 };
 

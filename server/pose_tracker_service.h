@@ -76,6 +76,9 @@ class PoseTrackerService final : public v1::PoseTracker::CallbackService {
   bool draining() const { return draining_; }
   int open_streams() const;
   int pending_creates() const { return pending_creates_; }
+  // Every paused refusal and paused stream read has run (after BeginDrain,
+  // they run at once).
+  bool delayed_calls_done() const { return delayed_.idle(); }
 
   // Refused CreateSession calls of one identity that may wait out their pause
   // at once: each holds its request (up to --max_message_bytes) until it is

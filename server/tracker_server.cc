@@ -253,10 +253,11 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
   cv_.notify_all();
   // Give open streams the grace to answer their frame in flight and end, and
   // creations under way the grace to finish (so that their sessions are in
-  // the snapshots); then stop at once. (gRPC's own Shutdown(deadline) waits
+  // the snapshots), and paused refusals their answer; then stop at once. (gRPC's own Shutdown(deadline) waits
   // for the whole deadline with callback services even when nothing is open.)
   const auto deadline = std::chrono::steady_clock::now() + grace;
-  while ((service_->open_streams() > 0 || service_->pending_creates() > 0) &&
+  while ((service_->open_streams() > 0 || service_->pending_creates() > 0 ||
+          !service_->delayed_calls_done()) &&
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }

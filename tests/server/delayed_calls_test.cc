@@ -56,6 +56,28 @@ TEST(DelayedCallsTest, FlushRunsWhatWaitsAndWhatComesAtOnce) {
   EXPECT_EQ(done, 3);
 }
 
+// A drain waits for idle() before the transport stops: a callback taken off
+// the queue but still running is not idle yet (the waiting count says 0).
+TEST(DelayedCallsTest, IdleOnlyOnceTheRunningCallbackReturns) {
+  DelayedCalls delayed;
+  EXPECT_TRUE(delayed.idle());
+  std::atomic<bool> started{false}, release{false};
+  delayed.At(Clock::now(), [&] {
+    started = true;
+    while (!release) std::this_thread::sleep_for(milliseconds(1));
+  });
+  const Clock::time_point start = Clock::now();
+  while (!started && Clock::now() < start + std::chrono::seconds(30))
+    std::this_thread::sleep_for(milliseconds(1));
+  ASSERT_TRUE(started);
+  EXPECT_EQ(delayed.waiting(), 0);
+  EXPECT_FALSE(delayed.idle());
+  release = true;
+  while (!delayed.idle() && Clock::now() < start + std::chrono::seconds(30))
+    std::this_thread::sleep_for(milliseconds(1));
+  EXPECT_TRUE(delayed.idle());
+}
+
 TEST(DelayedCallsTest, DestructionRunsWhatWaits) {
   std::atomic<int> done{0};
   {
