@@ -113,6 +113,10 @@ ABSL_FLAG(double, min_survivors_tracking, 0.8,
           "track: while the track is TRACKING, ICPF re-draws only "
           "until this share of the particles passes the criteria (the lower "
           "of this and --min_survivors)");
+ABSL_FLAG(int, particles_while_tracking, 0,
+          "track: at most this many particles while the track is TRACKING, "
+          "all of --particles while LOST or REACQUIRING (0: --particles in "
+          "every state)");
 ABSL_FLAG(double, reseed_fraction, 0.3,
           "track: share of the particles re-seeded from the silhouette in "
           "each frame the track is LOST (0: no re-acquisition)");
@@ -403,6 +407,7 @@ int RunTrackCommand() {
   o.filter.adaptive.g_bin_fraction = absl::GetFlag(FLAGS_kld_g_bin_fraction);
   o.reseed_fraction = absl::GetFlag(FLAGS_reseed_fraction);
   o.min_survivors_tracking = absl::GetFlag(FLAGS_min_survivors_tracking);
+  o.particles_while_tracking = absl::GetFlag(FLAGS_particles_while_tracking);
   o.smoothing_lag = absl::GetFlag(FLAGS_smoothing_lag);
   o.smoothing_method = absl::GetFlag(FLAGS_smoothing_method);
   o.smoothing_average = absl::GetFlag(FLAGS_smoothing_average);

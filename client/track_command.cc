@@ -80,6 +80,7 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
   config.evidence = o.evidence;
   config.reseed_fraction = o.reseed_fraction;
   config.min_survivors_while_tracking = o.min_survivors_tracking;
+  config.particles_while_tracking = o.particles_while_tracking;
   config.monitor = o.monitor;
   config.smoothing_lag = o.smoothing_lag;
   config.smoothing_average = o.smoothing_average;

@@ -23,6 +23,7 @@ struct TrackCommandOptions {
   std::string init = "auto";         // auto|ground_truth
   double reseed_fraction = 0.3;      // core::SessionConfig::reseed_fraction
   double min_survivors_tracking = 0.8;  // SessionConfig::min_survivors_while_tracking
+  int particles_while_tracking = 0;  // SessionConfig::particles_while_tracking
   core::TrackMonitor::Options monitor;
   int smoothing_lag = 0;  // frames; core::SessionConfig::smoothing_lag
   std::string smoothing_method = "ancestry";  // ancestry|backward

@@ -49,6 +49,7 @@ posestream_test(tracking/metrics_test posestream_core_tracking posestream_core_s
 posestream_test(tracking/track_quality_test posestream_core_tracking)
 posestream_test(tracking/kld_sampling_test posestream_core_tracking)
 posestream_test(tracking/fixed_lag_smoother_test posestream_core_tracking posestream_core_formats)
+posestream_test(tracking/tracking_session_test posestream_core_tracking posestream_core_formats)
 posestream_test(synth/synth_motion_test posestream_core_synth)
 posestream_test(synth/synth_test posestream_core_synth)
 posestream_test(proto/proto_test posestream_proto)
@@ -76,7 +77,7 @@ if(TARGET posestream_hostile_clients)
   posestream_test(server/hostile_clients_test posestream_server_lib posestream_hostile_clients)
   set_tests_properties(hostile_clients_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 endif()
-set_tests_properties(humaneva_test silhouette_test cli_test particle_filter_test fixed_lag_smoother_test client_test
+set_tests_properties(humaneva_test silhouette_test cli_test particle_filter_test fixed_lag_smoother_test tracking_session_test client_test
   server_test security_test snapshot_test redis_snapshot_test fault_test dashboard_test PROPERTIES FIXTURES_REQUIRED synth_dataset)
 
 add_test(NAME npz_to_csv_test

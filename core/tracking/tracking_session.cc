@@ -59,6 +59,11 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
   if (absl::Status s = config.monitor.Validate(); !s.ok()) return s;
   if (!(config.reseed_fraction >= 0 && config.reseed_fraction <= 1))
     return absl::InvalidArgumentError("reseed_fraction must be in [0, 1]");
+  if (config.particles_while_tracking < 0 ||
+      config.particles_while_tracking > config.filter.num_particles)
+    return absl::InvalidArgumentError(absl::StrCat(
+        "particles_while_tracking must be in 0..", config.filter.num_particles,
+        " (the particle count), got ", config.particles_while_tracking));
   if (!(config.min_survivors_while_tracking >= 0 &&
         config.min_survivors_while_tracking <= 1))
     return absl::InvalidArgumentError(
@@ -229,6 +234,11 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   r.frame_index = frame_index;
   if (monitor_.state().state == TrackState::kLost)
     filter_->RequestReseed(config_.reseed_fraction);
+  filter_->SetParticleCap(
+      monitor_.state().state == TrackState::kTracking &&
+              config_.particles_while_tracking > 0
+          ? std::min(particle_cap_, config_.particles_while_tracking)
+          : particle_cap_);
   // Decided by the state before this frame, which a snapshot keeps.
   filter_->SetMinSurvivorsFraction(
       monitor_.state().state == TrackState::kTracking

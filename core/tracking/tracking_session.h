@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,6 +46,18 @@ struct SessionConfig {
   // min_survivors_fraction) leaves every frame to the full rule
   // (docs/TRACKER.md, session 12).
   double min_survivors_while_tracking = 0.8;
+  // While the monitor answers TRACKING, at most this many particles; while
+  // LOST or REACQUIRING, all of filter.num_particles: the search widens when
+  // the track is in doubt, as KLD-sampling would want, and costs nothing
+  // extra while it is sure. 0 (the default) runs the same count in every
+  // state. 500 with 1000 particles, on the tuning seed's hard events (48
+  // runs): joint error 152.3 -> 150.4 mm, auto-initialised +10 % -> +2 % over
+  // ground-truth starts, 42 -> 43 of 48 events recovered; on dataset seed 3
+  // 161.6 -> 155.0 mm, +11 % -> +7 %, but 42 -> 40 recovered (docs/TRACKER.md,
+  // session 14). The cap follows the state before each frame; the filter's
+  // count follows its cap one step later. `posestream track` only (not in
+  // the service's TrackerConfig).
+  int particles_while_tracking = 0;
   // Fixed-lag smoothing (FixedLagSmoother): frame t is answered once frame
   // t + smoothing_lag has been tracked, from the particles of t weighed by
   // what came after. 0 (the default, for live streams) answers at once. The
@@ -129,8 +142,9 @@ class TrackingSession {
 
   // Threads (at most SessionConfig::filter.threads) the next frames use.
   void SetActiveThreads(int threads) { filter_->SetActiveThreads(threads); }
-  // At most this many particles in the next frames (ParticleFilter's cap).
-  void SetParticleCap(int particles) { filter_->SetParticleCap(particles); }
+  // At most this many particles in the next frames (ParticleFilter's cap;
+  // with particles_while_tracking, the lower of the two while TRACKING).
+  void SetParticleCap(int particles) { particle_cap_ = particles; }
   SessionState ExportState() const;
   // Continues from an exported state of a session made with the same config
   // and background.
@@ -195,6 +209,7 @@ class TrackingSession {
   std::deque<AnsweredPose> answered_;
   ImageEvidence last_evidence_;
   int64_t frames_processed_ = 0, frames_failed_ = 0, last_frame_index_ = -1;
+  int particle_cap_ = std::numeric_limits<int>::max();  // SetParticleCap's
   // The look-ahead: the next frame's evidence, made beside a filter step.
   JpegDecoder side_decoder_;
   std::string lookahead_jpeg_;

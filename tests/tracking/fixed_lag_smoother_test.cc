@@ -10,11 +10,10 @@
 #include "core/formats/pose_csv.h"
 #include "core/tracking/particle_filter.h"
 #include "core/tracking/tracking_session.h"
+#include "tests/tracking/session_test_data.h"
 
 namespace posestream::core {
 namespace {
-
-const std::string kDataset = POSESTREAM_TEST_DATASET;
 
 // A particle set of one row: particle i's value is `values[i]`.
 Eigen::MatrixXd Row(std::initializer_list<double> values) {
@@ -137,46 +136,6 @@ TEST(FixedLagSmootherTest, RefusesALagOutOfRange) {
   EXPECT_FALSE(
       FixedLagSmoother::Create(Lag(FixedLagSmoother::kMaxLag + 1)).ok());
   EXPECT_TRUE(FixedLagSmoother::Create(Lag(0)).ok());
-}
-
-// The test dataset's C1 video as the server receives it (JPEG), a model of
-// its training motion, and a session config that starts from the truth.
-struct Fixture {
-  SessionConfig config;
-  std::vector<std::string> jpeg;
-  std::vector<cv::Mat> background;  // on the evidence grid
-  std::vector<cv::Mat> frames;      // BGR
-};
-
-std::string Jpeg(const cv::Mat& image) {
-  std::vector<uint8_t> buf;
-  cv::imencode(".jpg", image, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
-  return std::string(buf.begin(), buf.end());
-}
-
-const Fixture& Data() {
-  static const Fixture* data = [] {
-    auto* f = new Fixture;
-    const TrialData trial =
-        *ReadTrial(kDataset, TrialId{"S1", "Walking", 1, "C1"});
-    f->config.camera = trial.calibration;
-    f->config.model = *TrainMotionModel(
-        {*ReadPoseCsv(MotionPath(kDataset, "S1", "Walking", 3))});
-    f->config.filter.num_particles = 60;
-    f->config.filter.seed = 3;
-    f->config.initial_pose = trial.ground_truth->poses.front();
-    f->frames = *ReadVideoFrames(trial.video_path, 30);
-    for (const cv::Mat& m : f->frames) f->jpeg.push_back(Jpeg(m));
-    JpegDecoder decoder(f->config.jpeg);
-    const std::vector<cv::Mat> empty_scene =
-        *ReadVideoFrames(trial.background_path, 20);
-    for (const cv::Mat& b : empty_scene) {
-      f->background.push_back(
-          *decoder.Decode(Jpeg(b), {}, f->config.evidence.reduction));
-    }
-    return f;
-  }();
-  return *data;
 }
 
 std::unique_ptr<TrackingSession> Session(int lag) {
