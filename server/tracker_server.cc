@@ -251,10 +251,11 @@ void TrackerServer::Shutdown(std::chrono::milliseconds grace) {
     stopping_ = true;
   }
   cv_.notify_all();
-  // Give open streams the grace to answer their frame in flight and end, and
+  // Give open streams the grace to answer their frame in flight and end,
   // creations under way the grace to finish (so that their sessions are in
-  // the snapshots), and paused refusals their answer; then stop at once. (gRPC's own Shutdown(deadline) waits
-  // for the whole deadline with callback services even when nothing is open.)
+  // the snapshots) and paused refusals their answer; then stop at once.
+  // (gRPC's own Shutdown(deadline) waits for the whole deadline with callback
+  // services even when nothing is open.)
   const auto deadline = std::chrono::steady_clock::now() + grace;
   while ((service_->open_streams() > 0 || service_->pending_creates() > 0 ||
           !service_->delayed_calls_done()) &&

@@ -31,12 +31,10 @@ TEST(TrackingSessionTest, ParticlesWhileTrackingWidenTheSearchOnlyInDoubt) {
       EXPECT_EQ(r.estimate.particles_used, 20) << k;
     }
   }
-  int lost_at = -1;
-  for (int k = 0; k < 8 && lost_at < 0; ++k) {
-    if (track(d.empty_scene_jpeg[k]).quality.state == TrackState::kLost)
-      lost_at = frame - 1;
-  }
-  ASSERT_GE(lost_at, 0) << "the empty scene never lost the track";
+  bool lost = false;
+  for (int k = 0; k < 8 && !lost; ++k)
+    lost = track(d.empty_scene_jpeg[k]).quality.state == TrackState::kLost;
+  ASSERT_TRUE(lost) << "the empty scene never lost the track";
   // The cap follows the state before each frame, and the filter's count
   // follows its cap one step later (as with the latency budget's), so the
   // second frame after the loss searches with every particle, and so do the
