@@ -100,18 +100,25 @@ bool Likelihood::ProjectJoints(const Joints& world, Joints2d* pixels) const {
 bool Likelihood::PassesCriteria(const Joints& world, const ImageEvidence& e,
                                 bool limbs_inside, bool head_and_foot) const {
   Joints2d px;
-  const auto project = [&](int j) { return ProjectJoint(world, j, &px); };
-  if (head_and_foot) {
-    if (!project(kHead) || !project(kLAnkle) || !project(kRAnkle) ||
-        !HeadAndFootInBounds(px, e))
-      return false;
-  }
+  if (head_and_foot && !HeadAndFootPass(world, e, &px)) return false;
+  return RestPasses(world, e, limbs_inside, head_and_foot, &px);
+}
+
+bool Likelihood::HeadAndFootPass(const Joints& world, const ImageEvidence& e,
+                                 Joints2d* px) const {
+  return ProjectJoint(world, kHead, px) && ProjectJoint(world, kLAnkle, px) &&
+         ProjectJoint(world, kRAnkle, px) && HeadAndFootInBounds(*px, e);
+}
+
+bool Likelihood::RestPasses(const Joints& world, const ImageEvidence& e,
+                            bool limbs_inside, bool head_and_foot_projected,
+                            Joints2d* px) const {
   for (int j = 0; j < kNumJoints; ++j) {
-    const bool done =
-        head_and_foot && (j == kHead || j == kLAnkle || j == kRAnkle);
-    if (!done && !project(j)) return false;
+    const bool done = head_and_foot_projected &&
+                      (j == kHead || j == kLAnkle || j == kRAnkle);
+    if (!done && !ProjectJoint(world, j, px)) return false;
   }
-  return !limbs_inside || LimbsInside(px, e);
+  return !limbs_inside || LimbsInside(*px, e);
 }
 
 bool Likelihood::LimbsInside(const Joints2d& px, const ImageEvidence& e) const {

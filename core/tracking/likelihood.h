@@ -57,6 +57,17 @@ class Likelihood {
   // behind the camera) followed by the enabled criteria.
   bool PassesCriteria(const Joints& world, const ImageEvidence& evidence,
                       bool limbs_inside, bool head_and_foot) const;
+  // PassesCriteria in two stages, for a caller that builds the joints in
+  // stages too. First criterion II, which reads (and projects into `pixels`)
+  // only the head and the ankles of `world`.
+  bool HeadAndFootPass(const Joints& world, const ImageEvidence& evidence,
+                       Joints2d* pixels) const;
+  // Then the rest: projects the other joints (and the head and the ankles
+  // unless `head_and_foot_projected`), false if any is behind the camera, and
+  // criterion I when `limbs_inside`.
+  bool RestPasses(const Joints& world, const ImageEvidence& evidence,
+                  bool limbs_inside, bool head_and_foot_projected,
+                  Joints2d* pixels) const;
   // Criterion I: points along the projected upper and lower arms and legs lie
   // inside the dilated silhouette (all but limb_outside_share of them).
   bool LimbsInside(const Joints2d& pixels, const ImageEvidence& evidence) const;

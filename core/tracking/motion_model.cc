@@ -75,6 +75,14 @@ LocalJoints MotionModel::Reconstruct(
   return local;
 }
 
+Eigen::Vector3d MotionModel::ReconstructJoint(
+    Eigen::Ref<const Eigen::VectorXd> g, int joint) const {
+  // Rows of the same product, summed in the same order (motion_model_test
+  // checks the bits).
+  const int row = 3 * (joint - 1);
+  return mean.segment<3>(row) + basis.middleRows<3>(row) * g;
+}
+
 Eigen::VectorXd MotionModel::Coefficients(const LocalJoints& local) const {
   return basis.transpose() * (Flatten(local) - mean);
 }

@@ -80,6 +80,10 @@ struct MotionModel {
   int dims() const { return static_cast<int>(basis.cols()); }
   // v0 + V g, as 14 body-frame joints (mm).
   LocalJoints Reconstruct(Eigen::Ref<const Eigen::VectorXd> g) const;
+  // One joint (not the pelvis) of Reconstruct(g), body frame mm, bit for bit
+  // the same as its column there, for three of the 42 rows' cost.
+  Eigen::Vector3d ReconstructJoint(Eigen::Ref<const Eigen::VectorXd> g,
+                                   int joint) const;
   // V^T (p - v0): the PCA coefficients of body-frame joints.
   Eigen::VectorXd Coefficients(const LocalJoints& local) const;
   // Clamps every coefficient into its bounds.

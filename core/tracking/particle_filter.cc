@@ -503,15 +503,34 @@ bool ParticleFilter::Balanced(const Joints& joints) const {
 bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
                                     const ImageEvidence& e,
                                     Joints* joints) const {
-  if (options_.algorithm == Algorithm::kIcpf && !WithinGroundLimit(p)) {
-    return false;  // decided before the skeleton is built
+  if (options_.algorithm != Algorithm::kIcpf) {
+    *joints = JointsOf(p);
+    return true;
   }
-  *joints = JointsOf(p);
-  if (options_.algorithm != Algorithm::kIcpf) return true;
+  if (!WithinGroundLimit(p)) return false;  // before the skeleton is built
+  // Most candidates fail the balance or criterion II, which read only the
+  // pelvis, the ankles and the head: those are built first, and the rest of
+  // the skeleton only for the candidates that pass. The same numbers as
+  // JointsOf, bit for bit.
+  const Eigen::Vector3d root = p.segment<3>(kRx);
+  const Eigen::Matrix3d rotation = RotationFromOrientation(p.segment<3>(kOx));
+  const auto g = p.segment(kG, dims());
+  joints->col(kPelvis) = root;
+  for (const int j : {kLAnkle, kRAnkle, kHead})
+    joints->col(j) = rotation * model_.ReconstructJoint(g, j) + root;
   if (!Balanced(*joints)) return false;
-  if (!options_.limb_constraint && !options_.joint_constraint) return true;
-  return likelihood_->PassesCriteria(*joints, e, options_.limb_constraint,
-                                     options_.joint_constraint);
+  Joints2d pixels;
+  const bool head_and_foot = options_.joint_constraint;
+  if (head_and_foot && !likelihood_->HeadAndFootPass(*joints, e, &pixels))
+    return false;
+  const LocalJoints local = model_.Reconstruct(g);
+  for (int j = 1; j < kNumJoints; ++j) {
+    if (j != kLAnkle && j != kRAnkle && j != kHead)
+      joints->col(j) = rotation * local.col(j - 1) + root;
+  }
+  if (!options_.limb_constraint && !head_and_foot) return true;
+  return likelihood_->RestPasses(*joints, e, options_.limb_constraint,
+                                 head_and_foot, &pixels);
 }
 
 void ParticleFilter::RunSwarm(const ImageEvidence& e, Eigen::VectorXd* cost,

@@ -84,6 +84,30 @@ TEST(MotionModelTest, ReconstructsTrainingPoses) {
   EXPECT_LT(worst, 120);
 }
 
+TEST(MotionModelTest, OneJointIsItsColumnOfTheWholeReconstruction) {
+  // The filter builds a candidate's ankles and head first and the rest only
+  // if they pass; its answers stay the same only if the bits are the same.
+  const PoseSequence seq = KnownMotion(600, 1.0, 0.01, 0.001, 6);
+  for (const int components : {3, 7, 14}) {
+    TrainOptions o;
+    o.components = components;
+    const MotionModel m = *TrainMotionModel({seq}, o);
+    Rng rng(components);
+    for (int trial = 0; trial < 200; ++trial) {
+      Eigen::VectorXd g(m.dims());
+      for (int k = 0; k < m.dims(); ++k)
+        g[k] = rng.Uniform(-m.g_bound[k], m.g_bound[k]);
+      const LocalJoints whole = m.Reconstruct(g);
+      for (int j = 1; j < kNumJoints; ++j) {
+        const Eigen::Vector3d one = m.ReconstructJoint(g, j);
+        ASSERT_EQ(one.x(), whole(0, j - 1)) << "joint " << j;
+        ASSERT_EQ(one.y(), whole(1, j - 1)) << "joint " << j;
+        ASSERT_EQ(one.z(), whole(2, j - 1)) << "joint " << j;
+      }
+    }
+  }
+}
+
 TEST(MotionModelTest, AFixedComponentCountOverridesTheVarianceRule) {
   const PoseSequence seq = KnownMotion(600, 1.0, 0.01, 0.001, 6);
   TrainOptions o;
