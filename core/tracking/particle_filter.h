@@ -239,6 +239,9 @@ class ParticleFilter {
   void Resample(int count);
   // The next step's particle count from this step's surviving predictions.
   int AdaptiveCount() const;
+  // ICPF's criteria (true for the other algorithms). `joints` (world mm)
+  // holds the particle's whole skeleton when it passes; when it fails, only
+  // what was built before the failing test.
   bool PassesCriteria(const Eigen::VectorXd& particle,
                       const ImageEvidence& evidence, Joints* joints) const;
   // The ground constraint's limit for this frame's evidence (sets
