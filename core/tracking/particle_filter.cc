@@ -508,10 +508,11 @@ bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
     return true;
   }
   if (!WithinGroundLimit(p)) return false;  // before the skeleton is built
-  // Most candidates fail the balance or criterion II, which read only the
-  // pelvis, the ankles and the head: those are built first, and the rest of
-  // the skeleton only for the candidates that pass. The same numbers as
-  // JointsOf, bit for bit.
+  // The balance and criterion II read only the pelvis, the ankles and the
+  // head, and on the hard walks they reject two thirds of the candidates
+  // (docs/PERFORMANCE.md, session 15): those joints are built first, and the
+  // rest of the skeleton only for the candidates that pass. The same numbers
+  // as JointsOf, bit for bit.
   const Eigen::Vector3d root = p.segment<3>(kRx);
   const Eigen::Matrix3d rotation = RotationFromOrientation(p.segment<3>(kOx));
   const auto g = p.segment(kG, dims());
