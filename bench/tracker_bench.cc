@@ -164,6 +164,32 @@ BENCHMARK_CAPTURE(BM_FilterStep, icpf, Algorithm::kIcpf)
 BENCHMARK_CAPTURE(BM_FilterStep, condensation, Algorithm::kCondensation)
     ->Apply(FilterStepArguments);
 
+// One ICPF step of 500 particles after a gap of `steps` frames (the
+// argument): every candidate, re-draws included, is predicted that many
+// times. A session predicts at most SessionConfig::max_prediction_steps
+// (30), whatever the frame index says.
+void BM_FilterStepAfterGap(benchmark::State& state) {
+  const Scene& s = TheScene();
+  ParticleFilter::Options o;
+  o.num_particles = 500;
+  auto filter = *ParticleFilter::Create(o, s.model, *s.camera,
+                                        s.extractor->options().render_scale);
+  const int steps = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    state.PauseTiming();
+    (void)filter->InitFromJoints(s.walk[100 - std::min(steps, 100)].joints);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(filter->Step(s.evidence, steps));
+  }
+}
+BENCHMARK(BM_FilterStepAfterGap)
+    ->ArgName("steps")
+    ->Arg(1)
+    ->Arg(30)
+    ->Arg(120)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace posestream::core
 

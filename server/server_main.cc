@@ -43,6 +43,10 @@ ABSL_FLAG(int, max_smoothing_lag, 10,
           "largest TrackerConfig.smoothing_lag a session may ask for (frames; "
           "0: no smoothing; also under --answers_kept; refused with "
           "--snapshot_every_frames)");
+ABSL_FLAG(int, max_prediction_steps, 30,
+          "a frame whose index jumps further ahead of the session's last is "
+          "predicted this many motion steps (1..100000): bounds one frame's "
+          "cost, which grows with the steps");
 ABSL_FLAG(int, answers_kept, 16,
           "answers kept per session for frames a client sends again after "
           "losing their answers");
@@ -145,6 +149,7 @@ int main(int argc, char** argv) {
       absl::GetFlag(FLAGS_max_sessions_per_identity);
   o.sessions.answers_kept = absl::GetFlag(FLAGS_answers_kept);
   o.sessions.max_smoothing_lag = absl::GetFlag(FLAGS_max_smoothing_lag);
+  o.sessions.max_prediction_steps = absl::GetFlag(FLAGS_max_prediction_steps);
   o.frame_quota.per_second =
       absl::GetFlag(FLAGS_max_frames_per_second_per_identity);
   o.create_quota.per_second =

@@ -54,6 +54,9 @@ absl::Status SessionManager::Options::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("max_smoothing_lag must be in 0..",
                      core::FixedLagSmoother::kMaxLag));
+  if (max_prediction_steps < 1 || max_prediction_steps > 100000)
+    return absl::InvalidArgumentError(
+        "max_prediction_steps must be in 1..100000");
   if (session_threads < 0 || session_threads > 64)
     return absl::InvalidArgumentError("session_threads must be in 0..64");
   if (!snapshot_dir.empty() && !snapshot_store.empty())
@@ -147,6 +150,7 @@ SessionManager::BuildTracker(const v1::CreateSessionRequest& request,
   config.filter = *filter;
   config.filter.threads = std::max(1, options_.session_threads);
   config.jpeg = options_.jpeg;
+  config.max_prediction_steps = options_.max_prediction_steps;
   const int lag = request.tracker().smoothing_lag();
   // Under answers_kept: a client resending after a reconnect finds the held
   // frames' answers among the kept ones.

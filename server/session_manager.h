@@ -80,6 +80,10 @@ class SessionManager {
     // under answers_kept. Refused while snapshot_every_frames is set: a
     // periodic snapshot does not carry the held frames.
     int max_smoothing_lag = 10;
+    // core::SessionConfig::max_prediction_steps of every session: a frame
+    // whose index jumps further ahead is predicted this many steps, which
+    // bounds what one frame costs (a step is one prediction per candidate).
+    int max_prediction_steps = 30;
     // Sessions shed particles while their answers come later than this.
     ParticleBudget::Options budget;
     // Threads one session's filter may use (0: as many as the server has

@@ -68,6 +68,10 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
         config.min_survivors_while_tracking <= 1))
     return absl::InvalidArgumentError(
         "min_survivors_while_tracking must be in [0, 1]");
+  if (config.max_prediction_steps < 1 || config.max_prediction_steps > 100000)
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_prediction_steps must be in 1..100000, got ",
+        config.max_prediction_steps));
   FixedLagSmoother::Options smoothing;
   smoothing.lag = config.smoothing_lag;
   if (absl::Status s = smoothing.Validate(); !s.ok()) return s;
@@ -217,8 +221,8 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
                                                    const PreparedFrame& costs,
                                                    int64_t start_ns) {
   const int64_t t1 = NowNs();
-  int steps = static_cast<int>(
-      std::min<int64_t>(frame_index - last_frame_index_, 100000));
+  int steps = static_cast<int>(std::min<int64_t>(
+      frame_index - last_frame_index_, config_.max_prediction_steps));
   if (!filter_->initialised()) {
     const absl::Status s = config_.initial_pose
                                ? filter_->InitFromJoints(*config_.initial_pose)

@@ -74,6 +74,16 @@ struct SessionConfig {
   // average 11 % (docs/TRACKER.md, session 13). false: the frame's own
   // smoothed pose.
   bool smoothing_average = true;
+  // The most motion steps predicted between two tracked frames: a gap in the
+  // frame indices (dropped frames, a client's jump) longer than this is
+  // predicted as this many steps. A step costs every candidate one
+  // prediction, re-draws included: an ICPF step of 500 particles took 2.3 ms
+  // after one frame, 15 ms after 30, 43 ms after 120 and 3.4 s after 10,000
+  // (BM_FilterStepAfterGap), so the old bound of 100,000 let one frame hold
+  // a worker for about 35 s. 30 is half a second at HumanEva's 60 Hz; a
+  // walker predicted further ahead is about as lost, and the monitor's
+  // re-acquisition finds them.
+  int max_prediction_steps = 30;  // 1..100000
 };
 
 struct FrameResult {

@@ -545,6 +545,33 @@ TEST_F(ServerTest, SmoothingLagsBeyondTheLimitsAreRefused) {
   }
 }
 
+// --max_prediction_steps reaches every session: a frame 10^9 indices ahead
+// is answered as one 2 ahead when the limit is 2, and out-of-range limits are
+// refused at start.
+TEST_F(ServerTest, AFrameFarAheadIsPredictedAtMostMaxPredictionSteps) {
+  TrackerServer::Options o;
+  o.sessions.max_prediction_steps = 2;
+  server_.reset();
+  StartLocalService(o);
+  const auto& frames = TestData().frames;
+  const auto third_pose = [&](const std::string& id, int64_t third_index) {
+    Stream s = Open(Create(id));
+    Send(s, 0, frames[0]);
+    Send(s, 1, frames[1]);
+    const v1::PoseEstimate e = Send(s, third_index, frames[2]);
+    EXPECT_FALSE(e.has_error()) << e.error().message();
+    EXPECT_EQ(e.frame_index(), third_index);
+    EXPECT_TRUE(Close(s).ok());
+    return e.pose().SerializeAsString();
+  };
+  EXPECT_EQ(third_pose("far", 1000000001), third_pose("near", 3));
+  for (int bad : {0, 100001}) {
+    TrackerServer::Options refused;
+    refused.sessions.max_prediction_steps = bad;
+    EXPECT_EQ(StartCode(refused), absl::StatusCode::kInvalidArgument) << bad;
+  }
+}
+
 // A session keeps the answers of its last `answers_kept` tracked frames: a
 // frame sent again within them gets its answer again, an older one is a frame
 // that does not follow.

@@ -60,5 +60,39 @@ TEST(TrackingSessionTest, ParticlesWhileTrackingBeyondTheCountIsRefused) {
   EXPECT_FALSE(TrackingSession::Create(c, Data().background).ok());
 }
 
+// A frame index far ahead of the last one is predicted max_prediction_steps
+// steps, not the whole gap: the same estimate as a gap of exactly that many,
+// a different one from a gap of one step more.
+TEST(TrackingSessionTest, AGapIsPredictedAtMostMaxPredictionSteps) {
+  const Fixture& d = Data();
+  const auto third_estimate = [&](int cap, int64_t third_index) {
+    SessionConfig c = d.config;
+    c.max_prediction_steps = cap;
+    auto session = *TrackingSession::Create(c, d.background);
+    const int64_t index[] = {0, 1, third_index};
+    FrameResult r;
+    for (int k = 0; k < 3; ++k) {
+      absl::StatusOr<FrameResult> t = session->ProcessJpeg(index[k], d.jpeg[k]);
+      EXPECT_TRUE(t.ok()) << t.status();
+      if (t.ok()) r = *t;
+    }
+    return r.estimate.joints;
+  };
+  const Joints two_steps = third_estimate(2, 3);
+  EXPECT_EQ(third_estimate(2, 1000000001), two_steps);
+  EXPECT_NE(third_estimate(3, 1000000001), two_steps);
+}
+
+TEST(TrackingSessionTest, MaxPredictionStepsOutOfRangeIsRefused) {
+  SessionConfig c = Data().config;
+  for (const int bad : {0, -1, 100001}) {
+    c.max_prediction_steps = bad;
+    const auto session = TrackingSession::Create(c, Data().background);
+    ASSERT_FALSE(session.ok()) << bad;
+    EXPECT_NE(session.status().message().find("max_prediction_steps"),
+              std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace posestream::core
