@@ -132,13 +132,16 @@ ABSL_FLAG(bool, smoothing_average, true,
           "track: with --smoothing_lag K, answer the mean of the smoothed "
           "poses (about the pelvis) of the K frames either side (false: the "
           "frame's own smoothed pose)");
-ABSL_FLAG(double, lost_below, 0.45,
-          "track: confidence under which a frame counts as bad (LOST after "
-          "4 in a row)");
-ABSL_FLAG(double, good_above, 0.6,
+ABSL_FLAG(double, lost_below, 0.75,
+          "track: the answers' verdict: confidence under which a frame "
+          "counts as bad (LOST after --frames_to_lose in a row; the filter's "
+          "re-seeding follows a slower monitor of its own)");
+ABSL_FLAG(double, good_above, 0.8,
           "track: confidence at which a frame counts as good (TRACKING after "
-          "8 in a row)");
-ABSL_FLAG(int, frames_to_trust, 8,
+          "--frames_to_trust in a row)");
+ABSL_FLAG(int, frames_to_lose, 1,
+          "track: bad frames in a row that lose the track (TRACKING -> LOST)");
+ABSL_FLAG(int, frames_to_trust, 2,
           "track: good frames in a row that end a loss (REACQUIRING -> "
           "TRACKING)");
 ABSL_FLAG(double, pelvis_offset_margin, 1.25,
@@ -413,6 +416,7 @@ int RunTrackCommand() {
   o.smoothing_average = absl::GetFlag(FLAGS_smoothing_average);
   o.monitor.lost_below = absl::GetFlag(FLAGS_lost_below);
   o.monitor.good_above = absl::GetFlag(FLAGS_good_above);
+  o.monitor.frames_to_lose = absl::GetFlag(FLAGS_frames_to_lose);
   o.monitor.frames_to_trust = absl::GetFlag(FLAGS_frames_to_trust);
   o.evidence.render_scale = absl::GetFlag(FLAGS_render_scale);
   o.evidence.background.max_solid_share = absl::GetFlag(FLAGS_max_solid_share);

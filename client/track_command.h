@@ -24,7 +24,8 @@ struct TrackCommandOptions {
   double reseed_fraction = 0.3;      // core::SessionConfig::reseed_fraction
   double min_survivors_tracking = 0.8;  // SessionConfig::min_survivors_while_tracking
   int particles_while_tracking = 0;  // SessionConfig::particles_while_tracking
-  core::TrackMonitor::Options monitor;
+  core::TrackMonitor::Options monitor =
+      core::TrackMonitor::Options::Verdict();  // SessionConfig::monitor
   int smoothing_lag = 0;  // frames; core::SessionConfig::smoothing_lag
   std::string smoothing_method = "ancestry";  // ancestry|backward
   bool smoothing_average = true;  // core::SessionConfig::smoothing_average

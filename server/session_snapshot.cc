@@ -99,6 +99,32 @@ absl::StatusOr<snapshot::v1::SessionSnapshot> DecodeSnapshotFile(
   return s;
 }
 
+namespace {
+
+void WriteMonitor(const core::TrackMonitorState& state,
+                  snapshot::v1::TrackMonitor* m) {
+  m->set_state(static_cast<int>(state.state));
+  m->set_bad_streak(state.bad_streak);
+  m->set_good_streak(state.good_streak);
+  m->set_reacquisitions(state.reacquisitions);
+  m->set_frames_lost(state.frames_lost);
+}
+
+absl::StatusOr<core::TrackMonitorState> ReadMonitor(
+    const snapshot::v1::TrackMonitor& m) {
+  if (m.state() < 0 || m.state() > 2)
+    return absl::DataLossError("snapshot: unknown track state");
+  core::TrackMonitorState state;
+  state.state = static_cast<core::TrackState>(m.state());
+  state.bad_streak = m.bad_streak();
+  state.good_streak = m.good_streak();
+  state.reacquisitions = m.reacquisitions();
+  state.frames_lost = m.frames_lost();
+  return state;
+}
+
+}  // namespace
+
 void FillSnapshotState(const core::SessionState& state,
                        snapshot::v1::SessionSnapshot* out) {
   out->set_frames_processed(state.frames_processed);
@@ -110,12 +136,8 @@ void FillSnapshotState(const core::SessionState& state,
   box->set_width(state.last_silhouette.width);
   box->set_height(state.last_silhouette.height);
   out->set_person_height_px(state.person_height_px);
-  snapshot::v1::TrackMonitor* m = out->mutable_monitor();
-  m->set_state(static_cast<int>(state.monitor.state));
-  m->set_bad_streak(state.monitor.bad_streak);
-  m->set_good_streak(state.monitor.good_streak);
-  m->set_reacquisitions(state.monitor.reacquisitions);
-  m->set_frames_lost(state.monitor.frames_lost);
+  WriteMonitor(state.monitor, out->mutable_monitor());
+  WriteMonitor(state.recovery_monitor, out->mutable_recovery_monitor());
   snapshot::v1::FilterState* f = out->mutable_filter();
   const core::FilterState& fs = state.filter;
   f->set_initialised(fs.initialised);
@@ -148,14 +170,13 @@ absl::StatusOr<core::SessionState> SessionStateOf(
       cv::Rect(s.last_silhouette().x(), s.last_silhouette().y(),
                s.last_silhouette().width(), s.last_silhouette().height());
   state.person_height_px = s.person_height_px();
-  const snapshot::v1::TrackMonitor& m = s.monitor();
-  if (m.state() < 0 || m.state() > 2)
-    return absl::DataLossError("snapshot: unknown track state");
-  state.monitor.state = static_cast<core::TrackState>(m.state());
-  state.monitor.bad_streak = m.bad_streak();
-  state.monitor.good_streak = m.good_streak();
-  state.monitor.reacquisitions = m.reacquisitions();
-  state.monitor.frames_lost = m.frames_lost();
+  absl::StatusOr<core::TrackMonitorState> monitor = ReadMonitor(s.monitor());
+  if (!monitor.ok()) return monitor.status();
+  state.monitor = *monitor;
+  absl::StatusOr<core::TrackMonitorState> recovery =
+      s.has_recovery_monitor() ? ReadMonitor(s.recovery_monitor()) : monitor;
+  if (!recovery.ok()) return recovery.status();
+  state.recovery_monitor = *recovery;
   core::FilterState& fs = state.filter;
   fs.initialised = f.initialised();
   fs.steps_taken = f.steps_taken();

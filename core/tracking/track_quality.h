@@ -43,12 +43,26 @@ struct TrackMonitorState {
 // again, so that one lucky frame is not reported as a recovery.
 class TrackMonitor {
  public:
+  // The defaults are the slow hysteresis that the filter's recovery follows
+  // (SessionConfig::recovery_monitor); the answers' verdict is Verdict().
   struct Options {
     double lost_below = 0.45;  // a frame under this confidence is bad
     double good_above = 0.6;   // a frame at or above it is good
     int frames_to_lose = 4;    // bad frames in a row: TRACKING -> LOST
     int frames_to_trust = 8;   // good frames in a row: REACQUIRING -> TRACKING
     absl::Status Validate() const;
+
+    // The answers' verdict (SessionConfig::monitor): one frame under 0.75 is
+    // not trusted, two at 0.8 or more in a row are again. On the tuning
+    // seed's hard events it flags 84 % of the frames above 300 mm (the
+    // defaults: 62 %) and answers TRACKING in 85 % of those under 100 mm
+    // (78 %); on the standard walk 98 % (docs/TRACKER.md, session 16).
+    static constexpr Options Verdict() {
+      return {.lost_below = 0.75,
+              .good_above = 0.8,
+              .frames_to_lose = 1,
+              .frames_to_trust = 2};
+    }
   };
 
   explicit TrackMonitor(const Options& options) : options_(options) {}

@@ -57,6 +57,7 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
                              config.evidence.render_scale);
   if (!filter.ok()) return filter.status();
   if (absl::Status s = config.monitor.Validate(); !s.ok()) return s;
+  if (absl::Status s = config.recovery_monitor.Validate(); !s.ok()) return s;
   if (!(config.reseed_fraction >= 0 && config.reseed_fraction <= 1))
     return absl::InvalidArgumentError("reseed_fraction must be in [0, 1]");
   if (config.particles_while_tracking < 0 ||
@@ -93,6 +94,7 @@ TrackingSession::TrackingSession(const SessionConfig& config,
       extractor_(std::move(extractor)),
       filter_(std::move(filter)),
       monitor_(config.monitor),
+      recovery_monitor_(config.recovery_monitor),
       side_decoder_(config.jpeg) {
   if (config.smoothing_lag > 0) {
     FixedLagSmoother::Options o;
@@ -113,6 +115,7 @@ SessionState TrackingSession::ExportState() const {
   s.last_silhouette = last_evidence_.bounds;
   s.person_height_px = last_evidence_.person_height_px;
   s.monitor = monitor_.state();
+  s.recovery_monitor = recovery_monitor_.state();
   return s;
 }
 
@@ -126,11 +129,14 @@ absl::Status TrackingSession::RestoreState(const SessionState& s) {
   if (s.person_height_px < 0 || s.person_height_px > 4 * camera_.height())
     return absl::InvalidArgumentError(
         "session state's person height is not in 0..4 frame heights");
-  if (s.monitor.bad_streak < 0 || s.monitor.good_streak < 0 ||
-      s.monitor.reacquisitions < 0 || s.monitor.frames_lost < 0)
-    return absl::InvalidArgumentError("session state has negative counts");
+  for (const TrackMonitorState* m : {&s.monitor, &s.recovery_monitor}) {
+    if (m->bad_streak < 0 || m->good_streak < 0 || m->reacquisitions < 0 ||
+        m->frames_lost < 0)
+      return absl::InvalidArgumentError("session state has negative counts");
+  }
   if (absl::Status st = filter_->RestoreState(s.filter); !st.ok()) return st;
   monitor_.Restore(s.monitor);
+  recovery_monitor_.Restore(s.recovery_monitor);
   frames_processed_ = s.frames_processed;
   frames_failed_ = s.frames_failed;
   last_frame_index_ = s.last_frame_index;
@@ -236,16 +242,18 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
   }
   FrameResult r;
   r.frame_index = frame_index;
-  if (monitor_.state().state == TrackState::kLost)
+  // The filter's recovery follows its own, slower monitor (SessionConfig).
+  const TrackState recovery = recovery_monitor_.state().state;
+  if (recovery == TrackState::kLost)
     filter_->RequestReseed(config_.reseed_fraction);
   filter_->SetParticleCap(
-      monitor_.state().state == TrackState::kTracking &&
+      recovery == TrackState::kTracking &&
               config_.particles_while_tracking > 0
           ? std::min(particle_cap_, config_.particles_while_tracking)
           : particle_cap_);
   // Decided by the state before this frame, which a snapshot keeps.
   filter_->SetMinSurvivorsFraction(
-      monitor_.state().state == TrackState::kTracking
+      recovery == TrackState::kTracking
           ? std::min(config_.min_survivors_while_tracking,
                      config_.filter.min_survivors_fraction)
           : config_.filter.min_survivors_fraction);
@@ -259,11 +267,16 @@ absl::StatusOr<FrameResult> TrackingSession::Track(int64_t frame_index,
     r.joints_2d.col(j) = camera_.Project(r.estimate.joints.col(j))
                              .value_or(Eigen::Vector2d::Zero());
   }
-  r.quality = monitor_.Update(
-      evidence.has_person, fit.model_on_silhouette, fit.silhouette_covered,
-      filter_->likelihood().HeadAndFootAgreement(r.joints_2d, evidence),
-      r.estimate.criteria_fallback,
-      filter_->likelihood().FootPointAgreement(r.estimate.joints, evidence));
+  const double head_foot =
+      filter_->likelihood().HeadAndFootAgreement(r.joints_2d, evidence);
+  const double depth =
+      filter_->likelihood().FootPointAgreement(r.estimate.joints, evidence);
+  r.quality = monitor_.Update(evidence.has_person, fit.model_on_silhouette,
+                              fit.silhouette_covered, head_foot,
+                              r.estimate.criteria_fallback, depth);
+  recovery_monitor_.Update(evidence.has_person, fit.model_on_silhouette,
+                           fit.silhouette_covered, head_foot,
+                           r.estimate.criteria_fallback, depth);
   r.decode_us = costs.decode_us;
   r.evidence_us = costs.evidence_us;
   r.filter_us = (t2 - t1) / 1000;

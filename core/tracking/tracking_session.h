@@ -32,11 +32,20 @@ struct SessionConfig {
   JpegDecoder::Options jpeg;
   std::optional<Joints>
       initial_pose;  // world mm; without it, auto-initialisation
-  TrackMonitor::Options monitor;
+  // The answers' verdict (FrameResult::quality).
+  TrackMonitor::Options monitor = TrackMonitor::Options::Verdict();
+  // When the filter acts on a loss: it re-seeds from the silhouette while
+  // this monitor is LOST, and the TRACKING-only rules below
+  // (min_survivors_while_tracking, particles_while_tracking) follow it. Its
+  // hysteresis is slower than the verdict's: re-seeding on thresholds like
+  // the verdict's (0.75 / 0.85, 1 / 2 frames) recovered 18 of the tuning
+  // seed's 24 hard events within 30 frames instead of 23.
+  TrackMonitor::Options recovery_monitor;
   // The share of the particles re-seeded from the silhouette in every frame
-  // the track is LOST (sensor resetting; 0 turns re-acquisition off).
+  // the recovery monitor is LOST (sensor resetting; 0 turns re-acquisition
+  // off).
   double reseed_fraction = 0.3;
-  // While the monitor answers TRACKING, ICPF re-draws only until this share
+  // While the recovery monitor is TRACKING, ICPF re-draws only until this share
   // of the particles passes the criteria (the lower of this and
   // filter.min_survivors_fraction; the latter otherwise): each survivor not
   // bought is an evaluation saved. 0.6 made the standard walk's filter step
@@ -46,7 +55,7 @@ struct SessionConfig {
   // min_survivors_fraction) leaves every frame to the full rule
   // (docs/TRACKER.md, session 12).
   double min_survivors_while_tracking = 0.8;
-  // While the monitor answers TRACKING, at most this many particles; while
+  // While the recovery monitor is TRACKING, at most this many particles; while
   // LOST or REACQUIRING, all of filter.num_particles: the search widens when
   // the track is in doubt, as KLD-sampling would want, and costs nothing
   // extra while it is sure. 0 (the default) runs the same count in every
@@ -111,7 +120,8 @@ struct SessionState {
   int64_t frames_processed = 0, frames_failed = 0, last_frame_index = -1;
   cv::Rect last_silhouette;  // px; where the next frame's person is looked for
   int person_height_px = 0;  // px; ImageEvidence::person_height_px
-  TrackMonitorState monitor;
+  TrackMonitorState monitor;           // the answers' verdict
+  TrackMonitorState recovery_monitor;  // SessionConfig::recovery_monitor's
 };
 
 class TrackingSession {
@@ -168,7 +178,12 @@ class TrackingSession {
   // The evidence of the last tracked frame (for checks such as "does the truth
   // pass the criteria"); empty before the first.
   const ImageEvidence& last_evidence() const { return last_evidence_; }
+  // The answers' verdict (its reacquisitions and frames_lost are what
+  // clients are told), and the state the filter's recovery follows.
   const TrackMonitorState& monitor_state() const { return monitor_.state(); }
+  const TrackMonitorState& recovery_state() const {
+    return recovery_monitor_.state();
+  }
 
  private:
   TrackingSession(const SessionConfig& config, const Camera& camera,
@@ -206,6 +221,7 @@ class TrackingSession {
   std::unique_ptr<EvidenceExtractor> extractor_;
   std::unique_ptr<ParticleFilter> filter_;
   TrackMonitor monitor_;
+  TrackMonitor recovery_monitor_;
   std::unique_ptr<FixedLagSmoother> smoother_;  // null when smoothing_lag 0
   std::deque<FrameResult> held_;  // tracked, not yet answered; oldest first
   std::vector<FrameResult> smoothed_;  // final, not yet taken

@@ -303,5 +303,35 @@ TEST(SnapshotFileTest, TheSessionStateRoundTrips) {
   EXPECT_EQ(back->filter.particles, state.filter.particles);
 }
 
+// Both monitors come back apart; a snapshot written with one monitor (before
+// the recovery monitor) restores it into both, since it drove both.
+TEST(SnapshotFileTest, BothMonitorsRoundTripAndAnOldSnapshotFillsBoth) {
+  core::SessionState state;
+  state.filter.rng.words = {1, 2, 3, 4};
+  state.filter.particles = Eigen::MatrixXd::Constant(3, 2, 0.25);
+  state.filter.weights = Eigen::VectorXd::Constant(2, 0.5);
+  state.monitor.state = core::TrackState::kReacquiring;
+  state.monitor.good_streak = 1;
+  state.recovery_monitor.state = core::TrackState::kLost;
+  state.recovery_monitor.bad_streak = 5;
+  snapshot::v1::SessionSnapshot s;
+  FillSnapshotState(state, &s);
+  absl::StatusOr<core::SessionState> back = SessionStateOf(s);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->monitor.state, core::TrackState::kReacquiring);
+  EXPECT_EQ(back->monitor.good_streak, 1);
+  EXPECT_EQ(back->recovery_monitor.state, core::TrackState::kLost);
+  EXPECT_EQ(back->recovery_monitor.bad_streak, 5);
+
+  s.clear_recovery_monitor();
+  back = SessionStateOf(s);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->recovery_monitor.state, core::TrackState::kReacquiring);
+  EXPECT_EQ(back->recovery_monitor.good_streak, 1);
+
+  s.mutable_recovery_monitor()->set_state(7);
+  EXPECT_FALSE(SessionStateOf(s).ok());
+}
+
 }  // namespace
 }  // namespace posestream::server

@@ -23,30 +23,72 @@ TEST(TrackingSessionTest, ParticlesWhileTrackingWidenTheSearchOnlyInDoubt) {
     EXPECT_TRUE(r.ok()) << r.status();
     return r.ok() ? *r : FrameResult();
   };
+  // The cap follows the recovery monitor, not the answers' quicker verdict.
+  const auto recovery = [&] { return session->recovery_state().state; };
   for (int k = 0; k < 3; ++k) {
     const FrameResult r = track(d.jpeg[k]);
-    ASSERT_EQ(r.quality.state, TrackState::kTracking) << k;
+    ASSERT_EQ(recovery(), TrackState::kTracking) << k;
     // The first frame starts from the truth with every particle.
     if (k > 0) {
       EXPECT_EQ(r.estimate.particles_used, 20) << k;
     }
   }
   bool lost = false;
-  for (int k = 0; k < 8 && !lost; ++k)
-    lost = track(d.empty_scene_jpeg[k]).quality.state == TrackState::kLost;
+  for (int k = 0; k < 8 && !lost; ++k) {
+    track(d.empty_scene_jpeg[k]);
+    lost = recovery() == TrackState::kLost;
+  }
   ASSERT_TRUE(lost) << "the empty scene never lost the track";
   // The cap follows the state before each frame, and the filter's count
   // follows its cap one step later (as with the latency budget's), so the
   // second frame after the loss searches with every particle, and so do the
   // frames until the track is trusted again.
-  const FrameResult back = track(d.jpeg[3]);
-  EXPECT_NE(back.quality.state, TrackState::kTracking);
+  track(d.jpeg[3]);
+  EXPECT_NE(recovery(), TrackState::kTracking);
   EXPECT_EQ(track(d.jpeg[4]).estimate.particles_used, 60);
 
   // A cap set from outside (the server's latency budget) still bounds both.
   session->SetParticleCap(40);
   track(d.jpeg[5]);
   EXPECT_LE(track(d.jpeg[6]).estimate.particles_used, 40);
+}
+
+// The answers' verdict loses the track at the first empty frame; the filter
+// re-seeds only once its slower recovery monitor is LOST, and the verdict
+// trusts the person again sooner than the recovery monitor does.
+TEST(TrackingSessionTest, TheVerdictIsQuickerThanTheRecovery) {
+  const Fixture& d = Data();
+  auto session = *TrackingSession::Create(d.config, d.background);
+  int frame = 0;
+  const auto track = [&](const std::string& jpeg) {
+    absl::StatusOr<FrameResult> r = session->ProcessJpeg(frame++, jpeg);
+    EXPECT_TRUE(r.ok()) << r.status();
+    return r.ok() ? *r : FrameResult();
+  };
+  for (int k = 0; k < 3; ++k)
+    ASSERT_EQ(track(d.jpeg[k]).quality.state, TrackState::kTracking) << k;
+  EXPECT_EQ(track(d.empty_scene_jpeg[0]).quality.state, TrackState::kLost);
+  EXPECT_EQ(session->recovery_state().state, TrackState::kTracking);
+  const int to_lose = d.config.recovery_monitor.frames_to_lose;
+  for (int k = 1; k < to_lose; ++k) {
+    const FrameResult r = track(d.empty_scene_jpeg[k]);
+    EXPECT_EQ(r.quality.state, TrackState::kLost) << k;
+    EXPECT_EQ(r.estimate.particles_reseeded, 0) << k;
+  }
+  EXPECT_EQ(session->recovery_state().state, TrackState::kLost);
+  // The person is back: the recovery monitor needs frames_to_trust good
+  // frames in a row, the verdict fewer.
+  int verdict_back = -1, recovery_back = -1;
+  for (int k = 0; k < 20 && recovery_back < 0; ++k) {
+    const FrameResult r = track(d.jpeg[3 + k]);
+    if (verdict_back < 0 && r.quality.state == TrackState::kTracking)
+      verdict_back = k;
+    if (session->recovery_state().state == TrackState::kTracking)
+      recovery_back = k;
+  }
+  ASSERT_GE(recovery_back, 0) << "the recovery monitor never trusted again";
+  EXPECT_GE(verdict_back, 0);
+  EXPECT_LT(verdict_back, recovery_back);
 }
 
 TEST(TrackingSessionTest, ParticlesWhileTrackingBeyondTheCountIsRefused) {
