@@ -123,7 +123,8 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
       "criteria_fallback,"
       "truth_passes_limb,truth_passes_joint,evidence_ms,filter_ms,confidence,"
       "track_state,floor_joint_error_mm,floor_max_joint_error_mm,"
-      "particles_used,lag_frames,answer_effective_sample_size\n";
+      "particles_used,lag_frames,answer_effective_sample_size,overlap,"
+      "head_foot_agreement,depth_agreement\n";
   int64_t truth_frames = 0, truth_limb = 0, truth_joint = 0, truth_both = 0,
           evaluated = 0, pruned = 0;
   double evidence_s = 0, filter_s = 0;
@@ -194,9 +195,12 @@ absl::Status RunTrack(const TrackCommandOptions& o) {
                           truth ? joint_ok : 0, 1e-3 * result.evidence_us,
                           1e-3 * result.filter_us, result.quality.confidence,
                           core::TrackStateName(state));
-    absl::StrAppendFormat(&row, "%s,%d,%d,%.2f\n", floor_columns,
-                          est.particles_used, result.lag_frames,
-                          result.answer_effective_sample_size);
+    absl::StrAppendFormat(&row, "%s,%d,%d,%.2f,%.4f,%.4f,%.4f\n",
+                          floor_columns, est.particles_used, result.lag_frames,
+                          result.answer_effective_sample_size,
+                          result.quality.overlap,
+                          result.quality.head_foot_agreement,
+                          result.quality.depth_agreement);
     per_frame += row;
     return absl::OkStatus();
   };

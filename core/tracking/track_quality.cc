@@ -37,10 +37,11 @@ TrackQuality TrackMonitor::Update(bool has_person, double model_on_silhouette,
                                   double depth_agreement) {
   TrackQuality q;
   if (has_person) {
-    q.confidence = std::sqrt(std::clamp(model_on_silhouette, 0.0, 1.0) *
-                             std::clamp(silhouette_covered, 0.0, 1.0)) *
-                   std::clamp(head_foot_agreement, 0.0, 1.0) *
-                   std::clamp(depth_agreement, 0.0, 1.0);
+    q.overlap = std::sqrt(std::clamp(model_on_silhouette, 0.0, 1.0) *
+                          std::clamp(silhouette_covered, 0.0, 1.0));
+    q.head_foot_agreement = std::clamp(head_foot_agreement, 0.0, 1.0);
+    q.depth_agreement = std::clamp(depth_agreement, 0.0, 1.0);
+    q.confidence = q.overlap * q.head_foot_agreement * q.depth_agreement;
     // No pose the model can express passed the image's criteria: the
     // estimate is a guess even where it overlaps.
     if (criteria_fallback) q.confidence *= 0.5;

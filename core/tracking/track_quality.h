@@ -25,6 +25,11 @@ struct TrackQuality {
   // point, halved when the criteria fell back (too few candidates passed);
   // 0 when the frame has no silhouette.
   double confidence = 0;
+  // Its factors, each in [0, 1] (0 when the frame has no silhouette), for
+  // researchers who weigh them otherwise: the overlap sqrt(model on
+  // silhouette x silhouette covered), the head-and-foot agreement and the
+  // depth agreement.
+  double overlap = 0, head_foot_agreement = 0, depth_agreement = 0;
   TrackState state = TrackState::kTracking;
   bool reacquired = false;  // this frame ended a loss (REACQUIRING -> TRACKING)
 };

@@ -1,12 +1,14 @@
 // The `posestream` CLI as a user runs it: exit codes, messages and files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_split.h"
 #include "core/formats/humaneva.h"
 #include "core/formats/pose_csv.h"
 #include "core/geometry/camera.h"
@@ -177,11 +179,13 @@ TEST(CliTest, TrackWithASmoothingLagAnswersEveryFrame) {
 
   const std::vector<std::string> rows = Lines(lagged + "/per_frame.csv");
   ASSERT_EQ(rows.size(), a.size());
-  EXPECT_NE(rows[0].find(",lag_frames,"), std::string::npos) << rows[0];
-  // lag_frames is the last column but one.
+  const std::vector<std::string> header = absl::StrSplit(rows[0], ',');
+  const auto column =
+      std::find(header.begin(), header.end(), "lag_frames") - header.begin();
+  ASSERT_LT(column, static_cast<long>(header.size())) << rows[0];
   const auto lag_of = [&](std::size_t i) {
-    const std::string row = rows[i].substr(0, rows[i].rfind(','));
-    return row.substr(row.rfind(',') + 1);
+    const std::vector<std::string> cells = absl::StrSplit(rows[i], ',');
+    return cells.at(column);
   };
   EXPECT_EQ(lag_of(1), "3");
   EXPECT_EQ(lag_of(rows.size() - 3), "2");
