@@ -530,6 +530,9 @@ TEST_F(ServerTest, SmoothingLagsBeyondTheLimitsAreRefused) {
   o.address = "127.0.0.1:0";
   o.sessions.snapshot_dir = testing::TempDir() + "/lag_snapshots";
   o.sessions.snapshot_every_frames = 10;
+  // Empty: the drain below writes its sessions here, and a later run of this
+  // test on the same machine would restore them (16 runs fill the server).
+  std::filesystem::remove_all(o.sessions.snapshot_dir);
   std::filesystem::create_directories(o.sessions.snapshot_dir);
   StartLocalService(o);
   const grpc::Status periodic = create(2);
