@@ -21,7 +21,12 @@
 #include "core/concurrency/library_threads.h"
 #include "core/synth/synth.h"
 #include "core/synth/synth_hard.h"
+#include "core/tracking/track_quality.h"
 #include "proto/proto_conversion.h"
+
+// The track command's state flags start from the session's verdict.
+constexpr posestream::core::TrackMonitor::Options kVerdict =
+    posestream::core::TrackMonitor::Options::Verdict();
 
 // synth
 ABSL_FLAG(
@@ -132,16 +137,16 @@ ABSL_FLAG(bool, smoothing_average, true,
           "track: with --smoothing_lag K, answer the mean of the smoothed "
           "poses (about the pelvis) of the K frames either side (false: the "
           "frame's own smoothed pose)");
-ABSL_FLAG(double, lost_below, 0.75,
+ABSL_FLAG(double, lost_below, kVerdict.lost_below,
           "track: the answers' verdict: confidence under which a frame "
           "counts as bad (LOST after --frames_to_lose in a row; the filter's "
           "re-seeding follows a slower monitor of its own)");
-ABSL_FLAG(double, good_above, 0.8,
+ABSL_FLAG(double, good_above, kVerdict.good_above,
           "track: confidence at which a frame counts as good (TRACKING after "
           "--frames_to_trust in a row)");
-ABSL_FLAG(int, frames_to_lose, 1,
+ABSL_FLAG(int, frames_to_lose, kVerdict.frames_to_lose,
           "track: bad frames in a row that lose the track (TRACKING -> LOST)");
-ABSL_FLAG(int, frames_to_trust, 2,
+ABSL_FLAG(int, frames_to_trust, kVerdict.frames_to_trust,
           "track: good frames in a row that end a loss (REACQUIRING -> "
           "TRACKING)");
 ABSL_FLAG(double, pelvis_offset_margin, 1.25,

@@ -54,9 +54,11 @@ absl::Status SessionManager::Options::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("max_smoothing_lag must be in 0..",
                      core::FixedLagSmoother::kMaxLag));
-  if (max_prediction_steps < 1 || max_prediction_steps > 100000)
+  if (max_prediction_steps < 1 ||
+      max_prediction_steps > core::SessionConfig::kMaxPredictionSteps)
     return absl::InvalidArgumentError(
-        "max_prediction_steps must be in 1..100000");
+        absl::StrCat("max_prediction_steps must be in 1..",
+                     core::SessionConfig::kMaxPredictionSteps));
   if (session_threads < 0 || session_threads > 64)
     return absl::InvalidArgumentError("session_threads must be in 0..64");
   if (!snapshot_dir.empty() && !snapshot_store.empty())

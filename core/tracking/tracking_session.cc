@@ -69,9 +69,11 @@ absl::StatusOr<std::unique_ptr<TrackingSession>> TrackingSession::Create(
         config.min_survivors_while_tracking <= 1))
     return absl::InvalidArgumentError(
         "min_survivors_while_tracking must be in [0, 1]");
-  if (config.max_prediction_steps < 1 || config.max_prediction_steps > 100000)
+  if (config.max_prediction_steps < 1 ||
+      config.max_prediction_steps > SessionConfig::kMaxPredictionSteps)
     return absl::InvalidArgumentError(absl::StrCat(
-        "max_prediction_steps must be in 1..100000, got ",
+        "max_prediction_steps must be in 1..",
+        SessionConfig::kMaxPredictionSteps, ", got ",
         config.max_prediction_steps));
   FixedLagSmoother::Options smoothing;
   smoothing.lag = config.smoothing_lag;

@@ -92,7 +92,8 @@ struct SessionConfig {
   // a worker for about 35 s. 30 is half a second at HumanEva's 60 Hz; a
   // walker predicted further ahead is about as lost, and the monitor's
   // re-acquisition finds them.
-  int max_prediction_steps = 30;  // 1..100000
+  static constexpr int kMaxPredictionSteps = 100000;
+  int max_prediction_steps = 30;  // 1..kMaxPredictionSteps
 };
 
 struct FrameResult {
