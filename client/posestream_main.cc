@@ -21,6 +21,8 @@
 #include "core/concurrency/library_threads.h"
 #include "core/synth/synth.h"
 #include "core/synth/synth_hard.h"
+#include "core/tracking/particle_filter.h"
+#include "core/tracking/silhouette_travel.h"
 #include "core/tracking/track_quality.h"
 #include "proto/proto_conversion.h"
 
@@ -104,6 +106,22 @@ ABSL_FLAG(double, heading_follows_travel, 0.5,
 ABSL_FLAG(double, heading_travel_dead_zone_deg, 20,
           "disagreement between a particle's heading and its direction of "
           "travel (degrees) that --heading_follows_travel leaves alone");
+ABSL_FLAG(int, observed_travel_window,
+          posestream::core::SilhouetteTravel::Options{}.window_frames,
+          "ICPF: frames over which the silhouette's foot point gives the "
+          "walker's direction of travel (0: off)");
+ABSL_FLAG(double, observed_travel_free_deg,
+          posestream::core::ParticleFilter::Options{}.observed_travel_free_deg,
+          "ICPF: disagreement between a particle's heading and the "
+          "silhouette's travel (degrees) that costs nothing");
+ABSL_FLAG(double, observed_travel_sigma_deg,
+          posestream::core::ParticleFilter::Options{}.observed_travel_sigma_deg,
+          "ICPF: the scale (degrees) of the cost of disagreeing beyond "
+          "--observed_travel_free_deg");
+ABSL_FLAG(double, observed_travel_turn_share,
+          posestream::core::ParticleFilter::Options{}.observed_travel_turn_share,
+          "ICPF: the share (0..1) of the disagreeing particles turned to the "
+          "silhouette's travel before each prediction");
 ABSL_FLAG(double, tilt_diffusion_scale, 1.0,
           "track: multiplies the spread of the body's tilts (drawn from their "
           "learned distribution each frame)");
@@ -397,6 +415,14 @@ int RunTrackCommand() {
   o.filter.heading_follows_travel = absl::GetFlag(FLAGS_heading_follows_travel);
   o.filter.heading_travel_dead_zone_deg =
       absl::GetFlag(FLAGS_heading_travel_dead_zone_deg);
+  o.filter.observed_travel.window_frames =
+      absl::GetFlag(FLAGS_observed_travel_window);
+  o.filter.observed_travel_free_deg =
+      absl::GetFlag(FLAGS_observed_travel_free_deg);
+  o.filter.observed_travel_sigma_deg =
+      absl::GetFlag(FLAGS_observed_travel_sigma_deg);
+  o.filter.observed_travel_turn_share =
+      absl::GetFlag(FLAGS_observed_travel_turn_share);
   o.filter.min_survivors_fraction = absl::GetFlag(FLAGS_min_survivors);
   o.filter.max_extra_rounds = absl::GetFlag(FLAGS_max_extra_rounds);
   o.filter.fallback_below_fraction = absl::GetFlag(FLAGS_fallback_below);

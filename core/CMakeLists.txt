@@ -69,6 +69,7 @@ posestream_core_library(tracking
           tracking/particle_filter.cc
           tracking/representation_floor.cc
           tracking/track_quality.cc tracking/tracking_session.cc
+          tracking/silhouette_travel.cc
           tracking/travel_heading.cc
   USES evidence formats concurrency geometry support)
 

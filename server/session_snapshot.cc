@@ -150,6 +150,12 @@ void FillSnapshotState(const core::SessionState& state,
   f->mutable_weights()->Add(fs.weights.data(),
                             fs.weights.data() + fs.weights.size());
   f->set_next_particles(fs.next_particles);
+  f->set_travel_clock(fs.observed_travel.clock);
+  for (const core::SilhouetteTravel::Point& p : fs.observed_travel.points) {
+    f->add_travel_frames(p.frame);
+    f->add_travel_floor_mm(p.floor_mm.x());
+    f->add_travel_floor_mm(p.floor_mm.y());
+  }
 }
 
 absl::StatusOr<core::SessionState> SessionStateOf(
@@ -187,6 +193,16 @@ absl::StatusOr<core::SessionState> SessionStateOf(
   if (f.next_particles() < 0 || f.next_particles() > 100000)
     return absl::DataLossError("snapshot: next particle count out of range");
   fs.next_particles = f.next_particles();
+  // The filter keeps only the points that fit its window (SilhouetteTravel::
+  // Restore), so a long list costs nothing beyond reading it.
+  if (f.travel_floor_mm_size() != 2 * f.travel_frames_size())
+    return absl::DataLossError("snapshot: travel points do not agree");
+  fs.observed_travel.clock = f.travel_clock();
+  for (int i = 0; i < f.travel_frames_size(); ++i) {
+    fs.observed_travel.points.push_back(
+        {f.travel_frames(i), Eigen::Vector2d(f.travel_floor_mm(2 * i),
+                                             f.travel_floor_mm(2 * i + 1))});
+  }
   return state;
 }
 

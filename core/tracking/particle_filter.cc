@@ -19,6 +19,10 @@ constexpr int kRx = 0, kRy = 1, kRz = 2, kPrevX = 3, kPrevY = 4, kOx = 5,
 // How far (mm) the pelvis may leave its training height range: another subject
 // or shoes change it a little.
 constexpr double kPelvisSlack = 30;
+constexpr double kRadPerDeg = std::numbers::pi / 180;
+// The spread (rad) of a heading turned to the silhouette's travel: about the
+// travel's own error at the median is left to the image to settle.
+constexpr double kTurnSpreadRad = 10 * kRadPerDeg;
 
 }  // namespace
 
@@ -74,6 +78,19 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("ground_slack_mm must be in 0..10000");
   if (!(pelvis_offset_margin >= 0 && pelvis_offset_margin <= 100))
     return absl::InvalidArgumentError("pelvis_offset_margin must be in 0..100");
+  if (observed_travel.window_frames < 0 || observed_travel.window_frames > 600 ||
+      observed_travel.min_points < 2 ||
+      !(observed_travel.max_jump_mm_per_frame > 0) ||
+      !(observed_travel.min_speed_mm_per_frame >= 0) ||
+      !(observed_travel_free_deg >= 0 && observed_travel_free_deg <= 180) ||
+      !(observed_travel_sigma_deg > 0 && observed_travel_sigma_deg <= 180) ||
+      !(observed_travel_turn_share >= 0 && observed_travel_turn_share <= 1)) {
+    return absl::InvalidArgumentError(
+        "observed travel: window_frames must be in 0..600, min_points at "
+        "least 2, max_jump_mm_per_frame above 0, min_speed_mm_per_frame at "
+        "least 0, free_deg in [0, 180], sigma_deg in (0, 180] and turn_share "
+        "in [0, 1]");
+  }
   if (reseed_samples < 1 || reseed_samples > 1000 || reseed_headings < 1 ||
       reseed_headings > 64) {
     return absl::InvalidArgumentError(
@@ -114,6 +131,7 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
       travel_pull_{options.heading_follows_travel,
                    options.heading_travel_dead_zone_deg * std::numbers::pi / 180,
                    Options::kMinTravelAgreement},
+      observed_travel_(options.observed_travel),
       rng_(options.seed) {
   particles_.setZero(kG + 2 * model_.dims(), options_.num_particles);
   weights_.setConstant(options_.num_particles, 1.0 / options_.num_particles);
@@ -139,6 +157,7 @@ FilterState ParticleFilter::ExportState() const {
   s.particles = particles_;
   s.weights = weights_;
   s.next_particles = next_count_;
+  s.observed_travel = observed_travel_.state();
   return s;
 }
 
@@ -164,6 +183,7 @@ absl::Status ParticleFilter::RestoreState(const FilterState& s) {
   next_count_ = s.next_particles > 0 ? s.next_particles
                                      : static_cast<int>(s.particles.cols());
   ancestors_.assign(s.particles.cols(), -1);
+  observed_travel_.Restore(s.observed_travel);
   return absl::OkStatus();
 }
 
@@ -264,9 +284,13 @@ std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
   });
   for (int k = 0; k < candidates; ++k)
     if (scored[k]) found.push_back(slots[k]);
-  std::stable_sort(
-      found.begin(), found.end(),
-      [](const Hypothesis& a, const Hypothesis& b) { return a.cost < b.cost; });
+  // Ranked as the weights will judge them: a heading that disagrees with the
+  // silhouette's travel pays for it here too.
+  std::stable_sort(found.begin(), found.end(),
+                   [this](const Hypothesis& a, const Hypothesis& b) {
+                     return a.cost + TravelHeadingCost(a.orientation.z()) <
+                            b.cost + TravelHeadingCost(b.orientation.z());
+                   });
   return found;
 }
 
@@ -350,6 +374,44 @@ int ParticleFilter::Reseed(const ImageEvidence& e, Eigen::VectorXd* cost) {
     ancestors_[i] = -1;  // a new lineage
   }
   return count;
+}
+
+void ParticleFilter::ObserveTravel(const ImageEvidence& e, int steps) {
+  travel_heading_.reset();
+  if (options_.algorithm != Algorithm::kIcpf ||
+      model_.dynamics.travel_heading_agreement < Options::kMinTravelAgreement)
+    return;
+  std::optional<Eigen::Vector2d> foot;
+  if (e.has_person) {
+    if (const auto floor = likelihood_->SilhouetteFootOnFloor(e))
+      foot = floor->head<2>();
+  }
+  observed_travel_.Observe(steps, foot);
+  if (const auto v = observed_travel_.Velocity()) {
+    travel_heading_ =
+        std::atan2(v->y(), v->x()) - model_.dynamics.travel_heading_offset;
+  }
+}
+
+double ParticleFilter::TravelHeadingCost(double heading) const {
+  if (!travel_heading_) return 0;
+  const double off = std::abs(WrapAngle(*travel_heading_ - heading));
+  const double beyond =
+      std::max(0.0, off - options_.observed_travel_free_deg * kRadPerDeg) /
+      (options_.observed_travel_sigma_deg * kRadPerDeg);
+  return 0.5 * beyond * beyond;
+}
+
+void ParticleFilter::TurnTowardObservedTravel(int count) {
+  if (!travel_heading_ || !(options_.observed_travel_turn_share > 0)) return;
+  const double free = options_.observed_travel_free_deg * kRadPerDeg;
+  for (int i = 0; i < count; ++i) {
+    if (std::abs(WrapAngle(*travel_heading_ - particles_(kOz, i))) > free &&
+        rng_.Uniform() < options_.observed_travel_turn_share) {
+      particles_(kOz, i) =
+          WrapAngle(*travel_heading_ + kTurnSpreadRad * rng_.Normal());
+    }
+  }
 }
 
 void ParticleFilter::SetGroundLimit(const ImageEvidence& e) {
@@ -592,7 +654,9 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
       std::max(0, steps);  // 0: weigh the current particles without predicting
   const int n = std::clamp(next_count_, 1, particle_cap_);
   SetGroundLimit(e);
+  ObserveTravel(e, steps);
   Resample(n);
+  TurnTowardObservedTravel(n);
   parents_ = particles_;
   // Each particle draws from its own stream, derived from the seed, the step
   // and its index, so the team's size cannot change any result.
@@ -681,6 +745,9 @@ Estimate ParticleFilter::Step(const ImageEvidence& e, int steps) {
   if (options_.algorithm == Algorithm::kApsopf) RunSwarm(e, &cost, &est);
   est.particles_reseeded = Reseed(e, &cost);
   reseed_fraction_ = 0;
+  if (travel_heading_) {
+    for (int i = 0; i < n; ++i) cost[i] += TravelHeadingCost(particles_(kOz, i));
+  }
   const double best = cost.minCoeff();
   for (int i = 0; i < n; ++i)
     weights_[i] = std::isfinite(cost[i]) ? std::exp(-(cost[i] - best)) : 0.0;

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "core/tracking/fixed_lag_smoother.h"
 #include "core/tracking/likelihood.h"
 #include "core/tracking/motion_model.h"
+#include "core/tracking/silhouette_travel.h"
 #include "core/tracking/travel_heading.h"
 
 namespace posestream::core {
@@ -59,6 +61,7 @@ struct FilterState {
   Eigen::VectorXd weights;    // normalised
   // The next step's particle count (adaptive); 0: as many as now.
   int next_particles = 0;
+  SilhouetteTravel::State observed_travel;
 };
 
 // ICPF, CONDENSATION and APSOPF behind one interface. The particles are one
@@ -125,6 +128,22 @@ class ParticleFilter {
     // (docs/TRACKER.md, session 10).
     double heading_follows_travel = 0.5;
     double heading_travel_dead_zone_deg = 20;
+    // The silhouette's own direction of travel (SilhouetteTravel; ICPF only,
+    // with a model whose travel and heading agree). A particle whose heading
+    // is more than observed_travel_free_deg off the heading it implies pays
+    // 0.5 ((off - free) / observed_travel_sigma_deg)^2 in its cost, both in
+    // the weights and in the re-seeding search; before the prediction, each
+    // such particle turns to it (within about 10 degrees) with probability
+    // observed_travel_turn_share. After a cut or from a lost track the filter
+    // otherwise keeps a heading 60-180 degrees off, which the silhouette of a
+    // walker seen from the front or the back cannot correct. On the hard
+    // events of dataset seeds 1 and 3 (9 tracker seeds each) this recovered
+    // 62 -> 67 and 61 -> 68 of 72 events within 30 frames (docs/TRACKER.md,
+    // session 17). observed_travel.window_frames 0 turns it off.
+    SilhouetteTravel::Options observed_travel;
+    double observed_travel_free_deg = 30;
+    double observed_travel_sigma_deg = 20;
+    double observed_travel_turn_share = 0.3;
     static constexpr double kMinTravelAgreement = TravelPull::kMinAgreement;
     // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
     // weights.
@@ -250,6 +269,15 @@ class ParticleFilter {
   bool WithinGroundLimit(const Eigen::VectorXd& particle) const;
   // max_pelvis_offset_mm holds (or is off).
   bool Balanced(const Joints& joints) const;
+  // Feeds this frame's foot point to observed_travel_ and sets
+  // travel_heading_ (rad, o_z) from it, or clears it (Options'
+  // observed_travel_*).
+  void ObserveTravel(const ImageEvidence& evidence, int steps);
+  // The cost a heading (o_z, rad) pays for disagreeing with travel_heading_;
+  // 0 without one.
+  double TravelHeadingCost(double heading) const;
+  // Turns some particles that disagree with travel_heading_ towards it.
+  void TurnTowardObservedTravel(int count);
   // Pose hypotheses under the silhouette, best (lowest cost) first; with
   // `prune_by_criteria`, only those whose head and feet pass criterion II are
   // rendered (a training pose in a guessed heading rarely has every limb
@@ -283,6 +311,9 @@ class ParticleFilter {
   MotionModel model_;
   std::unique_ptr<Likelihood> likelihood_;
   TravelPull travel_pull_;  // from the options, in radians
+  SilhouetteTravel observed_travel_;
+  // The heading (o_z, rad) that the silhouette's travel implies this frame.
+  std::optional<double> travel_heading_;
   Rng rng_;
   Eigen::MatrixXd particles_;          // rows: 8 + 2d, cols: this step's N
   Eigen::VectorXd weights_;            // normalised

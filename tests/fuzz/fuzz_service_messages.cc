@@ -1,7 +1,13 @@
 // The service's messages from a hostile client, against an in-process server
-// with small limits, over its in-process channel: CreateSession, Track,
-// GetSession and CloseSession. Debian has no libprotobuf-mutator, so the
-// messages are made structure-aware another way: the fuzzer's bytes are
+// with small limits, over a loopback TCP channel to it: CreateSession, Track,
+// GetSession and CloseSession. Not over the server's in-process channel: with
+// gRPC 1.51's in-process transport, every Track stream the server ends before
+// the client half-closes (a refused session, ABORTED, CANCELLED, ...) keeps
+// both its server and its client call (arenas, the client's completion queue)
+// until the channel's transport closes, which here is never: about 20 KB a
+// stream, 2.9 KB an input on the corpus, the fuzzing process's growth.
+// Debian has no libprotobuf-mutator, so the messages are made
+// structure-aware another way: the fuzzer's bytes are
 // protobuf wire data merged over a valid message (a request that creates a
 // session, a frame that is tracked), so a mutation replaces or adds fields of
 // something that already gets far, instead of being a message of random fields.
@@ -97,7 +103,9 @@ Service& TheService() {
     o.sessions.jpeg.max_width = o.sessions.jpeg.max_height = 1024;
     s->server = std::move(*server::TrackerServer::Start(
         o, {{"walking", *core::TrainMotionModel({seq})}}));
-    s->stub = v1::PoseTracker::NewStub(s->server->InProcessChannel());
+    s->stub = v1::PoseTracker::NewStub(
+        grpc::CreateChannel(absl::StrCat("127.0.0.1:", s->server->port()),
+                            grpc::InsecureChannelCredentials()));
     v1::CreateSessionRequest& r = s->request;
     *r.mutable_camera() = wire::ToProto(cal);
     r.set_motion_model("walking");
@@ -182,9 +190,10 @@ void Track(Service& s, const std::string& session, std::string_view payload) {
   auto ctx = Context(session);
   auto rw = s.stub->Track(ctx.get());
   // Answers are read while frames are written, as a client must: the
-  // in-process transport buffers nothing, so a client that reads only after
-  // writing everything stalls the stream until its deadline (20 s an input)
-  // once the server holds an answer it cannot hand over.
+  // transport buffers little (the in-process one nothing), so a client that
+  // reads only after writing everything can stall the stream until its
+  // deadline (20 s an input) once the server holds an answer it cannot hand
+  // over.
   std::vector<v1::PoseEstimate> answers;
   std::thread reader([&] {
     for (v1::PoseEstimate e; rw->Read(&e);) answers.push_back(e);

@@ -293,6 +293,8 @@ TEST(SnapshotFileTest, TheSessionStateRoundTrips) {
   state.last_silhouette = cv::Rect(10, 20, 30, 40);
   state.person_height_px = 257;
   state.monitor.frames_lost = 6;
+  state.filter.observed_travel.clock = 41;
+  state.filter.observed_travel.points = {{39, {100, -20}}, {41, {130, -5}}};
   snapshot::v1::SessionSnapshot s;
   FillSnapshotState(state, &s);
   absl::StatusOr<core::SessionState> back = SessionStateOf(s);
@@ -301,6 +303,14 @@ TEST(SnapshotFileTest, TheSessionStateRoundTrips) {
   EXPECT_EQ(back->person_height_px, 257);
   EXPECT_EQ(back->monitor.frames_lost, 6);
   EXPECT_EQ(back->filter.particles, state.filter.particles);
+  EXPECT_EQ(back->filter.observed_travel.clock, 41);
+  ASSERT_EQ(back->filter.observed_travel.points.size(), 2u);
+  EXPECT_EQ(back->filter.observed_travel.points[1].frame, 41);
+  EXPECT_EQ(back->filter.observed_travel.points[1].floor_mm,
+            Eigen::Vector2d(130, -5));
+  // A point without both coordinates is damage, not an old snapshot.
+  s.mutable_filter()->mutable_travel_floor_mm()->RemoveLast();
+  EXPECT_FALSE(SessionStateOf(s).ok());
 }
 
 // Both monitors come back apart; a snapshot written with one monitor (before

@@ -88,6 +88,7 @@ TEST(ParticleFilterTest, CondensationIsIcpfWithoutTheCriteria) {
   icpf.num_particles = 100;
   icpf.limb_constraint = icpf.joint_constraint = false;
   icpf.pelvis_offset_margin = 0;  // the balance test too
+  icpf.observed_travel.window_frames = 0;  // and the silhouette's travel
   ParticleFilter::Options condensation = icpf;
   condensation.algorithm = Algorithm::kCondensation;
   const auto a = RunFilter(icpf, 10), b = RunFilter(condensation, 10);
@@ -334,8 +335,10 @@ TEST(ParticleFilterTest, AdaptiveCountFollowsThePosteriorAndTheCap) {
     fewest = std::min(fewest, est.particles_used);
   }
   EXPECT_LT(fewest, 400) << "a tight posterior kept every particle";
-  // Exported with fewer particles, restored into a new filter: the same.
+  // Exported with fewer particles, restored into a new filter: the same
+  // (the silhouette's travel, which the weights read, comes along).
   const FilterState saved = filter->ExportState();
+  EXPECT_FALSE(saved.observed_travel.points.empty());
   auto copy = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
   ASSERT_TRUE(copy->RestoreState(saved).ok());
   for (int f = 8; f < 11; ++f) {
