@@ -120,8 +120,14 @@ ABSL_FLAG(double, observed_travel_sigma_deg,
           "--observed_travel_free_deg");
 ABSL_FLAG(double, observed_travel_turn_share,
           posestream::core::ParticleFilter::Options{}.observed_travel_turn_share,
-          "ICPF: the share (0..1) of the disagreeing particles turned to the "
-          "silhouette's travel before each prediction");
+          "ICPF: the share (0..1) of the particles more than "
+          "--observed_travel_turn_beyond_deg off the silhouette's travel "
+          "turned to it before each prediction");
+ABSL_FLAG(double, observed_travel_turn_beyond_deg,
+          posestream::core::ParticleFilter::Options{}
+              .observed_travel_turn_beyond_deg,
+          "ICPF: how far (degrees) a particle's heading must be off the "
+          "silhouette's travel to be turned to it");
 ABSL_FLAG(double, tilt_diffusion_scale, 1.0,
           "track: multiplies the spread of the body's tilts (drawn from their "
           "learned distribution each frame)");
@@ -423,6 +429,8 @@ int RunTrackCommand() {
       absl::GetFlag(FLAGS_observed_travel_sigma_deg);
   o.filter.observed_travel_turn_share =
       absl::GetFlag(FLAGS_observed_travel_turn_share);
+  o.filter.observed_travel_turn_beyond_deg =
+      absl::GetFlag(FLAGS_observed_travel_turn_beyond_deg);
   o.filter.min_survivors_fraction = absl::GetFlag(FLAGS_min_survivors);
   o.filter.max_extra_rounds = absl::GetFlag(FLAGS_max_extra_rounds);
   o.filter.fallback_below_fraction = absl::GetFlag(FLAGS_fallback_below);

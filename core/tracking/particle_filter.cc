@@ -84,12 +84,14 @@ absl::Status ParticleFilter::Options::Validate() const {
       !(observed_travel.min_speed_mm_per_frame >= 0) ||
       !(observed_travel_free_deg >= 0 && observed_travel_free_deg <= 180) ||
       !(observed_travel_sigma_deg > 0 && observed_travel_sigma_deg <= 180) ||
-      !(observed_travel_turn_share >= 0 && observed_travel_turn_share <= 1)) {
+      !(observed_travel_turn_share >= 0 && observed_travel_turn_share <= 1) ||
+      !(observed_travel_turn_beyond_deg >= 0 &&
+        observed_travel_turn_beyond_deg <= 180)) {
     return absl::InvalidArgumentError(
         "observed travel: window_frames must be in 0..600, min_points at "
         "least 2, max_jump_mm_per_frame above 0, min_speed_mm_per_frame at "
-        "least 0, free_deg in [0, 180], sigma_deg in (0, 180] and turn_share "
-        "in [0, 1]");
+        "least 0, free_deg in [0, 180], sigma_deg in (0, 180], turn_share in "
+        "[0, 1] and turn_beyond_deg in [0, 180]");
   }
   if (reseed_samples < 1 || reseed_samples > 1000 || reseed_headings < 1 ||
       reseed_headings > 64) {
@@ -404,9 +406,9 @@ double ParticleFilter::TravelHeadingCost(double heading) const {
 
 void ParticleFilter::TurnTowardObservedTravel(int count) {
   if (!travel_heading_ || !(options_.observed_travel_turn_share > 0)) return;
-  const double free = options_.observed_travel_free_deg * kRadPerDeg;
+  const double beyond = options_.observed_travel_turn_beyond_deg * kRadPerDeg;
   for (int i = 0; i < count; ++i) {
-    if (std::abs(WrapAngle(*travel_heading_ - particles_(kOz, i))) > free &&
+    if (std::abs(WrapAngle(*travel_heading_ - particles_(kOz, i))) > beyond &&
         rng_.Uniform() < options_.observed_travel_turn_share) {
       particles_(kOz, i) =
           WrapAngle(*travel_heading_ + kTurnSpreadRad * rng_.Normal());

@@ -132,18 +132,22 @@ class ParticleFilter {
     // with a model whose travel and heading agree). A particle whose heading
     // is more than observed_travel_free_deg off the heading it implies pays
     // 0.5 ((off - free) / observed_travel_sigma_deg)^2 in its cost, both in
-    // the weights and in the re-seeding search; before the prediction, each
-    // such particle turns to it (within about 10 degrees) with probability
-    // observed_travel_turn_share. After a cut or from a lost track the filter
-    // otherwise keeps a heading 60-180 degrees off, which the silhouette of a
-    // walker seen from the front or the back cannot correct. On the hard
-    // events of dataset seeds 1 and 3 (9 tracker seeds each) this recovered
-    // 62 -> 67 and 61 -> 68 of 72 events within 30 frames (docs/TRACKER.md,
-    // session 17). observed_travel.window_frames 0 turns it off.
+    // the weights and in the re-seeding search; before the prediction, a
+    // particle more than observed_travel_turn_beyond_deg off turns to it
+    // (within about 10 degrees) with probability observed_travel_turn_share.
+    // After a cut or from a lost track the filter otherwise keeps a heading
+    // 60-180 degrees off, which the silhouette of a walker seen from the front
+    // or the back cannot correct. Turning only beyond 90 degrees leaves a
+    // good track alone: the travel itself is 30-40 degrees off in one frame
+    // in five. On the hard events of dataset seeds 1 and 3 (9 tracker seeds
+    // each) this recovered 62 -> 64 and 61 -> 68 of 72 events within 30
+    // frames (docs/TRACKER.md, session 17). observed_travel.window_frames 0
+    // turns it off.
     SilhouetteTravel::Options observed_travel;
     double observed_travel_free_deg = 30;
     double observed_travel_sigma_deg = 20;
     double observed_travel_turn_share = 0.3;
+    double observed_travel_turn_beyond_deg = 90;
     static constexpr double kMinTravelAgreement = TravelPull::kMinAgreement;
     // APSOPF: annealed particle-swarm iterations per frame, and the swarm's
     // weights.
@@ -276,7 +280,8 @@ class ParticleFilter {
   // The cost a heading (o_z, rad) pays for disagreeing with travel_heading_;
   // 0 without one.
   double TravelHeadingCost(double heading) const;
-  // Turns some particles that disagree with travel_heading_ towards it.
+  // Turns some particles that disagree with travel_heading_ by more than
+  // observed_travel_turn_beyond_deg towards it.
   void TurnTowardObservedTravel(int count);
   // Pose hypotheses under the silhouette, best (lowest cost) first; with
   // `prune_by_criteria`, only those whose head and feet pass criterion II are

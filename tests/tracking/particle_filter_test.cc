@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+
 #include "core/formats/humaneva.h"
 #include "core/synth/synth_motion.h"
 #include "core/tracking/metrics.h"
@@ -81,6 +85,53 @@ TEST(ParticleFilterTest, ThreadsDoNotChangeTheEstimates) {
   for (std::size_t f = 0; f < a.size(); ++f) {
     EXPECT_TRUE(a[f].joints == b[f].joints) << f;
   }
+}
+
+// The body's forward direction on the floor (rad): up (pelvis to thorax)
+// across the hips.
+double Facing(const Joints& j) {
+  const Eigen::Vector3d up = j.col(kThorax) - j.col(kPelvis);
+  const Eigen::Vector3d right = j.col(kRHip) - j.col(kLHip);
+  const Eigen::Vector3d forward = up.cross(right);
+  return std::atan2(forward.y(), forward.x());
+}
+
+// A track started facing backwards (the truth turned half round about the
+// pelvis) turns round on the standard walk, with the silhouette's travel as
+// without it, and the travel, 30-40 degrees off in some frames, must not pull
+// the track off afterwards (turning every particle more than 30 degrees off
+// it left this one 22 degrees off).
+TEST(ParticleFilterTest, ABackwardStartTurnsRoundAndTheTravelLeavesItThere) {
+  const Fixture& d = Data();
+  Joints turned = d.truth.poses[0];
+  const Eigen::Vector3d pelvis = turned.col(kPelvis);
+  const Eigen::Matrix3d half_turn =
+      Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+  for (int j = 0; j < kNumJoints; ++j)
+    turned.col(j) = half_turn * (turned.col(j) - pelvis) + pelvis;
+  auto heading_error_deg = [&](int window) {
+    ParticleFilter::Options o;
+    o.num_particles = 200;
+    o.observed_travel.window_frames = window;
+    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+    EXPECT_TRUE(filter->InitFromJoints(turned).ok());
+    double error = 0;
+    constexpr int kFrames = 60, kLast = 10;
+    for (int f = 0; f < kFrames; ++f) {
+      const Estimate est =
+          filter->Step(*d.extractor->Extract(d.frames[f]), f == 0 ? 0 : 1);
+      if (f >= kFrames - kLast) {
+        const double off = std::remainder(
+            Facing(est.joints) - Facing(d.truth.poses[f]), 2 * std::numbers::pi);
+        error += std::abs(off) * 180 / std::numbers::pi / kLast;
+      }
+    }
+    return error;
+  };
+  const double with_cue = heading_error_deg(20), without = heading_error_deg(0);
+  EXPECT_LT(with_cue, 12) << "without the cue: " << without;
+  EXPECT_LT(without, 12) << "with the cue: " << with_cue;
 }
 
 TEST(ParticleFilterTest, CondensationIsIcpfWithoutTheCriteria) {
