@@ -27,7 +27,10 @@ void SilhouetteTravel::Observe(int frames_elapsed,
 }
 
 void SilhouetteTravel::Restore(const State& state) {
-  state_ = State{std::max<int64_t>(0, state.clock), {}};
+  // A clock far beyond any stream's length (2^50 frames is millennia at 60
+  // Hz) would only overflow later.
+  constexpr int64_t kMaxClock = int64_t{1} << 50;
+  state_ = State{std::clamp<int64_t>(state.clock, 0, kMaxClock), {}};
   const int64_t oldest = state_.clock - options_.window_frames + 1;
   for (const Point& p : state.points) {
     const bool in_order =

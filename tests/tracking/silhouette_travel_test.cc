@@ -93,6 +93,11 @@ TEST(SilhouetteTravelTest, RestoreContinuesAndDropsWhatDoesNotFit) {
   ASSERT_EQ(c.state().points.size(), 2u);
   EXPECT_EQ(c.state().points[0].frame, 90);
   EXPECT_EQ(c.state().points[1].frame, 100);
+
+  hostile.clock = INT64_MAX;  // Observe must not overflow it
+  c.Restore(hostile);
+  c.Observe(1, Walk(1));
+  EXPECT_LT(c.state().clock, INT64_MAX / 2);
 }
 
 }  // namespace
