@@ -281,7 +281,7 @@ std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
                                      /*head_and_foot=*/true))
       return;
     slots[k] = {likelihood_->Evaluate(joints, e, &scratch_[member]).cost, s,
-                p.segment<3>(kRx), p.segment<3>(kOx)};
+                p.segment<3>(kRx), p.segment<3>(kOx), TravelHeadingCost(p(kOz))};
     scored[k] = 1;
   });
   for (int k = 0; k < candidates; ++k)
@@ -289,9 +289,8 @@ std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
   // Ranked as the weights will judge them: a heading that disagrees with the
   // silhouette's travel pays for it here too.
   std::stable_sort(found.begin(), found.end(),
-                   [this](const Hypothesis& a, const Hypothesis& b) {
-                     return a.cost + TravelHeadingCost(a.orientation.z()) <
-                            b.cost + TravelHeadingCost(b.orientation.z());
+                   [](const Hypothesis& a, const Hypothesis& b) {
+                     return a.cost + a.travel_cost < b.cost + b.travel_cost;
                    });
   return found;
 }

@@ -288,9 +288,10 @@ class ParticleFilter {
   // rendered (a training pose in a guessed heading rarely has every limb
   // inside the silhouette, so criterion I would leave none).
   struct Hypothesis {
-    double cost;
-    int sample;  // column of the model's sample_g
+    double cost;  // the likelihood's
+    int sample;   // column of the model's sample_g
     Eigen::Vector3d root, orientation;
+    double travel_cost = 0;  // TravelHeadingCost of its heading: the rank's
   };
   // Runs on the filter's active threads; the result does not depend on
   // their number (each candidate is scored alone, then sorted stably).
