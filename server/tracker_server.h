@@ -106,11 +106,6 @@ class TrackerServer {
   // BeginDrain, then stop; calls still running after `grace` are cancelled.
   void Shutdown(std::chrono::milliseconds grace);
   void Wait() { server_->Wait(); }
-  // A channel to this server within the process, without a socket: for
-  // fuzzers and tests that make many calls.
-  std::shared_ptr<grpc::Channel> InProcessChannel() {
-    return server_->InProcessChannel(grpc::ChannelArguments());
-  }
   SessionManager& sessions() { return *sessions_; }
   ServerMetrics& metrics() { return *metrics_; }
   int metrics_port() const { return metrics_->port(); }
