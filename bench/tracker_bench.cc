@@ -99,15 +99,22 @@ void BM_CriteriaPerParticle(benchmark::State& state) {
 }
 BENCHMARK(BM_CriteriaPerParticle)->Unit(benchmark::kMicrosecond);
 
+// The argument is the outline: 0 the hull of rings, 1 the tangents.
 void BM_BottomLayerPerParticle(benchmark::State& state) {
   const Scene& s = TheScene();
-  auto lik = *Likelihood::Create({}, *s.camera, s.model.shape,
+  Likelihood::Options o;
+  o.outline = state.range(0) == 0 ? BodyRenderer::Outline::kRings
+                                  : BodyRenderer::Outline::kTangents;
+  auto lik = *Likelihood::Create(o, *s.camera, s.model.shape,
                                  s.model.joint_bounds, 0.25);
   const Joints& pose = s.walk[100].joints;
   for (auto _ : state)
     benchmark::DoNotOptimize(lik->Evaluate(pose, s.evidence));
 }
-BENCHMARK(BM_BottomLayerPerParticle)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BottomLayerPerParticle)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMicrosecond);
 
 // The scene's evidence with its silhouette at `percent` of the frame (the
 // render scale); 25 is the scene's own. A render scale above 1/2 needs the

@@ -135,6 +135,13 @@ ABSL_FLAG(double, diffusion_scale, 8.0,
           "track: multiplies every dynamics sigma");
 ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
 ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
+ABSL_FLAG(std::string, outline, "rings",
+          "track: how a rendered body part's outline is found: rings (the "
+          "hull of two projected rings of --ring_points points) or tangents "
+          "(the lines touching both end sections' ellipses)");
+ABSL_FLAG(int, ring_points, 8,
+          "track: points on each end cross-section of a rendered body part "
+          "(4..64; fewer is cheaper and coarser)");
 ABSL_FLAG(double, limb_outside_share, 0,
           "track: share of criterion I's limb points that may miss the "
           "silhouette (0: all must be inside, as in the paper)");
@@ -437,6 +444,15 @@ int RunTrackCommand() {
   o.filter.threads = absl::GetFlag(FLAGS_threads);
   o.filter.likelihood.a = absl::GetFlag(FLAGS_likelihood_a);
   o.filter.likelihood.b = absl::GetFlag(FLAGS_likelihood_b);
+  o.filter.likelihood.ring_points = absl::GetFlag(FLAGS_ring_points);
+  const std::string outline = absl::GetFlag(FLAGS_outline);
+  if (outline != "rings" && outline != "tangents") {
+    return Fail(absl::InvalidArgumentError(absl::StrCat(
+        "track: --outline must be rings or tangents, got '", outline, "'")));
+  }
+  o.filter.likelihood.outline = outline == "tangents"
+                                    ? posestream::core::BodyRenderer::Outline::kTangents
+                                    : posestream::core::BodyRenderer::Outline::kRings;
   o.filter.likelihood.limb_outside_share =
       absl::GetFlag(FLAGS_limb_outside_share);
   o.filter.ground_slack_mm = absl::GetFlag(FLAGS_ground_slack_mm);

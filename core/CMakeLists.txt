@@ -59,7 +59,7 @@ posestream_core_library(formats
 
 posestream_core_library(evidence
   SOURCES evidence/background_model.cc evidence/bit_mask.cc evidence/image_evidence.cc
-          evidence/renderer.cc
+          evidence/part_outline.cc evidence/renderer.cc
   USES geometry support
   LIBS opencv_core opencv_imgproc)
 

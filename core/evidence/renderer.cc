@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "absl/strings/str_cat.h"
+#include "core/evidence/part_outline.h"
 
 namespace posestream::core {
 namespace {
@@ -168,7 +169,16 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
   std::array<cv::Point2f, 2 * kMaxRingPoints + 1> hull;
   const Eigen::Matrix3d& rotation = camera.calibration().rotation;
   cv::Rect bounds;
+  static_assert(PartOutline::kMaxVertices <= 2 * kMaxRingPoints);
   for (const PlacedPart& part : parts) {
+    if (options_.outline == Outline::kTangents) {
+      const int count = PartOutline::Trace(part, camera, hull.data());
+      if (count == 0) continue;
+      const cv::Rect r = FillConvex(hull.data(), count, &out->mask,
+                                    &out->span_left, &out->span_right);
+      if (r.area() > 0) bounds = bounds.area() == 0 ? r : (bounds | r);
+      continue;
+    }
     bool visible = true;
     // The ring is placed in the camera frame once per end: a point is then
     // centre + cos * width axis + sin * depth axis, without a rotation each.

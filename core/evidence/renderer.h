@@ -31,7 +31,12 @@ struct RenderedBody {
 class BodyRenderer {
  public:
   static constexpr int kMaxRingPoints = 256;
+  // How a part's outline is found: the hull of two projected rings of
+  // ring_points points each, or PartOutline's tangents (cheaper, and round
+  // sections stay round).
+  enum class Outline { kRings, kTangents };
   struct Options {
+    Outline outline = Outline::kRings;
     // Points on each end cross-section; more is smoother and slower. The
     // polygon is widened to the cross-section's mean width.
     int ring_points = 16;

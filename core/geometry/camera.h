@@ -69,6 +69,12 @@ class Camera {
                            const double* z, double* u, double* v) const;
   // Distorted pixel (px) of a world point (mm); nullopt behind the camera.
   std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& world) const;
+  // ProjectCameraPoint and its derivative at `cam`: d pixel / d cam (px per
+  // mm), so that a point cam + delta near it projects to about
+  // pixel + jacobian * delta.
+  bool ProjectCameraPointWithJacobian(const Eigen::Vector3d& cam,
+                                      Eigen::Vector2d* pixel,
+                                      Eigen::Matrix<double, 2, 3>* jacobian) const;
 
   // Unit direction (camera frame) of the ray through a distorted pixel (px);
   // the distortion is inverted iteratively.
@@ -126,6 +132,32 @@ inline bool Camera::ProjectCameraPoints(int n, const double* x, const double* y,
     DistortAndProject(cal_, x[i] * inverse_depth, y[i] * inverse_depth, &u[i],
                       &v[i]);
   }
+  return true;
+}
+
+// Inline: the renderer takes one for each end of every body part.
+inline bool Camera::ProjectCameraPointWithJacobian(
+    const Eigen::Vector3d& cam, Eigen::Vector2d* pixel,
+    Eigen::Matrix<double, 2, 3>* jacobian) const {
+  if (!ProjectCameraPoint(cam, pixel)) return false;
+  const auto& d = cal_.distortion;
+  const double inverse_depth = 1 / cam.z();
+  const double x = cam.x() * inverse_depth, y = cam.y() * inverse_depth;
+  const double r2 = x * x + y * y;
+  const double radial = 1 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
+  const double radial_dr2 = d[0] + 2 * d[1] * r2 + 3 * d[4] * r2 * r2;
+  // d (xd, yd) / d (x, y) of DistortAndProject's Brown model.
+  const double xx = radial + 2 * x * x * radial_dr2 + 2 * d[2] * y + 6 * d[3] * x;
+  const double xy = 2 * x * y * radial_dr2 + 2 * d[2] * x + 2 * d[3] * y;
+  const double yy = radial + 2 * y * y * radial_dr2 + 6 * d[2] * y + 2 * d[3] * x;
+  // Then the intrinsics: d pixel / d (x, y).
+  const double ux = cal_.fx * (xx + cal_.skew * xy);
+  const double uy = cal_.fx * (xy + cal_.skew * yy);
+  const double vx = cal_.fy * xy, vy = cal_.fy * yy;
+  // And the perspective division: d (x, y) / d cam.
+  *jacobian << ux * inverse_depth, uy * inverse_depth,
+      -(ux * x + uy * y) * inverse_depth, vx * inverse_depth,
+      vy * inverse_depth, -(vx * x + vy * y) * inverse_depth;
   return true;
 }
 

@@ -57,6 +57,7 @@ absl::StatusOr<std::unique_ptr<Likelihood>> Likelihood::Create(
     return absl::InvalidArgumentError("render_scale must be in (0, 1]");
   BodyRenderer::Options ro;
   ro.ring_points = options.ring_points;
+  ro.outline = options.outline;
   absl::StatusOr<std::unique_ptr<BodyRenderer>> renderer =
       BodyRenderer::Create(ro);
   if (!renderer.ok()) return renderer.status();

@@ -39,7 +39,10 @@ class Likelihood {
     // match the background or something hides a limb, the true pose fails
     // the strict test.
     double limb_outside_share = 0;
-    int ring_points = 8;   // renderer cross-section points
+    // kTangents is 12 % cheaper a filter step but 0.6 mm worse on the tuning
+    // seed's standard walk (C2 +1.6 mm; docs/PERFORMANCE.md, session 18).
+    BodyRenderer::Outline outline = BodyRenderer::Outline::kRings;
+    int ring_points = 8;   // renderer cross-section points (kRings)
     absl::Status Validate() const;
   };
 

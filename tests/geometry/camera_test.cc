@@ -51,6 +51,36 @@ TEST(CameraTest, MatchesHumanEvaProjectionVectors) {
   EXPECT_EQ(rows, 16);
 }
 
+TEST(CameraTest, JacobianMatchesFiniteDifferences) {
+  // The real calibration's distortion and skew, at points across the image.
+  const Camera camera = *Camera::Create(RealCalibration());
+  for (const Eigen::Vector3d& cam :
+       {Eigen::Vector3d(0, 0, 4000), Eigen::Vector3d(-1500, 900, 3500),
+        Eigen::Vector3d(1800, -1200, 3000), Eigen::Vector3d(300, 1100, 6000)}) {
+    Eigen::Vector2d pixel;
+    Eigen::Matrix<double, 2, 3> jacobian;
+    ASSERT_TRUE(camera.ProjectCameraPointWithJacobian(cam, &pixel, &jacobian));
+    Eigen::Vector2d plain;
+    ASSERT_TRUE(camera.ProjectCameraPoint(cam, &plain));
+    EXPECT_EQ(pixel, plain);
+    constexpr double kStep = 1e-3;  // mm
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d step = Eigen::Vector3d::Zero();
+      step[k] = kStep;
+      Eigen::Vector2d ahead, behind;
+      ASSERT_TRUE(camera.ProjectCameraPoint(cam + step, &ahead));
+      ASSERT_TRUE(camera.ProjectCameraPoint(cam - step, &behind));
+      const Eigen::Vector2d numeric = (ahead - behind) / (2 * kStep);
+      EXPECT_NEAR(jacobian(0, k), numeric.x(), 1e-6) << cam.transpose();
+      EXPECT_NEAR(jacobian(1, k), numeric.y(), 1e-6) << cam.transpose();
+    }
+  }
+  Eigen::Vector2d pixel;
+  Eigen::Matrix<double, 2, 3> jacobian;
+  EXPECT_FALSE(camera.ProjectCameraPointWithJacobian({0, 0, -10}, &pixel,
+                                                     &jacobian));
+}
+
 TEST(CameraTest, CalWriteReadRoundTripsExactly) {
   const Calibration cal = RealCalibration();
   const std::string path = testing::TempDir() + "/roundtrip.cal";
