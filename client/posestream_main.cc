@@ -135,10 +135,13 @@ ABSL_FLAG(double, diffusion_scale, 8.0,
           "track: multiplies every dynamics sigma");
 ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
 ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
-ABSL_FLAG(std::string, outline, "rings",
+ABSL_FLAG(std::string, outline, "tangents",
           "track: how a rendered body part's outline is found: rings (the "
           "hull of two projected rings of --ring_points points) or tangents "
           "(the lines touching both end sections' ellipses)");
+ABSL_FLAG(double, tangent_widen, 1.05,
+          "track: with --outline tangents, draw the body's cross-sections "
+          "this many times the model's (0.5..2)");
 ABSL_FLAG(int, ring_points, 8,
           "track: points on each end cross-section of a rendered body part "
           "(4..64; fewer is cheaper and coarser)");
@@ -445,6 +448,7 @@ int RunTrackCommand() {
   o.filter.likelihood.a = absl::GetFlag(FLAGS_likelihood_a);
   o.filter.likelihood.b = absl::GetFlag(FLAGS_likelihood_b);
   o.filter.likelihood.ring_points = absl::GetFlag(FLAGS_ring_points);
+  o.filter.likelihood.tangent_widen = absl::GetFlag(FLAGS_tangent_widen);
   const std::string outline = absl::GetFlag(FLAGS_outline);
   if (outline != "rings" && outline != "tangents") {
     return Fail(absl::InvalidArgumentError(absl::StrCat(

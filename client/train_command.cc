@@ -109,8 +109,12 @@ absl::StatusOr<double> FitShapeScale(const core::MotionModel& model,
     const core::BodyShape shape = ScaledShape(model.shape, k);
     std::vector<std::unique_ptr<core::Likelihood>> lik;
     for (const core::Camera& c : cameras) {
+      // The solid's own outline: the tracker may draw it wider
+      // (Likelihood::Options::tangent_widen), the fit measures the body.
+      core::Likelihood::Options exact;
+      exact.tangent_widen = 1;
       absl::StatusOr<std::unique_ptr<core::Likelihood>> l =
-          core::Likelihood::Create({}, c, shape, model.joint_bounds,
+          core::Likelihood::Create(exact, c, shape, model.joint_bounds,
                                    samples.front().evidence.scale);
       if (!l.ok()) return l.status();
       lik.push_back(std::move(*l));

@@ -75,15 +75,16 @@ const std::array<Eigen::Vector2d, PartOutline::kMaxVertices>& Directions() {
 }  // namespace
 
 int PartOutline::Trace(const PlacedPart& part, const Camera& camera,
-                       cv::Point2f* vertices) {
+                       double widen, cv::Point2f* vertices) {
   const Eigen::Matrix3d& rotation = camera.calibration().rotation;
   const Eigen::Vector3d width_axis = rotation * part.width_axis;
   const Eigen::Vector3d depth_axis = rotation * part.depth_axis;
   ProjectedSection start, end;
   if (!ProjectSection(camera, part.start, width_axis, depth_axis,
-                      part.start_width, part.start_depth, &start) ||
-      !ProjectSection(camera, part.end, width_axis, depth_axis, part.end_width,
-                      part.end_depth, &end)) {
+                      part.start_width * widen, part.start_depth * widen,
+                      &start) ||
+      !ProjectSection(camera, part.end, width_axis, depth_axis,
+                      part.end_width * widen, part.end_depth * widen, &end)) {
     return 0;
   }
   // The hull of both ellipses reaches along d as far as the further of them.

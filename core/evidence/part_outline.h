@@ -23,8 +23,9 @@ class PartOutline {
   // Writes the outline of `part` (world mm) through `camera` into `vertices`
   // (px, in angular order around the part, a convex polygon up to rounding)
   // and returns their number; 0 when the part reaches behind the camera or
-  // projects beyond 1e6 px.
-  static int Trace(const PlacedPart& part, const Camera& camera,
+  // projects beyond 1e6 px. The cross-sections are drawn `widen` times their
+  // size (1: the part's own silhouette).
+  static int Trace(const PlacedPart& part, const Camera& camera, double widen,
                    cv::Point2f* vertices);
 };
 

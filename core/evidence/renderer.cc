@@ -123,6 +123,10 @@ void ResetCanvas(cv::Size size, const cv::Rect& previous_bounds,
 }  // namespace
 
 absl::Status BodyRenderer::Options::Validate() const {
+  if (!(tangent_widen >= 0.5 && tangent_widen <= 2)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("tangent_widen must be in [0.5, 2], got ", tangent_widen));
+  }
   if (ring_points < 4 || ring_points > kMaxRingPoints) {
     return absl::InvalidArgumentError(absl::StrCat(
         "ring_points must be in 4..", kMaxRingPoints, ", got ", ring_points));
@@ -172,7 +176,8 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
   static_assert(PartOutline::kMaxVertices <= 2 * kMaxRingPoints);
   for (const PlacedPart& part : parts) {
     if (options_.outline == Outline::kTangents) {
-      const int count = PartOutline::Trace(part, camera, hull.data());
+      const int count =
+          PartOutline::Trace(part, camera, options_.tangent_widen, hull.data());
       if (count == 0) continue;
       const cv::Rect r = FillConvex(hull.data(), count, &out->mask,
                                     &out->span_left, &out->span_right);

@@ -40,6 +40,8 @@ class BodyRenderer {
     // Points on each end cross-section; more is smoother and slower. The
     // polygon is widened to the cross-section's mean width.
     int ring_points = 16;
+    // kTangents draws the cross-sections this many times their size.
+    double tangent_widen = 1;
     absl::Status Validate() const;
   };
 

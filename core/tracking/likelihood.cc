@@ -58,6 +58,7 @@ absl::StatusOr<std::unique_ptr<Likelihood>> Likelihood::Create(
   BodyRenderer::Options ro;
   ro.ring_points = options.ring_points;
   ro.outline = options.outline;
+  ro.tangent_widen = options.tangent_widen;
   absl::StatusOr<std::unique_ptr<BodyRenderer>> renderer =
       BodyRenderer::Create(ro);
   if (!renderer.ok()) return renderer.status();

@@ -39,10 +39,18 @@ class Likelihood {
     // match the background or something hides a limb, the true pose fails
     // the strict test.
     double limb_outside_share = 0;
-    // kTangents is 12 % cheaper a filter step but 0.6 mm worse on the tuning
-    // seed's standard walk (C2 +1.6 mm; docs/PERFORMANCE.md, session 18).
-    BodyRenderer::Outline outline = BodyRenderer::Outline::kRings;
+    // How the renderer finds a part's outline. The tangents (session 18) make
+    // the filter step 12 % cheaper than the hull of 8-point rings, at the same
+    // accuracy with tangent_widen (docs/PERFORMANCE.md, session 18).
+    BodyRenderer::Outline outline = BodyRenderer::Outline::kTangents;
     int ring_points = 8;   // renderer cross-section points (kRings)
+    // kTangents draws the cross-sections this many times the model's. The
+    // exact outline (1) tracked the tuning seed's standard walk 0.6 mm worse
+    // than the 8-point rings (whose hull is 0.6-1.9 % larger than the
+    // solid's); 1.05 tracks as they do (+0.13 mm over 36 paired runs). train
+    // fits the model's width with the exact outline, in steps of 5 %
+    // (docs/PERFORMANCE.md, session 18).
+    double tangent_widen = 1.05;
     absl::Status Validate() const;
   };
 

@@ -12,11 +12,13 @@
 namespace posestream::core {
 namespace {
 
+// The tangents at the solid's own size.
 std::unique_ptr<BodyRenderer> Renderer(BodyRenderer::Outline outline,
                                        int ring_points = 8) {
   BodyRenderer::Options options;
   options.outline = outline;
   options.ring_points = ring_points;
+  options.tangent_widen = 1;
   return *BodyRenderer::Create(options);
 }
 
@@ -62,7 +64,7 @@ TEST(PartOutlineTest, ATaperedPartSeenEndOnIsItsWiderEnd) {
   const Camera camera = FrontCamera({0, 0, 0}, 3000);
   const PlacedPart cone = MakeRoundPart({0, -200, 0}, {0, 200, 0}, 150, 60);
   cv::Point2f vertices[PartOutline::kMaxVertices];
-  const int n = PartOutline::Trace(cone, camera, vertices);
+  const int n = PartOutline::Trace(cone, camera, 1, vertices);
   ASSERT_EQ(n, PartOutline::kMaxVertices);
   // The near end (radius 150 mm at 2800 mm) is the outer one.
   const double radius_px = 760 * 150 / 2800.0;
@@ -77,7 +79,7 @@ TEST(PartOutlineTest, ABehindTheCameraPartIsNotTraced) {
   const PlacedPart behind =
       MakeRoundPart({0, -3100, 0}, {0, -2000, 0}, 50, 50);
   cv::Point2f vertices[PartOutline::kMaxVertices];
-  EXPECT_EQ(PartOutline::Trace(behind, camera, vertices), 0);
+  EXPECT_EQ(PartOutline::Trace(behind, camera, 1, vertices), 0);
 }
 
 TEST(PartOutlineTest, BodyMatchesFineRingsFromEverySide) {
@@ -118,6 +120,28 @@ TEST(PartOutlineTest, BodyMatchesFineRingsFromEverySide) {
   EXPECT_GT(worst, 0.98) << "rings' worst " << rings_worst;
   // At least as close as the 8-point rings the likelihood used before.
   EXPECT_GE(worst, rings_worst - 0.005);
+}
+
+TEST(PartOutlineTest, WidenScalesTheSectionsAndIsBounded) {
+  const Camera camera = FrontCamera({0, 0, 0}, 3000);
+  const PlacedPart limb = MakeRoundPart({0, 0, -300}, {0, 0, 300}, 60, 60);
+  cv::Point2f own[PartOutline::kMaxVertices], wide[PartOutline::kMaxVertices];
+  ASSERT_EQ(PartOutline::Trace(limb, camera, 1, own), PartOutline::kMaxVertices);
+  ASSERT_EQ(PartOutline::Trace(limb, camera, 1.05, wide),
+            PartOutline::kMaxVertices);
+  // A vertical limb at the image centre: its width across is 1.05 times.
+  const auto width = [](const cv::Point2f* v) {
+    float lo = v[0].x, hi = v[0].x;
+    for (int i = 1; i < PartOutline::kMaxVertices; ++i) {
+      lo = std::min(lo, v[i].x);
+      hi = std::max(hi, v[i].x);
+    }
+    return hi - lo;
+  };
+  EXPECT_NEAR(width(wide) / width(own), 1.05, 0.002);
+  BodyRenderer::Options options;
+  options.tangent_widen = 0.1;
+  EXPECT_FALSE(BodyRenderer::Create(options).ok());
 }
 
 }  // namespace

@@ -27,7 +27,9 @@ class LikelihoodTest : public testing::Test {
   // quarter scale). A renderer drawing exactly as the likelihood's does.
   std::unique_ptr<BodyRenderer> SameRenderer() {
     BodyRenderer::Options o;
+    o.outline = lik_->options().outline;
     o.ring_points = lik_->options().ring_points;
+    o.tangent_widen = lik_->options().tangent_widen;
     return *BodyRenderer::Create(o);
   }
 

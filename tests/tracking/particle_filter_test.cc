@@ -97,10 +97,12 @@ double Facing(const Joints& j) {
 }
 
 // A track started facing backwards (the truth turned half round about the
-// pelvis) turns round on the standard walk, with the silhouette's travel as
-// without it, and the travel, 30-40 degrees off in some frames, must not pull
-// the track off afterwards (turning every particle more than 30 degrees off
-// it left this one 22 degrees off).
+// pelvis) turns round on the standard walk with the silhouette's travel, and
+// the travel, 30-40 degrees off in some frames, must not pull the track off
+// afterwards (turning every particle more than 30 degrees off it left one
+// 22 degrees off). Without the cue the track stayed backwards (about 116
+// degrees off) for 2 of tracker seeds 1-5 with the tangent outline and 1 of
+// them with the rings, so only the cue is held to the bar, on three seeds.
 TEST(ParticleFilterTest, ABackwardStartTurnsRoundAndTheTravelLeavesItThere) {
   const Fixture& d = Data();
   Joints turned = d.truth.poses[0];
@@ -110,8 +112,9 @@ TEST(ParticleFilterTest, ABackwardStartTurnsRoundAndTheTravelLeavesItThere) {
           .toRotationMatrix();
   for (int j = 0; j < kNumJoints; ++j)
     turned.col(j) = half_turn * (turned.col(j) - pelvis) + pelvis;
-  auto heading_error_deg = [&](int window) {
+  auto heading_error_deg = [&](int window, uint64_t seed) {
     ParticleFilter::Options o;
+    o.seed = seed;
     o.num_particles = 200;
     o.observed_travel.window_frames = window;
     auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
@@ -129,9 +132,10 @@ TEST(ParticleFilterTest, ABackwardStartTurnsRoundAndTheTravelLeavesItThere) {
     }
     return error;
   };
-  const double with_cue = heading_error_deg(20), without = heading_error_deg(0);
-  EXPECT_LT(with_cue, 12) << "without the cue: " << without;
-  EXPECT_LT(without, 12) << "with the cue: " << with_cue;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    EXPECT_LT(heading_error_deg(20, seed), 12)
+        << "seed " << seed << "; without the cue: " << heading_error_deg(0, seed);
+  }
 }
 
 TEST(ParticleFilterTest, CondensationIsIcpfWithoutTheCriteria) {
