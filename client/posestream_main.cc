@@ -454,9 +454,9 @@ int RunTrackCommand() {
     return Fail(absl::InvalidArgumentError(absl::StrCat(
         "track: --outline must be rings or tangents, got '", outline, "'")));
   }
-  o.filter.likelihood.outline = outline == "tangents"
-                                    ? posestream::core::BodyRenderer::Outline::kTangents
-                                    : posestream::core::BodyRenderer::Outline::kRings;
+  o.filter.likelihood.outline =
+      outline == "tangents" ? posestream::core::BodyRenderer::Outline::kTangents
+                            : posestream::core::BodyRenderer::Outline::kRings;
   o.filter.likelihood.limb_outside_share =
       absl::GetFlag(FLAGS_limb_outside_share);
   o.filter.ground_slack_mm = absl::GetFlag(FLAGS_ground_slack_mm);

@@ -30,7 +30,10 @@ struct Extreme {
   double reach = 0;     // d . centre + h: only compared along the same d
 
   Extreme(const ProjectedSection& s, const Eigen::Vector2d& d)
-      : a(d.dot(s.p)), b(d.dot(s.q)), h(Length(a, b)), reach(d.dot(s.centre) + h) {}
+      : a(d.dot(s.p)),
+        b(d.dot(s.q)),
+        h(Length(a, b)),
+        reach(d.dot(s.centre) + h) {}
   // The point, its offset from the centre scaled by `widen`.
   Eigen::Vector2d Point(const ProjectedSection& s, double widen) const {
     if (!(h > 0)) return s.centre;
@@ -56,7 +59,8 @@ bool ProjectSection(const Camera& camera, const Eigen::Vector3d& centre,
 // renderer's rings they are moved out to the arc's mean width: by a regular
 // n-gon's factor pi / (n sin(pi / n)), n = 8 for a cap (four segments a half)
 // and n = 10 for the ten directions used when there are no tangents.
-const double kCapWiden = std::numbers::pi / (8 * std::sin(std::numbers::pi / 8));
+const double kCapWiden =
+    std::numbers::pi / (8 * std::sin(std::numbers::pi / 8));
 const double kRoundWiden =
     std::numbers::pi / (10 * std::sin(std::numbers::pi / 10));
 
@@ -123,12 +127,13 @@ int PartOutline::Trace(const PlacedPart& part, const Camera& camera,
     v[n++] = extreme(start, minus);
   } else {
     // Seen along its axis, or one end's ellipse around the other's.
-    for (const Eigen::Vector2d& d : Directions()) v[n++] = outer(d, kRoundWiden);
+    for (const Eigen::Vector2d& d : Directions())
+      v[n++] = outer(d, kRoundWiden);
   }
   for (int i = 0; i < n; ++i) {
     if (!(std::abs(v[i].x()) <= 1e6 && std::abs(v[i].y()) <= 1e6)) return 0;
-    vertices[i] = cv::Point2f(static_cast<float>(v[i].x()),
-                              static_cast<float>(v[i].y()));
+    vertices[i] =
+        cv::Point2f(static_cast<float>(v[i].x()), static_cast<float>(v[i].y()));
   }
   return n;
 }

@@ -72,9 +72,9 @@ class Camera {
   // ProjectCameraPoint and its derivative at `cam`: d pixel / d cam (px per
   // mm), so that a point cam + delta near it projects to about
   // pixel + jacobian * delta.
-  bool ProjectCameraPointWithJacobian(const Eigen::Vector3d& cam,
-                                      Eigen::Vector2d* pixel,
-                                      Eigen::Matrix<double, 2, 3>* jacobian) const;
+  bool ProjectCameraPointWithJacobian(
+      const Eigen::Vector3d& cam, Eigen::Vector2d* pixel,
+      Eigen::Matrix<double, 2, 3>* jacobian) const;
 
   // Unit direction (camera frame) of the ray through a distorted pixel (px);
   // the distortion is inverted iteratively.
@@ -147,9 +147,11 @@ inline bool Camera::ProjectCameraPointWithJacobian(
   const double radial = 1 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
   const double radial_dr2 = d[0] + 2 * d[1] * r2 + 3 * d[4] * r2 * r2;
   // d (xd, yd) / d (x, y) of DistortAndProject's Brown model.
-  const double xx = radial + 2 * x * x * radial_dr2 + 2 * d[2] * y + 6 * d[3] * x;
+  const double xx =
+      radial + 2 * x * x * radial_dr2 + 2 * d[2] * y + 6 * d[3] * x;
   const double xy = 2 * x * y * radial_dr2 + 2 * d[2] * x + 2 * d[3] * y;
-  const double yy = radial + 2 * y * y * radial_dr2 + 6 * d[2] * y + 2 * d[3] * x;
+  const double yy =
+      radial + 2 * y * y * radial_dr2 + 6 * d[2] * y + 2 * d[3] * x;
   // Then the intrinsics: d pixel / d (x, y).
   const double ux = cal_.fx * (xx + cal_.skew * xy);
   const double uy = cal_.fx * (xy + cal_.skew * yy);

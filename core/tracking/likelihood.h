@@ -43,7 +43,7 @@ class Likelihood {
     // the filter step 12 % cheaper than the hull of 8-point rings, at the same
     // accuracy with tangent_widen (docs/PERFORMANCE.md, session 18).
     BodyRenderer::Outline outline = BodyRenderer::Outline::kTangents;
-    int ring_points = 8;   // renderer cross-section points (kRings)
+    int ring_points = 8;  // renderer cross-section points (kRings)
     // kTangents draws the cross-sections this many times the model's. The
     // exact outline (1) tracked the tuning seed's standard walk 0.6 mm worse
     // than the 8-point rings (whose hull is 0.6-1.9 % larger than the

@@ -76,8 +76,7 @@ TEST(PartOutlineTest, ATaperedPartSeenEndOnIsItsWiderEnd) {
 
 TEST(PartOutlineTest, ABehindTheCameraPartIsNotTraced) {
   const Camera camera = FrontCamera({0, 0, 0}, 3000);
-  const PlacedPart behind =
-      MakeRoundPart({0, -3100, 0}, {0, -2000, 0}, 50, 50);
+  const PlacedPart behind = MakeRoundPart({0, -3100, 0}, {0, -2000, 0}, 50, 50);
   cv::Point2f vertices[PartOutline::kMaxVertices];
   EXPECT_EQ(PartOutline::Trace(behind, camera, 1, vertices), 0);
 }
@@ -126,7 +125,8 @@ TEST(PartOutlineTest, WidenScalesTheSectionsAndIsBounded) {
   const Camera camera = FrontCamera({0, 0, 0}, 3000);
   const PlacedPart limb = MakeRoundPart({0, 0, -300}, {0, 0, 300}, 60, 60);
   cv::Point2f own[PartOutline::kMaxVertices], wide[PartOutline::kMaxVertices];
-  ASSERT_EQ(PartOutline::Trace(limb, camera, 1, own), PartOutline::kMaxVertices);
+  ASSERT_EQ(PartOutline::Trace(limb, camera, 1, own),
+            PartOutline::kMaxVertices);
   ASSERT_EQ(PartOutline::Trace(limb, camera, 1.05, wide),
             PartOutline::kMaxVertices);
   // A vertical limb at the image centre: its width across is 1.05 times.

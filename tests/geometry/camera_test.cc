@@ -77,8 +77,8 @@ TEST(CameraTest, JacobianMatchesFiniteDifferences) {
   }
   Eigen::Vector2d pixel;
   Eigen::Matrix<double, 2, 3> jacobian;
-  EXPECT_FALSE(camera.ProjectCameraPointWithJacobian({0, 0, -10}, &pixel,
-                                                     &jacobian));
+  EXPECT_FALSE(
+      camera.ProjectCameraPointWithJacobian({0, 0, -10}, &pixel, &jacobian));
 }
 
 TEST(CameraTest, CalWriteReadRoundTripsExactly) {

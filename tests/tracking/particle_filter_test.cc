@@ -134,7 +134,8 @@ TEST(ParticleFilterTest, ABackwardStartTurnsRoundAndTheTravelLeavesItThere) {
   };
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     EXPECT_LT(heading_error_deg(20, seed), 12)
-        << "seed " << seed << "; without the cue: " << heading_error_deg(0, seed);
+        << "seed " << seed
+        << "; without the cue: " << heading_error_deg(0, seed);
   }
 }
 
