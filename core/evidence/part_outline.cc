@@ -92,9 +92,10 @@ int PartOutline::Trace(const PlacedPart& part, const Camera& camera,
     return 0;
   }
   // The hull of both ellipses reaches along d as far as the further of them.
-  const auto outer = [&](const Eigen::Vector2d& d, double widen) {
+  const auto outer = [&](const Eigen::Vector2d& d, double arc_widen) {
     const Extreme s(start, d), e(end, d);
-    return s.reach >= e.reach ? s.Point(start, widen) : e.Point(end, widen);
+    return s.reach >= e.reach ? s.Point(start, arc_widen)
+                              : e.Point(end, arc_widen);
   };
   const auto extreme = [](const ProjectedSection& s, const Eigen::Vector2d& d) {
     return Extreme(s, d).Point(s, 1);

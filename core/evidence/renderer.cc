@@ -161,6 +161,46 @@ absl::Status BodyRenderer::Render(const Joints& world_joints,
   return RenderParts(parts, camera, out);
 }
 
+int BodyRenderer::RingOutline(const PlacedPart& part, const Camera& camera,
+                              cv::Point2f* hull) const {
+  const int n = options_.ring_points;
+  std::array<cv::Point2f, 2 * kMaxRingPoints> projected;
+  const Eigen::Matrix3d& rotation = camera.calibration().rotation;
+  // The ring is placed in the camera frame once per end: a point is then
+  // centre + cos * width axis + sin * depth axis, without a rotation each.
+  const Eigen::Vector3d width_axis = rotation * part.width_axis;
+  const Eigen::Vector3d depth_axis = rotation * part.depth_axis;
+  for (int end = 0; end < 2; ++end) {
+    const Eigen::Vector3d centre =
+        camera.WorldToCamera(end == 0 ? part.start : part.end);
+    const Eigen::Vector3d w =
+        (end == 0 ? part.start_width : part.end_width) * width_axis;
+    const Eigen::Vector3d d =
+        (end == 0 ? part.start_depth : part.end_depth) * depth_axis;
+    // Coordinates as arrays, computed as Eigen would compute
+    // centre + cos * w + sin * d, so that the loops vectorise.
+    std::array<double, kMaxRingPoints> x, y, z, u, v;
+    for (int i = 0; i < n; ++i) {
+      x[i] = centre.x() + cos_[i] * w.x() + sin_[i] * d.x();
+      y[i] = centre.y() + cos_[i] * w.y() + sin_[i] * d.y();
+      z[i] = centre.z() + cos_[i] * w.z() + sin_[i] * d.z();
+    }
+    if (!camera.ProjectCameraPoints(n, x.data(), y.data(), z.data(), u.data(),
+                                    v.data())) {
+      return 0;
+    }
+    bool visible = true;
+    for (int i = 0; i < n; ++i) {
+      visible &= !(std::abs(u[i]) > 1e6 || std::abs(v[i]) > 1e6);
+      projected[end * n + i] =
+          cv::Point2f(static_cast<float>(u[i]), static_cast<float>(v[i]));
+    }
+    if (!visible) return 0;
+  }
+  SortXThenY(projected.data(), 2 * n);
+  return ConvexHull(projected.data(), 2 * n, hull);
+}
+
 absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
                                        const Camera& camera,
                                        RenderedBody* out) const {
@@ -168,57 +208,17 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
   const cv::Rect previous = out->bounds & cv::Rect(cv::Point(0, 0), size);
   ResetCanvas(size, previous, &out->mask);
   ResetCanvas(size, previous, &out->outline);
-  const int n = options_.ring_points;
-  std::array<cv::Point2f, 2 * kMaxRingPoints> projected;
-  std::array<cv::Point2f, 2 * kMaxRingPoints + 1> hull;
-  const Eigen::Matrix3d& rotation = camera.calibration().rotation;
-  cv::Rect bounds;
   static_assert(PartOutline::kMaxVertices <= 2 * kMaxRingPoints);
+  std::array<cv::Point2f, 2 * kMaxRingPoints + 1> hull;
+  cv::Rect bounds;
   for (const PlacedPart& part : parts) {
-    if (options_.outline == Outline::kTangents) {
-      const int count =
-          PartOutline::Trace(part, camera, options_.tangent_widen, hull.data());
-      if (count == 0) continue;
-      const cv::Rect r = FillConvex(hull.data(), count, &out->mask,
-                                    &out->span_left, &out->span_right);
-      if (r.area() > 0) bounds = bounds.area() == 0 ? r : (bounds | r);
-      continue;
-    }
-    bool visible = true;
-    // The ring is placed in the camera frame once per end: a point is then
-    // centre + cos * width axis + sin * depth axis, without a rotation each.
-    const Eigen::Vector3d width_axis = rotation * part.width_axis;
-    const Eigen::Vector3d depth_axis = rotation * part.depth_axis;
-    for (int end = 0; end < 2 && visible; ++end) {
-      const Eigen::Vector3d centre =
-          camera.WorldToCamera(end == 0 ? part.start : part.end);
-      const Eigen::Vector3d w =
-          (end == 0 ? part.start_width : part.end_width) * width_axis;
-      const Eigen::Vector3d d =
-          (end == 0 ? part.start_depth : part.end_depth) * depth_axis;
-      // Coordinates as arrays, computed as Eigen would compute
-      // centre + cos * w + sin * d, so that the loops vectorise.
-      std::array<double, kMaxRingPoints> x, y, z, u, v;
-      for (int i = 0; i < n; ++i) {
-        x[i] = centre.x() + cos_[i] * w.x() + sin_[i] * d.x();
-        y[i] = centre.y() + cos_[i] * w.y() + sin_[i] * d.y();
-        z[i] = centre.z() + cos_[i] * w.z() + sin_[i] * d.z();
-      }
-      if (!camera.ProjectCameraPoints(n, x.data(), y.data(), z.data(), u.data(),
-                                      v.data())) {
-        visible = false;
-        break;
-      }
-      for (int i = 0; i < n; ++i) {
-        visible &= !(std::abs(u[i]) > 1e6 || std::abs(v[i]) > 1e6);
-        projected[end * n + i] =
-            cv::Point2f(static_cast<float>(u[i]), static_cast<float>(v[i]));
-      }
-    }
-    if (!visible) continue;
-    SortXThenY(projected.data(), 2 * n);
-    const int hull_size = ConvexHull(projected.data(), 2 * n, hull.data());
-    const cv::Rect r = FillConvex(hull.data(), hull_size, &out->mask,
+    const int count =
+        options_.outline == Outline::kTangents
+            ? PartOutline::Trace(part, camera, options_.tangent_widen,
+                                 hull.data())
+            : RingOutline(part, camera, hull.data());
+    if (count == 0) continue;  // behind the camera or off any image
+    const cv::Rect r = FillConvex(hull.data(), count, &out->mask,
                                   &out->span_left, &out->span_right);
     if (r.area() > 0) bounds = bounds.area() == 0 ? r : (bounds | r);
   }

@@ -58,6 +58,11 @@ class BodyRenderer {
 
  private:
   explicit BodyRenderer(const Options& options);
+  // The hull (px, counter-clockwise) of a part's two projected rings of
+  // ring_points points, into `hull` (room for 2 ring_points + 1); its size,
+  // or 0 when the part reaches behind the camera or beyond 1e6 px.
+  int RingOutline(const PlacedPart& part, const Camera& camera,
+                  cv::Point2f* hull) const;
   Options options_;
   std::vector<double> cos_, sin_;
 };
