@@ -65,17 +65,9 @@ int64_t BitMask::Count() const {
 void MarkOutline(const BitMask& mask, const cv::Rect& box, BitMask* outline) {
   if (box.area() <= 0) return;
   const int w0 = BitMask::FirstWord(box), w1 = BitMask::LastWord(box);
-  const std::ptrdiff_t stride = mask.row_stride();
   for (int y = box.y; y < box.y + box.height; ++y) {
-    const uint64_t* m = mask.row(y);
     uint64_t* out = outline->row(y);
-    for (int w = w0; w <= w1; ++w) {
-      // Bit x of `left` is pixel x - 1, of `right` pixel x + 1.
-      const uint64_t left = (m[w] << 1) | (m[w - 1] >> 63);
-      const uint64_t right = (m[w] >> 1) | (m[w + 1] << 63);
-      const uint64_t inner = left & right & m[w - stride] & m[w + stride];
-      out[w] = m[w] & ~inner;
-    }
+    for (int w = w0; w <= w1; ++w) out[w] = OutlineWord(mask, y, w);
   }
 }
 

@@ -52,9 +52,21 @@ class BitMask {
   std::vector<uint64_t> data_;
 };
 
-// Pixels of `mask` inside `box` (px) with a 4-neighbour outside the mask or
-// the image, written into `outline` (same size; its words covering `box` are
-// overwritten, others untouched).
+// Word w of row y of the outline of `mask`: its pixels with a 4-neighbour
+// outside the mask or the image. Inline, so that a caller that only reads the
+// outline once need not store it.
+inline uint64_t OutlineWord(const BitMask& mask, int y, int w) {
+  const uint64_t* m = mask.row(y);
+  const std::ptrdiff_t stride = mask.row_stride();
+  // Bit x of `left` is pixel x - 1, of `right` pixel x + 1.
+  const uint64_t left = (m[w] << 1) | (m[w - 1] >> 63);
+  const uint64_t right = (m[w] >> 1) | (m[w + 1] << 63);
+  const uint64_t inner = left & right & m[w - stride] & m[w + stride];
+  return m[w] & ~inner;
+}
+
+// OutlineWord for every word covering `box` (px), written into `outline`
+// (same size; its words covering `box` are overwritten, others untouched).
 void MarkOutline(const BitMask& mask, const cv::Rect& box, BitMask* outline);
 
 }  // namespace posestream::core

@@ -207,23 +207,27 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
   const cv::Size size(camera.width(), camera.height());
   const cv::Rect previous = out->bounds & cv::Rect(cv::Point(0, 0), size);
   ResetCanvas(size, previous, &out->mask);
-  ResetCanvas(size, previous, &out->outline);
-  static_assert(PartOutline::kMaxVertices <= 2 * kMaxRingPoints);
-  std::array<cv::Point2f, 2 * kMaxRingPoints + 1> hull;
+  if (options_.mark_outline) ResetCanvas(size, previous, &out->outline);
+  // Kept in `out`: an array of points here would be zeroed for every render.
+  const std::size_t room =
+      options_.outline == Outline::kTangents
+          ? PartOutline::kMaxVertices
+          : static_cast<std::size_t>(2 * options_.ring_points + 1);
+  if (out->hull.size() < room) out->hull.resize(room);
+  cv::Point2f* hull = out->hull.data();
   cv::Rect bounds;
   for (const PlacedPart& part : parts) {
     const int count =
         options_.outline == Outline::kTangents
-            ? PartOutline::Trace(part, camera, options_.tangent_widen,
-                                 hull.data())
-            : RingOutline(part, camera, hull.data());
+            ? PartOutline::Trace(part, camera, options_.tangent_widen, hull)
+            : RingOutline(part, camera, hull);
     if (count == 0) continue;  // behind the camera or off any image
-    const cv::Rect r = FillConvex(hull.data(), count, &out->mask,
-                                  &out->span_left, &out->span_right);
+    const cv::Rect r = FillConvex(hull, count, &out->mask, &out->span_left,
+                                  &out->span_right);
     if (r.area() > 0) bounds = bounds.area() == 0 ? r : (bounds | r);
   }
   out->bounds = bounds;
-  MarkOutline(out->mask, out->bounds, &out->outline);
+  if (options_.mark_outline) MarkOutline(out->mask, out->bounds, &out->outline);
   return absl::OkStatus();
 }
 

@@ -20,9 +20,12 @@ namespace posestream::core {
 // renders: only the previous `bounds` are cleared, so do not draw into it.
 struct RenderedBody {
   BitMask mask;     // camera size, set inside the body model
-  BitMask outline;  // set on mask pixels with a 4-neighbour outside it
+  // Set on mask pixels with a 4-neighbour outside it (OutlineWord), unless
+  // the renderer's Options::mark_outline is off.
+  BitMask outline;
   cv::Rect bounds;  // the mask's bounding box (px); empty if nothing shows
   std::vector<double> span_left, span_right;  // scratch: one polygon's rows
+  std::vector<cv::Point2f> hull;              // scratch: one part's outline
 };
 
 // Draws the body model as the silhouette of its solids. Each solid is convex,
@@ -42,6 +45,9 @@ class BodyRenderer {
     int ring_points = 16;
     // kTangents draws the cross-sections this many times their size.
     double tangent_widen = 1;
+    // Off for a caller that reads the outline itself with OutlineWord, which
+    // saves storing and clearing it for every render.
+    bool mark_outline = true;
     absl::Status Validate() const;
   };
 

@@ -59,6 +59,7 @@ absl::StatusOr<std::unique_ptr<Likelihood>> Likelihood::Create(
   ro.ring_points = options.ring_points;
   ro.outline = options.outline;
   ro.tangent_widen = options.tangent_widen;
+  ro.mark_outline = false;  // Evaluate reads it word by word
   absl::StatusOr<std::unique_ptr<BodyRenderer>> renderer =
       BodyRenderer::Create(ro);
   if (!renderer.ok()) return renderer.status();
@@ -233,15 +234,15 @@ LikelihoodTerms Likelihood::Evaluate(const Joints& world,
     for (int y = r.y; y < r.y + r.height; ++y) {
       const uint64_t* m = scratch->mask.row(y);
       const uint64_t* s = e.small_silhouette.row(y);
-      const uint64_t* o = scratch->outline.row(y);
       const float* dist = e.small_distance.ptr<float>(y);
       for (int w = w0; w <= w1; ++w) {
+        const uint64_t outline = OutlineWord(scratch->mask, y, w);
         model += std::popcount(m[w]);
         overlap += std::popcount(m[w] & s[w]);
-        outline_points += std::popcount(o[w]);
+        outline_points += std::popcount(outline);
         const float* d = dist + 64 * w;
         double word_sum = 0;
-        for (uint64_t bits = o[w]; bits != 0; bits &= bits - 1) {
+        for (uint64_t bits = outline; bits != 0; bits &= bits - 1) {
           word_sum += d[std::countr_zero(bits)];
         }
         edge_sum += word_sum;
