@@ -148,7 +148,7 @@ ABSL_FLAG(int, ring_points, 8,
 ABSL_FLAG(double, limb_outside_share, 0,
           "track: share of criterion I's limb points that may miss the "
           "silhouette (0: all must be inside, as in the paper)");
-ABSL_FLAG(double, min_survivors_tracking, 0.8,
+ABSL_FLAG(double, min_survivors_tracking, 0.5,
           "track: while the track is TRACKING, ICPF re-draws only "
           "until this share of the particles passes the criteria (the lower "
           "of this and --min_survivors)");

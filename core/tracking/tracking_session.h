@@ -48,13 +48,13 @@ struct SessionConfig {
   // While the recovery monitor is TRACKING, ICPF re-draws only until this share
   // of the particles passes the criteria (the lower of this and
   // filter.min_survivors_fraction; the latter otherwise): each survivor not
-  // bought is an evaluation saved. 0.6 made the standard walk's filter step
-  // 18.9 % cheaper than CONDENSATION's (median of 6 pairs, against -1.3 %) at
-  // +0.6 mm, but recovered 2, 3 and 1 fewer of the 24 hard events within 30
-  // frames on dataset seeds 1, 3 and 4, so the default (0.8, as
-  // min_survivors_fraction) leaves every frame to the full rule
-  // (docs/TRACKER.md, session 12).
-  double min_survivors_while_tracking = 0.8;
+  // bought is an evaluation saved. At 0.5 the filter step is about 25 % cheaper
+  // than at 0.8 and ICPF's step 28 % cheaper than CONDENSATION's; the tuning
+  // seed's standard walk +0.7 / +0.8 / +0.9 mm (C1 / C2 / C3, 12 tracker
+  // seeds), its hard events 63 -> 65 and 65 -> 66 of 72 within 30 frames
+  // (dataset seeds 1 and 3, tracker seeds 1-9). Session 12 had kept 0.8 on
+  // 3 tracker seeds' events (docs/TRACKER.md, sessions 12 and 19).
+  double min_survivors_while_tracking = 0.5;
   // While the recovery monitor is TRACKING, at most this many particles; while
   // LOST or REACQUIRING, all of filter.num_particles: the search widens when
   // the track is in doubt, as KLD-sampling would want, and costs nothing
