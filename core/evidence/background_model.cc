@@ -57,13 +57,18 @@ absl::Status BackgroundModel::Builder::Add(const cv::Mat& frame) {
   }
   // Integer sums are exact (at most 1000 frames of 255^2), so the order of the
   // frames cannot change the model.
+  // The bound is read once: a store to an int32_t may alias frame.cols, and
+  // with it in the loop the compiler did not vectorise (16 % of the server's
+  // CPU while 8 sessions were created).
+  const int values = 3 * frame.cols;
   for (int y = 0; y < frame.rows; ++y) {
     const uint8_t* px = frame.ptr<uint8_t>(y);
     int32_t* sum = sum_.ptr<int32_t>(y);
     int32_t* sum_sq = sum_sq_.ptr<int32_t>(y);
-    for (int x = 0; x < 3 * frame.cols; ++x) {
-      sum[x] += px[x];
-      sum_sq[x] += px[x] * px[x];
+    for (int x = 0; x < values; ++x) {
+      const int32_t v = px[x];
+      sum[x] += v;
+      sum_sq[x] += v * v;
     }
   }
   ++frames_;
