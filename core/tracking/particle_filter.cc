@@ -23,6 +23,16 @@ constexpr double kRadPerDeg = std::numbers::pi / 180;
 // The spread (rad) of a heading turned to the silhouette's travel: about the
 // travel's own error at the median is left to the image to settle.
 constexpr double kTurnSpreadRad = 10 * kRadPerDeg;
+// The silhouette search's pelvis positions along the view, from the foot
+// point on the floor (mm): the feet are in front of the pelvis as seen from
+// the camera.
+constexpr std::array<double, 5> kSearchOffsets = {-300.0, -150.0, 0.0, 150.0,
+                                                  300.0};
+constexpr int kSearchDepths = static_cast<int>(kSearchOffsets.size());
+// The auto-initialisation's headings, and the views (heading and depth) where
+// its coarse pass stands best that its fine pass searches with every pose.
+constexpr int kInitHeadings = 16;
+constexpr int kInitRefinedViews = 8;
 
 }  // namespace
 
@@ -242,7 +252,7 @@ absl::Status ParticleFilter::InitFromJoints(const Joints& world_joints) {
 
 std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
     const ImageEvidence& e, int sample_step, int headings,
-    bool prune_by_criteria) {
+    bool prune_by_criteria, const std::vector<char>& views) {
   std::vector<Hypothesis> found;
   if (!e.has_person) return found;
   const Camera& camera = likelihood_->camera();
@@ -251,26 +261,23 @@ std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
   const std::optional<Eigen::Vector3d> ground =
       camera.IntersectGround(foot, 0.0);
   if (!ground) return found;
-  // The feet are in front of the pelvis as seen from the camera; try positions
-  // along the view.
   Eigen::Vector2d away = (ground->head<2>() - camera.centre().head<2>());
   away.normalize();
-  constexpr std::array<double, 5> kOffsets = {-300.0, -150.0, 0.0, 150.0,
-                                              300.0};
   const int samples = static_cast<int>(model_.sample_g.cols());
   const int poses = (samples + sample_step - 1) / sample_step;
-  const int candidates = poses * headings * static_cast<int>(kOffsets.size());
+  const int candidates = poses * headings * kSearchDepths;
   // Slot k holds candidate k's hypothesis when the criteria let it through;
   // the slots are read in order below, as one thread would have made them.
   std::vector<Hypothesis> slots(candidates);
   std::vector<char> scored(candidates, 0);
   team_->ForEach(candidates, active_threads_, [&](int member, int k) {
-    const int offset_index = k % static_cast<int>(kOffsets.size());
-    const int h = (k / static_cast<int>(kOffsets.size())) % headings;
-    const int s = (k / static_cast<int>(kOffsets.size()) / headings) *
-                  sample_step;
+    const int view = k % (headings * kSearchDepths);
+    if (!views.empty() && !views[view]) return;
+    const int offset_index = view % kSearchDepths;
+    const int h = view / kSearchDepths;
+    const int s = (k / (headings * kSearchDepths)) * sample_step;
     Eigen::VectorXd p = Eigen::VectorXd::Zero(particles_.rows());
-    p.segment<2>(kRx) = ground->head<2>() + kOffsets[offset_index] * away;
+    p.segment<2>(kRx) = ground->head<2>() + kSearchOffsets[offset_index] * away;
     p(kRz) = model_.dynamics.pelvis_height;
     p.segment<2>(kOx) = model_.sample_tilt.col(s);
     p(kOz) = WrapAngle(2 * std::numbers::pi * h / headings);
@@ -281,18 +288,23 @@ std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
                                      /*head_and_foot=*/true))
       return;
     slots[k] = {likelihood_->Evaluate(joints, e, &scratch_[member]).cost, s,
-                p.segment<3>(kRx), p.segment<3>(kOx), TravelHeadingCost(p(kOz))};
+                p.segment<3>(kRx), p.segment<3>(kOx), TravelHeadingCost(p(kOz)),
+                view};
     scored[k] = 1;
   });
   for (int k = 0; k < candidates; ++k)
     if (scored[k]) found.push_back(slots[k]);
+  RankHypotheses(&found);
+  return found;
+}
+
+void ParticleFilter::RankHypotheses(std::vector<Hypothesis>* found) {
   // Ranked as the weights will judge them: a heading that disagrees with the
   // silhouette's travel pays for it here too.
-  std::stable_sort(found.begin(), found.end(),
+  std::stable_sort(found->begin(), found->end(),
                    [](const Hypothesis& a, const Hypothesis& b) {
                      return a.cost + a.travel_cost < b.cost + b.travel_cost;
                    });
-  return found;
 }
 
 void ParticleFilter::SeedParticle(const Hypothesis& h, double jitter_mm,
@@ -322,9 +334,30 @@ absl::Status ParticleFilter::InitFromEvidence(const ImageEvidence& e) {
     return absl::FailedPreconditionError(
         "auto-initialisation needs a silhouette in the first frame");
   const int samples = static_cast<int>(model_.sample_g.cols());
-  std::vector<Hypothesis> candidates =
-      SearchSilhouette(e, std::max(1, samples / 60), 16,
+  const int sample_step = std::max(1, samples / 60);
+  // Coarse to fine, a third of the renders of searching every pose in every
+  // view (which a session's first answer waits for): every fourth pose in
+  // every view, then every pose in the views where the best of those stand.
+  const std::vector<Hypothesis> coarse =
+      SearchSilhouette(e, 4 * sample_step, kInitHeadings,
                        /*prune_by_criteria=*/false);
+  std::vector<char> refined(kInitHeadings * kSearchDepths, 0);
+  int chosen = 0;
+  for (const Hypothesis& h : coarse) {
+    if (chosen == kInitRefinedViews) break;
+    if (!refined[h.view]) {
+      refined[h.view] = 1;
+      ++chosen;
+    }
+  }
+  std::vector<Hypothesis> candidates =
+      chosen == 0 ? std::vector<Hypothesis>()
+                  : SearchSilhouette(e, sample_step, kInitHeadings,
+                                     /*prune_by_criteria=*/false, refined);
+  for (const Hypothesis& h : coarse) {
+    if (!refined[h.view]) candidates.push_back(h);
+  }
+  RankHypotheses(&candidates);
   if (candidates.empty())
     return absl::FailedPreconditionError(
         "the silhouette's foot point does not meet the floor");

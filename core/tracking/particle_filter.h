@@ -292,12 +292,17 @@ class ParticleFilter {
     int sample;   // column of the model's sample_g
     Eigen::Vector3d root, orientation;
     double travel_cost = 0;  // TravelHeadingCost of its heading: the rank's
+    int view = 0;  // its heading's index times the search's depths + depth's
   };
   // Runs on the filter's active threads; the result does not depend on
   // their number (each candidate is scored alone, then sorted stably).
-  std::vector<Hypothesis> SearchSilhouette(const ImageEvidence& evidence,
-                                           int sample_step, int headings,
-                                           bool prune_by_criteria);
+  // `views` (indexed as Hypothesis::view; empty: all) limits the headings and
+  // depths searched.
+  std::vector<Hypothesis> SearchSilhouette(
+      const ImageEvidence& evidence, int sample_step, int headings,
+      bool prune_by_criteria, const std::vector<char>& views = {});
+  // Best first, as the weights will judge them (stable).
+  static void RankHypotheses(std::vector<Hypothesis>* found);
   // Writes a hypothesis (with the model's typical velocity along its heading)
   // into a particle column, jittered by the filter's random stream.
   void SeedParticle(const Hypothesis& h, double jitter_mm, double jitter_rad,
