@@ -30,8 +30,12 @@ ParticleBudget::ParticleBudget(const Options& options, int max_particles)
 int ParticleBudget::AfterFrame(double latency_ms) {
   if (!options_.enabled()) return cap_;
   if (latency_ms > options_.frame_budget_ms) {
-    cap_ = std::max(floor_,
-                    static_cast<int>(std::floor(cap_ * options_.shed_factor)));
+    // Far behind sheds more at once: by the budget's share of the latency
+    // when that is below shed_factor (a backlog at a session's start is
+    // several frames deep before its first late answer).
+    const double factor =
+        std::min(options_.shed_factor, options_.frame_budget_ms / latency_ms);
+    cap_ = std::max(floor_, static_cast<int>(std::floor(cap_ * factor)));
   } else if (latency_ms < options_.recover_below * options_.frame_budget_ms) {
     // At least one more, so that a small cap still grows.
     cap_ = std::min(

@@ -432,6 +432,7 @@ class TrackReactor final
     absl::StatusOr<core::FrameResult> result = entry_->tracker->ProcessJpeg(
         frame.frame_index(), frame.jpeg(), next_jpeg);
     --service_->frames_in_work_;
+    NoteFrameTracked();  // no heap trim while frames are being tracked
     if (WorkerPool::OnOverShareThread())
       service_->metrics_->RecordOverShareFrame();
     entry_->last_used = std::chrono::steady_clock::now();

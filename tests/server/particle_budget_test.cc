@@ -15,13 +15,19 @@ ParticleBudget::Options Budget(double ms) {
 TEST(ParticleBudgetTest, ShedsWhileLateDownToTheFloorAndRecoversWhenInTime) {
   ParticleBudget b(Budget(16), 500);
   EXPECT_EQ(b.cap(), 500);
-  EXPECT_EQ(b.AfterFrame(10), 500);  // within the budget, not below half
+  EXPECT_EQ(b.AfterFrame(10), 500);  // within the budget, not below 0.35 of it
   EXPECT_EQ(b.AfterFrame(20), 350);  // late: 0.7 of the cap
   int cap = 350;
   for (int i = 0; i < 20; ++i) cap = b.AfterFrame(40);
   EXPECT_EQ(cap, 100);  // never below the floor
   for (int i = 0; i < 200; ++i) cap = b.AfterFrame(2);
   EXPECT_EQ(cap, 500);  // back to the session's own count, never above
+}
+
+TEST(ParticleBudgetTest, FarBehindShedsByTheBudgetsShareOfTheLatency) {
+  ParticleBudget b(Budget(16), 500);
+  EXPECT_EQ(b.AfterFrame(64), 125);  // 16 / 64 of the cap, below 0.7
+  EXPECT_EQ(b.AfterFrame(5), 127);   // in time: back by 1 %, at least 1
 }
 
 TEST(ParticleBudgetTest, OffNeverSheds) {

@@ -674,8 +674,9 @@ TEST_F(ServerTest, MetricsAreServedAsPrometheusText) {
 }
 
 // A budget no frame can meet: every answer after the first is tracked with
-// fewer particles, down to the floor, and says so; nothing is dropped; the
-// shedding is counted. Without a budget every frame keeps the session's count.
+// fewer particles, at once at the floor (a latency a thousand times the budget
+// sheds all it may), and says so; nothing is dropped; the shedding is counted.
+// Without a budget every frame keeps the session's count.
 TEST_F(ServerTest, AFrameBudgetShedsParticlesDownToItsFloorAndDropsNothing) {
   TrackerServer::Options o;
   o.sessions.budget.frame_budget_ms = 1e-3;
@@ -686,7 +687,7 @@ TEST_F(ServerTest, AFrameBudgetShedsParticlesDownToItsFloorAndDropsNothing) {
   const std::vector<v1::PoseEstimate> answers = StreamFrames(*stub_, id, 0, 12);
   ASSERT_EQ(answers.size(), 12u);
   EXPECT_EQ(answers[0].stats().particles_used(), 60);
-  EXPECT_EQ(answers[1].stats().particles_used(), 42);  // 0.7 x 60
+  EXPECT_EQ(answers[1].stats().particles_used(), 20);
   for (std::size_t f = 0; f < answers.size(); ++f) {
     EXPECT_FALSE(answers[f].has_error()) << f;
     EXPECT_GE(answers[f].stats().particles_used(), 20) << f;
