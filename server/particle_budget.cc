@@ -27,23 +27,28 @@ ParticleBudget::ParticleBudget(const Options& options, int max_particles)
       floor_(std::clamp(options.min_particles, 1, max_)),
       cap_(max_) {}
 
+void ParticleBudget::StartAt(int cap) {
+  cap_.store(std::clamp(cap, floor_, max_), std::memory_order_relaxed);
+}
+
 int ParticleBudget::AfterFrame(double latency_ms) {
-  if (!options_.enabled()) return cap_;
+  int cap = cap_.load(std::memory_order_relaxed);
+  if (!options_.enabled()) return cap;
   if (latency_ms > options_.frame_budget_ms) {
     // Far behind sheds more at once: by the budget's share of the latency
     // when that is below shed_factor (a backlog at a session's start is
     // several frames deep before its first late answer).
     const double factor =
         std::min(options_.shed_factor, options_.frame_budget_ms / latency_ms);
-    cap_ = std::max(floor_, static_cast<int>(std::floor(cap_ * factor)));
+    cap = std::max(floor_, static_cast<int>(std::floor(cap * factor)));
   } else if (latency_ms < options_.recover_below * options_.frame_budget_ms) {
     // At least one more, so that a small cap still grows.
-    cap_ = std::min(
-        max_,
-        std::max(cap_ + 1,
-                 static_cast<int>(std::ceil(cap_ * options_.recover_factor))));
+    cap = std::min(
+        max_, std::max(cap + 1,
+                       static_cast<int>(std::ceil(cap * options_.recover_factor))));
   }
-  return cap_;
+  cap_.store(cap, std::memory_order_relaxed);
+  return cap;
 }
 
 }  // namespace posestream::server

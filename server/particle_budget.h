@@ -1,6 +1,8 @@
 #ifndef POSESTREAM_SERVER_PARTICLE_BUDGET_H_
 #define POSESTREAM_SERVER_PARTICLE_BUDGET_H_
 
+#include <atomic>
+
 #include "absl/status/status.h"
 
 namespace posestream::server {
@@ -37,13 +39,18 @@ class ParticleBudget {
   // After a frame answered `latency_ms` after it arrived (queueing included):
   // the cap for the session's next frame.
   int AfterFrame(double latency_ms);
-  int cap() const { return cap_; }
+  // Starts from `cap` instead of the session's own count (clamped to the
+  // floor and the count): a session created while the others are shed starts
+  // where they are, not at a full count that would hold them up further.
+  void StartAt(int cap);
+  // Read by other sessions' creations (StartAt's hint): atomic.
+  int cap() const { return cap_.load(std::memory_order_relaxed); }
   int max_particles() const { return max_; }
 
  private:
   Options options_;
   int max_, floor_;
-  int cap_;
+  std::atomic<int> cap_;
 };
 
 }  // namespace posestream::server

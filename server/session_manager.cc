@@ -226,6 +226,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   entry->last_used = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   if (absl::Status s = RoomFor(owner); !s.ok()) return s;
+  if (entry->budget) StartWhereTheOthersAre(&*entry);
   if (request.session_id().empty()) {
     std::random_device rd;
     do {
@@ -244,6 +245,21 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   }
   sessions_[entry->id] = entry;
   return entry;
+}
+
+void SessionManager::StartWhereTheOthersAre(SessionEntry* entry) const {
+  // The mean cap of the budgeted sessions, read racily: a hint, not a count.
+  int64_t sum = 0;
+  int budgeted = 0;
+  for (const auto& [id, other] : sessions_) {
+    if (!other->budget) continue;
+    sum += other->budget->cap();
+    ++budgeted;
+  }
+  if (budgeted == 0) return;
+  const int cap = static_cast<int>(sum / budgeted);
+  entry->budget->StartAt(cap);
+  entry->tracker->SetParticleCap(entry->budget->cap());
 }
 
 absl::Status SessionManager::RoomFor(const std::string& owner) const {

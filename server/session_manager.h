@@ -180,6 +180,9 @@ class SessionManager {
  private:
   // OK when `owner` may create one more session; the caller holds mu_.
   absl::Status RoomFor(const std::string& owner) const;
+  // With a frame budget: starts a new session's cap at the mean cap of the
+  // budgeted sessions (mu_ held).
+  void StartWhereTheOthersAre(SessionEntry* entry) const;
   // Makes session `id` live from its snapshot's bytes.
   absl::Status RestoreSnapshot(const std::string& id, const std::string& bytes);
   // Restores session `id` from the store when it is not live and has a

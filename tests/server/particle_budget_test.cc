@@ -30,6 +30,16 @@ TEST(ParticleBudgetTest, FarBehindShedsByTheBudgetsShareOfTheLatency) {
   EXPECT_EQ(b.AfterFrame(5), 127);   // in time: back by 1 %, at least 1
 }
 
+TEST(ParticleBudgetTest, StartsWhereItIsToldWithinTheFloorAndTheCount) {
+  ParticleBudget b(Budget(16), 500);
+  b.StartAt(240);
+  EXPECT_EQ(b.cap(), 240);
+  b.StartAt(10);
+  EXPECT_EQ(b.cap(), 100);
+  b.StartAt(9000);
+  EXPECT_EQ(b.cap(), 500);
+}
+
 TEST(ParticleBudgetTest, OffNeverSheds) {
   ParticleBudget b(Budget(0), 500);
   EXPECT_EQ(b.AfterFrame(1e6), 500);

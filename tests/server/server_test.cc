@@ -696,6 +696,11 @@ TEST_F(ServerTest, AFrameBudgetShedsParticlesDownToItsFloorAndDropsNothing) {
   const std::string text = server_->metrics().Text();
   EXPECT_NE(text.find("posestream_frames_shed_total 11"), std::string::npos)
       << text;
+  // A session created while the others are shed starts where they are.
+  const std::string later = Create("later", 60);
+  const std::vector<v1::PoseEstimate> first = StreamFrames(*stub_, later, 0, 1);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].stats().particles_used(), 20);
   // Without one (the default) nothing is shed.
   server_.reset();
   StartLocalService();
