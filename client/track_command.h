@@ -22,7 +22,8 @@ struct TrackCommandOptions {
   std::string constraints = "both";  // both|limb|joint|none (ICPF)
   std::string init = "auto";         // auto|ground_truth
   double reseed_fraction = 0.3;      // core::SessionConfig::reseed_fraction
-  double min_survivors_tracking = 0.5;  // SessionConfig::min_survivors_while_tracking
+  // SessionConfig::min_survivors_while_tracking
+  double min_survivors_tracking = 0.5;
   int particles_while_tracking = 0;  // SessionConfig::particles_while_tracking
   core::TrackMonitor::Options monitor =
       core::TrackMonitor::Options::Verdict();  // SessionConfig::monitor

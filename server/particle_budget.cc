@@ -44,8 +44,8 @@ int ParticleBudget::AfterFrame(double latency_ms) {
   } else if (latency_ms < options_.recover_below * options_.frame_budget_ms) {
     // At least one more, so that a small cap still grows.
     cap = std::min(
-        max_, std::max(cap + 1,
-                       static_cast<int>(std::ceil(cap * options_.recover_factor))));
+        max_, std::max(cap + 1, static_cast<int>(
+                                    std::ceil(cap * options_.recover_factor))));
   }
   cap_.store(cap, std::memory_order_relaxed);
   return cap;

@@ -248,7 +248,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
 }
 
 void SessionManager::StartWhereTheOthersAre(SessionEntry* entry) const {
-  // The mean cap of the budgeted sessions, read racily: a hint, not a count.
+  // The mean cap of the budgeted sessions, read without their locks: a hint.
   int64_t sum = 0;
   int budgeted = 0;
   for (const auto& [id, other] : sessions_) {

@@ -222,8 +222,8 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
             ? PartOutline::Trace(part, camera, options_.tangent_widen, hull)
             : RingOutline(part, camera, hull);
     if (count == 0) continue;  // behind the camera or off any image
-    const cv::Rect r = FillConvex(hull, count, &out->mask, &out->span_left,
-                                  &out->span_right);
+    const cv::Rect r =
+        FillConvex(hull, count, &out->mask, &out->span_left, &out->span_right);
     if (r.area() > 0) bounds = bounds.area() == 0 ? r : (bounds | r);
   }
   out->bounds = bounds;

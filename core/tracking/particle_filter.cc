@@ -287,8 +287,11 @@ std::vector<ParticleFilter::Hypothesis> ParticleFilter::SearchSilhouette(
         !likelihood_->PassesCriteria(joints, e, /*limbs_inside=*/false,
                                      /*head_and_foot=*/true))
       return;
-    slots[k] = {likelihood_->Evaluate(joints, e, &scratch_[member]).cost, s,
-                p.segment<3>(kRx), p.segment<3>(kOx), TravelHeadingCost(p(kOz)),
+    slots[k] = {likelihood_->Evaluate(joints, e, &scratch_[member]).cost,
+                s,
+                p.segment<3>(kRx),
+                p.segment<3>(kOx),
+                TravelHeadingCost(p(kOz)),
                 view};
     scored[k] = 1;
   });

@@ -298,9 +298,10 @@ class ParticleFilter {
   // their number (each candidate is scored alone, then sorted stably).
   // `views` (indexed as Hypothesis::view; empty: all) limits the headings and
   // depths searched.
-  std::vector<Hypothesis> SearchSilhouette(
-      const ImageEvidence& evidence, int sample_step, int headings,
-      bool prune_by_criteria, const std::vector<char>& views = {});
+  std::vector<Hypothesis> SearchSilhouette(const ImageEvidence& evidence,
+                                           int sample_step, int headings,
+                                           bool prune_by_criteria,
+                                           const std::vector<char>& views = {});
   // Best first, as the weights will judge them (stable).
   static void RankHypotheses(std::vector<Hypothesis>* found);
   // Writes a hypothesis (with the model's typical velocity along its heading)

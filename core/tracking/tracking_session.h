@@ -49,7 +49,7 @@ struct SessionConfig {
   // of the particles passes the criteria (the lower of this and
   // filter.min_survivors_fraction; the latter otherwise): each survivor not
   // bought is an evaluation saved. At 0.5 the filter step is about 25 % cheaper
-  // than at 0.8 and ICPF's step 28 % cheaper than CONDENSATION's; the tuning
+  // than at 0.8 and ICPF's step 27 % cheaper than CONDENSATION's; the tuning
   // seed's standard walk +0.7 / +0.8 / +0.9 mm (C1 / C2 / C3, 12 tracker
   // seeds), its hard events 63 -> 65 and 65 -> 66 of 72 within 30 frames
   // (dataset seeds 1 and 3, tracker seeds 1-9). Session 12 had kept 0.8 on
