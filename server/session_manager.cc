@@ -226,7 +226,6 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
   entry->last_used = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   if (absl::Status s = RoomFor(owner); !s.ok()) return s;
-  if (entry->budget) StartWhereTheOthersAre(&*entry);
   if (request.session_id().empty()) {
     std::random_device rd;
     do {
@@ -243,6 +242,7 @@ absl::StatusOr<std::shared_ptr<SessionEntry>> SessionManager::Create(
           absl::StrCat("session ", entry->id, " exists with another request"));
     }
   }
+  if (entry->budget) StartWhereTheOthersAre(&*entry);
   sessions_[entry->id] = entry;
   return entry;
 }

@@ -162,9 +162,8 @@ absl::Status BodyRenderer::Render(const Joints& world_joints,
 }
 
 int BodyRenderer::RingOutline(const PlacedPart& part, const Camera& camera,
-                              cv::Point2f* hull) const {
+                              cv::Point2f* rings, cv::Point2f* hull) const {
   const int n = options_.ring_points;
-  std::array<cv::Point2f, 2 * kMaxRingPoints> projected;
   const Eigen::Matrix3d& rotation = camera.calibration().rotation;
   // The ring is placed in the camera frame once per end: a point is then
   // centre + cos * width axis + sin * depth axis, without a rotation each.
@@ -192,13 +191,13 @@ int BodyRenderer::RingOutline(const PlacedPart& part, const Camera& camera,
     bool visible = true;
     for (int i = 0; i < n; ++i) {
       visible &= !(std::abs(u[i]) > 1e6 || std::abs(v[i]) > 1e6);
-      projected[end * n + i] =
+      rings[end * n + i] =
           cv::Point2f(static_cast<float>(u[i]), static_cast<float>(v[i]));
     }
     if (!visible) return 0;
   }
-  SortXThenY(projected.data(), 2 * n);
-  return ConvexHull(projected.data(), 2 * n, hull);
+  SortXThenY(rings, 2 * n);
+  return ConvexHull(rings, 2 * n, hull);
 }
 
 absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
@@ -208,19 +207,20 @@ absl::Status BodyRenderer::RenderParts(std::span<const PlacedPart> parts,
   const cv::Rect previous = out->bounds & cv::Rect(cv::Point(0, 0), size);
   ResetCanvas(size, previous, &out->mask);
   if (options_.mark_outline) ResetCanvas(size, previous, &out->outline);
-  // Kept in `out`: an array of points here would be zeroed for every render.
-  const std::size_t room =
-      options_.outline == Outline::kTangents
-          ? PartOutline::kMaxVertices
-          : static_cast<std::size_t>(2 * options_.ring_points + 1);
+  // Kept in `out`: arrays of points here would be zeroed for every render.
+  const bool tangents = options_.outline == Outline::kTangents;
+  const std::size_t ring_room =
+      2 * static_cast<std::size_t>(options_.ring_points);
+  const std::size_t room = tangents ? PartOutline::kMaxVertices : ring_room + 1;
   if (out->hull.size() < room) out->hull.resize(room);
+  if (!tangents && out->rings.size() < ring_room) out->rings.resize(ring_room);
   cv::Point2f* hull = out->hull.data();
   cv::Rect bounds;
   for (const PlacedPart& part : parts) {
     const int count =
-        options_.outline == Outline::kTangents
+        tangents
             ? PartOutline::Trace(part, camera, options_.tangent_widen, hull)
-            : RingOutline(part, camera, hull);
+            : RingOutline(part, camera, out->rings.data(), hull);
     if (count == 0) continue;  // behind the camera or off any image
     const cv::Rect r =
         FillConvex(hull, count, &out->mask, &out->span_left, &out->span_right);

@@ -26,6 +26,7 @@ struct RenderedBody {
   cv::Rect bounds;  // the mask's bounding box (px); empty if nothing shows
   std::vector<double> span_left, span_right;  // scratch: one polygon's rows
   std::vector<cv::Point2f> hull;              // scratch: one part's outline
+  std::vector<cv::Point2f> rings;  // scratch: its projected rings (kRings)
 };
 
 // Draws the body model as the silhouette of its solids. Each solid is convex,
@@ -65,10 +66,11 @@ class BodyRenderer {
  private:
   explicit BodyRenderer(const Options& options);
   // The hull (px, counter-clockwise) of a part's two projected rings of
-  // ring_points points, into `hull` (room for 2 ring_points + 1); its size,
-  // or 0 when the part reaches behind the camera or beyond 1e6 px.
+  // ring_points points, projected into `rings` (room for 2 ring_points), into
+  // `hull` (room for 2 ring_points + 1); its size, or 0 when the part reaches
+  // behind the camera or beyond 1e6 px.
   int RingOutline(const PlacedPart& part, const Camera& camera,
-                  cv::Point2f* hull) const;
+                  cv::Point2f* rings, cv::Point2f* hull) const;
   Options options_;
   std::vector<double> cos_, sin_;
 };
