@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "core/evidence/chamfer_distance.h"
 
 namespace posestream::core {
 cv::Mat DistanceAtRenderScale(const cv::Mat& distance, const cv::Rect& where,
@@ -236,11 +237,9 @@ absl::StatusOr<ImageEvidence> EvidenceExtractor::Extract(
       // Edges of the background are suppressed by the dilated silhouette (paper
       // §IV-A2).
       edges &= e.dilated(e.roi);
-      cv::Mat no_edge = edges == 0;
-      cv::distanceTransform(no_edge, e.distance, cv::DIST_L2, cv::DIST_MASK_5);
       // Grid px to frame px (a power of two: exact), then truncated.
-      if (k != 1) e.distance *= k;
-      cv::min(e.distance, e.tau, e.distance);
+      e.distance = ChamferDistance(edges, static_cast<float>(k),
+                                   static_cast<float>(e.tau));
     }
     e.small_distance =
         DistanceAtRenderScale(e.distance, e.roi, grid_size, e.scale * k,
