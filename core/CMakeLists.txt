@@ -58,7 +58,7 @@ posestream_core_library(formats
   LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio PkgConfig::TURBOJPEG)
 
 posestream_core_library(evidence
-  SOURCES evidence/background_model.cc evidence/bit_mask.cc evidence/chamfer_distance.cc
+  SOURCES evidence/background_model.cc evidence/bit_mask.cc evidence/chamfer_distance.cc evidence/components.cc
           evidence/image_evidence.cc
           evidence/part_outline.cc evidence/renderer.cc
   USES geometry support

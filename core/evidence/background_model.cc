@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/evidence/components.h"
 
 namespace posestream::core {
 
@@ -281,33 +282,31 @@ absl::StatusOr<Silhouette> BackgroundModel::ExtractIn(
           cv::getStructuringElement(
               cv::MORPH_ELLIPSE, {options_.close_size, options_.close_size}));
     }
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids,
-                                                   8, CV_32S);
-    int best = ChooseComponent(stats, n, options_), best_area = 0;
-    cv::Rect box = best > 0 ? ComponentBox(stats, best) : cv::Rect();
+    const Components found = LabelComponents(fg);
+    int best = ChooseComponent(found.stats, found.count, options_),
+        best_area = 0;
+    cv::Rect box = best > 0 ? ComponentBox(found.stats, best) : cv::Rect();
     cv::Mat person;  // the chosen component within `box`, 0/255
-    if (best > 0) person = labels(box) == best;
+    if (best > 0) person = found.labels(box) == best;
     if (best > 0 && solid_side > 0 &&
         CutSolidParts(person, solid_side, options_.close_size)) {
       // The person is the largest piece left, of those not solid themselves.
-      cv::Mat piece_labels, piece_stats, piece_centroids;
-      const int pieces = cv::connectedComponentsWithStats(
-          person, piece_labels, piece_stats, piece_centroids, 8, CV_32S);
-      const int piece = ChooseComponent(piece_stats, pieces, options_);
+      const Components pieces = LabelComponents(person);
+      const cv::Mat& piece_stats = pieces.stats;
+      const int piece = ChooseComponent(piece_stats, pieces.count, options_);
       // A piece shorter than half the person (a foot beside the panel) is
       // not enough of them to place a body on.
       if (piece > 0 && 2 * piece_stats.at<int>(piece, cv::CC_STAT_HEIGHT) >=
                            solid_side / options_.max_solid_share) {
         const cv::Rect in_box = ComponentBox(piece_stats, piece);
-        person = piece_labels(in_box) == piece;
+        person = pieces.labels(in_box) == piece;
         box = in_box + box.tl();
         best_area = piece_stats.at<int>(piece, cv::CC_STAT_AREA);
       } else {
         best = 0;
       }
     } else if (best > 0) {
-      best_area = stats.at<int>(best, cv::CC_STAT_AREA);
+      best_area = found.stats.at<int>(best, cv::CC_STAT_AREA);
     }
     s.mask = cv::Mat::zeros(frame.size(), CV_8U);
     if (best > 0) {
