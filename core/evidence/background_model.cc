@@ -119,16 +119,19 @@ absl::StatusOr<std::unique_ptr<BackgroundModel>> BackgroundModel::Create(
 
 BackgroundModel::BackgroundModel(const Options& options, cv::Mat mean,
                                  const cv::Mat& spread)
-    : options_(options), mean_(std::move(mean)) {
-  cv::max(spread, options_.min_spread, threshold_);
-  threshold_ *= options_.threshold_sigmas;
+    : options_(options) {
+  cv::Mat threshold;
+  cv::max(spread, options_.min_spread, threshold);
+  threshold *= options_.threshold_sigmas;
+  cv::split(mean, mean_);
+  cv::split(threshold, threshold_);
 }
 
 absl::Status BackgroundModel::CheckFrame(const cv::Mat& frame) const {
-  if (frame.type() != CV_8UC3 || frame.size() != mean_.size()) {
+  if (frame.type() != CV_8UC3 || frame.size() != size()) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "frame is %dx%d of type %d, the background model is %dx%d BGR",
-        frame.cols, frame.rows, frame.type(), mean_.cols, mean_.rows));
+        frame.cols, frame.rows, frame.type(), size().width, size().height));
   }
   return absl::OkStatus();
 }
@@ -141,33 +144,64 @@ absl::StatusOr<cv::Mat> BackgroundModel::RawForeground(
   return fg;
 }
 
+namespace {
+
+// The float bounds that decide as the options' doubles do: for every float
+// r, r >= AtLeast(d) exactly when double(r) >= d, and r <= AtMost(d) exactly
+// when double(r) <= d. Comparing floats keeps the loop in one lane width.
+float AtLeast(double d) {
+  float f = static_cast<float>(d);
+  if (static_cast<double>(f) < d) f = std::nextafter(f, INFINITY);
+  return f;
+}
+float AtMost(double d) {
+  float f = static_cast<float>(d);
+  if (static_cast<double>(f) > d) f = std::nextafter(f, -INFINITY);
+  return f;
+}
+
+}  // namespace
+
 void BackgroundModel::RawForegroundIn(const cv::Mat& frame,
                                       const cv::Rect& region,
                                       cv::Mat fg) const {
-  const double min_ratio = options_.shadow_min_ratio;
-  const double max_chroma = options_.shadow_max_chroma;
+  const float min_ratio = AtLeast(options_.shadow_min_ratio);
+  const float max_chroma = AtMost(options_.shadow_max_chroma);
+  const bool suppress = options_.suppress_shadows;
+  const int width = region.width;
+  std::vector<float> b(width), g(width), r(width);
   for (int y = region.y; y < region.y + region.height; ++y) {
-    const cv::Vec3b* px = frame.ptr<cv::Vec3b>(y) + region.x;
-    const cv::Vec3f* mu = mean_.ptr<cv::Vec3f>(y) + region.x;
-    const cv::Vec3f* th = threshold_.ptr<cv::Vec3f>(y) + region.x;
+    const uint8_t* px = frame.ptr<uint8_t>(y) + 3 * region.x;
+    for (int x = 0; x < width; ++x) {
+      b[x] = px[3 * x];
+      g[x] = px[3 * x + 1];
+      r[x] = px[3 * x + 2];
+    }
+    const float* mb = mean_[0].ptr<float>(y) + region.x;
+    const float* mg = mean_[1].ptr<float>(y) + region.x;
+    const float* mr = mean_[2].ptr<float>(y) + region.x;
+    const float* tb = threshold_[0].ptr<float>(y) + region.x;
+    const float* tg = threshold_[1].ptr<float>(y) + region.x;
+    const float* tr = threshold_[2].ptr<float>(y) + region.x;
     uint8_t* out = fg.ptr<uint8_t>(y - region.y);
-    for (int x = 0; x < region.width; ++x) {
-      bool differs = false;
-      for (int c = 0; c < 3; ++c)
-        differs |= std::abs(px[x][c] - mu[x][c]) > th[x][c];
-      if (differs && options_.suppress_shadows) {
-        const float bright_fg = px[x][0] + px[x][1] + px[x][2] + 1.0f;
-        const float bright_bg = mu[x][0] + mu[x][1] + mu[x][2] + 1.0f;
-        const float ratio = bright_fg / bright_bg;
-        if (ratio >= min_ratio && ratio < 1.0f) {
-          float chroma = 0;
-          for (int c = 0; c < 3; ++c) {
-            chroma = std::max(
-                chroma, std::abs(px[x][c] / bright_fg - mu[x][c] / bright_bg));
-          }
-          if (chroma <= max_chroma) differs = false;
-        }
-      }
+    // Every term is computed for every pixel (no branch, so it vectorises);
+    // each is the same float arithmetic as a pixel-at-a-time test.
+    for (int x = 0; x < width; ++x) {
+      bool differs = (std::abs(b[x] - mb[x]) > tb[x]) |
+                     (std::abs(g[x] - mg[x]) > tg[x]) |
+                     (std::abs(r[x] - mr[x]) > tr[x]);
+      // A shadow: darker than the background by at most min_ratio, with
+      // its colour's proportions kept.
+      const float bright_fg = b[x] + g[x] + r[x] + 1.0f;
+      const float bright_bg = mb[x] + mg[x] + mr[x] + 1.0f;
+      const float ratio = bright_fg / bright_bg;
+      const float chroma =
+          std::max(std::max(std::abs(b[x] / bright_fg - mb[x] / bright_bg),
+                            std::abs(g[x] / bright_fg - mg[x] / bright_bg)),
+                   std::abs(r[x] / bright_fg - mr[x] / bright_bg));
+      const bool shadow =
+          (ratio >= min_ratio) & (ratio < 1.0f) & (chroma <= max_chroma);
+      differs &= !(suppress & shadow);
       out[x] = differs ? 255 : 0;
     }
   }

@@ -1,6 +1,7 @@
 #ifndef POSESTREAM_CORE_EVIDENCE_BACKGROUND_MODEL_H_
 #define POSESTREAM_CORE_EVIDENCE_BACKGROUND_MODEL_H_
 
+#include <array>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -91,8 +92,7 @@ class BackgroundModel {
   // The raw per-pixel foreground decision (before clean-up), CV_8U 0/255.
   absl::StatusOr<cv::Mat> RawForeground(const cv::Mat& frame) const;
 
-  cv::Size size() const { return mean_.size(); }
-  const cv::Mat& mean() const { return mean_; }  // CV_32FC3, BGR levels
+  cv::Size size() const { return mean_[0].size(); }
 
  private:
   BackgroundModel(const Options& options, cv::Mat mean, const cv::Mat& spread);
@@ -106,10 +106,12 @@ class BackgroundModel {
                                        const cv::Rect& region,
                                        int solid_side) const;
   Options options_;
-  cv::Mat mean_;
-  // CV_32FC3: threshold_sigmas * max(spread, min_spread); the spread itself is
-  // not kept (a session holds 3.7 MB less).
-  cv::Mat threshold_;
+  // Each BGR channel apart (CV_32F, grey levels), so that the per-pixel test
+  // runs on plain arrays and vectorises.
+  std::array<cv::Mat, 3> mean_;
+  // threshold_sigmas * max(spread, min_spread); the spread itself is not kept
+  // (a session holds 3.7 MB less).
+  std::array<cv::Mat, 3> threshold_;
 };
 
 }  // namespace posestream::core

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <random>
 
 #include "core/evidence/background_model.h"
 #include "core/evidence/image_evidence.h"
@@ -92,6 +93,78 @@ TEST(BackgroundModelTest, EmptySceneHasNoPersonAndBadInputIsRefused) {
   EXPECT_EQ(too_many.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(too_many.message().find("limit"), std::string::npos);
   EXPECT_FALSE(BackgroundModel::Create({}, {}).ok());
+}
+
+// The raw decision, pixel at a time and in the options' doubles, as it was
+// written before the test ran a row at a time on float planes.
+cv::Mat RawForegroundByDefinition(const cv::Mat& frame, const cv::Mat& mean,
+                                  float threshold,
+                                  const BackgroundModel::Options& o) {
+  cv::Mat fg(frame.size(), CV_8U);
+  for (int y = 0; y < frame.rows; ++y) {
+    for (int x = 0; x < frame.cols; ++x) {
+      const cv::Vec3b px = frame.at<cv::Vec3b>(y, x);
+      const cv::Vec3b mu = mean.at<cv::Vec3b>(y, x);
+      bool differs = false;
+      for (int c = 0; c < 3; ++c)
+        differs |= std::abs(px[c] - static_cast<float>(mu[c])) > threshold;
+      if (differs && o.suppress_shadows) {
+        const float bright_fg = px[0] + px[1] + px[2] + 1.0f;
+        const float bright_bg = static_cast<float>(mu[0]) + mu[1] + mu[2] + 1.0f;
+        const float ratio = bright_fg / bright_bg;
+        if (ratio >= o.shadow_min_ratio && ratio < 1.0f) {
+          float chroma = 0;
+          for (int c = 0; c < 3; ++c)
+            chroma = std::max(chroma, std::abs(px[c] / bright_fg -
+                                               mu[c] / bright_bg));
+          if (chroma <= o.shadow_max_chroma) differs = false;
+        }
+      }
+      fg.at<uint8_t>(y, x) = differs ? 255 : 0;
+    }
+  }
+  return fg;
+}
+
+// Learned from one frame, the model's mean is that frame and every threshold
+// threshold_sigmas * min_spread; the frame tested darkens, brightens and
+// recolours it by random amounts, so that many pixels fall next to the shadow
+// test's bounds (ratio and chroma), which are not floats.
+TEST(BackgroundModelTest, TheRawDecisionIsThePixelAtATimeDefinition) {
+  std::mt19937 rng(5);
+  cv::Mat background(61, 97, CV_8UC3), frame(61, 97, CV_8UC3);
+  std::uniform_int_distribution<int> level(0, 255);
+  std::uniform_real_distribution<double> ratio(0.3, 1.1), jitter(-6, 6);
+  for (int y = 0; y < background.rows; ++y) {
+    for (int x = 0; x < background.cols; ++x) {
+      cv::Vec3b& b = background.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) b[c] = static_cast<uint8_t>(level(rng));
+      const double k = ratio(rng);
+      for (int c = 0; c < 3; ++c) {
+        frame.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uint8_t>(
+            b[c] * k + (x % 3 == 0 ? jitter(rng) : 0));
+      }
+    }
+  }
+  for (const auto& [min_ratio, max_chroma] :
+       {std::pair{0.45, 0.04}, std::pair{0.3, 0.1}, std::pair{0.7, 0.013}}) {
+    BackgroundModel::Options o;
+    o.shadow_min_ratio = min_ratio;
+    o.shadow_max_chroma = max_chroma;
+    absl::StatusOr<std::unique_ptr<BackgroundModel>> model =
+        BackgroundModel::Create(o, {background});
+    ASSERT_TRUE(model.ok()) << model.status();
+    absl::StatusOr<cv::Mat> fg = (*model)->RawForeground(frame);
+    ASSERT_TRUE(fg.ok()) << fg.status();
+    const float threshold = static_cast<float>(
+        static_cast<float>(o.min_spread) * o.threshold_sigmas);
+    const cv::Mat expected =
+        RawForegroundByDefinition(frame, background, threshold, o);
+    EXPECT_EQ(cv::countNonZero(*fg != expected), 0) << min_ratio;
+    const int set = cv::countNonZero(expected);
+    EXPECT_GT(set, 0);
+    EXPECT_LT(set, expected.total());  // both decisions occur
+  }
 }
 
 // The render-scale silhouette and distances are computed only around the
