@@ -74,9 +74,10 @@ ABSL_FLAG(double, frame_budget_ms, 0,
 ABSL_FLAG(int, budget_min_particles, 100,
           "the fewest particles the frame budget leaves a session");
 ABSL_FLAG(int, workers, 0, "frame-processing threads (0: one per core)");
-ABSL_FLAG(int, create_nice, 0,
+ABSL_FLAG(int, create_nice, -1,
           "nice value (0..19) of the thread that creates sessions; above 0 a "
-          "creation yields the cores to running sessions' frames");
+          "creation yields the cores to running sessions' frames (-1: 19 "
+          "with --frame_budget_ms, else 0)");
 ABSL_FLAG(int, over_share_nice, 19,
           "nice value (1..19) of the threads that track the frames of an "
           "identity using more than its part of the workers, so that the "

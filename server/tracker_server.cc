@@ -114,8 +114,10 @@ absl::Status TrackerServer::Options::Validate() const {
   if (address.empty()) return absl::InvalidArgumentError("address is empty");
   if (workers < 0 || workers > 256)
     return absl::InvalidArgumentError("workers must be in 0..256");
-  if (create_nice < 0 || create_nice > 19)
-    return absl::InvalidArgumentError("create_nice must be in 0..19");
+  if (create_nice != kCreateNiceAuto && (create_nice < 0 || create_nice > 19))
+    return absl::InvalidArgumentError(
+        "create_nice must be in 0..19, or -1 for 19 with a frame budget and 0 "
+        "without");
   if (over_share_nice < 0 || over_share_nice > 19)
     return absl::InvalidArgumentError("over_share_nice must be in 0..19");
   if (max_pending_creates < 1 || max_pending_creates > 1000)
@@ -170,7 +172,11 @@ absl::StatusOr<std::unique_ptr<TrackerServer>> TrackerServer::Start(
   }
   t->workers_ = std::make_unique<WorkerPool>(WorkerPool::Options{
       .threads = workers, .over_share_nice = options.over_share_nice});
-  t->creators_ = std::make_unique<WorkerPool>(1, options.create_nice);
+  t->creation_nice_ = options.create_nice != Options::kCreateNiceAuto
+                          ? options.create_nice
+                      : options.sessions.budget.enabled() ? 19
+                                                          : 0;
+  t->creators_ = std::make_unique<WorkerPool>(1, t->creation_nice_);
   if (!options.auth_token_file.empty()) {
     absl::StatusOr<TokenAuthenticator> auth =
         TokenAuthenticator::FromFile(options.auth_token_file);

@@ -36,8 +36,12 @@ class TrackerServer {
     // Sessions are created one at a time on a thread of their own, never on
     // gRPC's threads (a creation there held up other streams' frames by up to
     // 77 ms). A nice value above 0 (up to 19) also yields the cores to frames;
-    // at 4 x 60 frames/s it measured no better than 0.
-    int create_nice = 0;
+    // at 4 x 60 frames/s it measured no better than 0. kCreateNiceAuto: 19
+    // with a frame budget (sessions.budget), whose operator has put the
+    // running sessions' latency first (12 x 60 frames/s: every p99 of 16 runs
+    // within 30 ms, against 14 of 16 at 0), else 0.
+    static constexpr int kCreateNiceAuto = -1;
+    int create_nice = kCreateNiceAuto;
     // The nice value (1..19) of the threads that track the frames of an
     // identity using more than its part of the workers (workers / identities
     // active), so that the kernel serves the identities within their part
@@ -111,6 +115,8 @@ class TrackerServer {
   int metrics_port() const { return metrics_->port(); }
   // CreateSession calls waiting or running now.
   int pending_creates() const { return service_->pending_creates(); }
+  // The creation thread's nice value, Options::create_nice resolved.
+  int creation_nice() const { return creation_nice_; }
 
  private:
   TrackerServer() = default;
@@ -124,6 +130,7 @@ class TrackerServer {
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<WorkerPool> workers_;
   std::unique_ptr<WorkerPool> creators_;
+  int creation_nice_ = 0;
   std::unique_ptr<PoseTrackerService> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <tuple>
 #include <string>
 #include <thread>
 #include <vector>
@@ -314,7 +315,7 @@ TEST_F(ServerTest, CreationsBeyondThePendingLimitAreRefusedAndTheRestServed) {
 
 TEST_F(ServerTest, BadCreationOptionsAreRefusedAtStart) {
   for (const auto& [nice, pending] :
-       {std::pair{-1, 8}, std::pair{20, 8}, std::pair{10, 0}}) {
+       {std::pair{-2, 8}, std::pair{20, 8}, std::pair{10, 0}}) {
     TrackerServer::Options o;
     o.create_nice = nice;
     o.max_pending_creates = pending;
@@ -323,6 +324,24 @@ TEST_F(ServerTest, BadCreationOptionsAreRefusedAtStart) {
         TrackerServer::Start(o, {{"walking", TestData().model}});
     EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument)
         << nice << " " << pending;
+  }
+}
+
+// By default creations yield the cores to frames only under a frame budget.
+TEST_F(ServerTest, CreationsYieldToFramesUnderABudgetByDefault) {
+  for (const auto& [nice, budget_ms, expected] :
+       {std::tuple{TrackerServer::Options::kCreateNiceAuto, 0.0, 0},
+        std::tuple{TrackerServer::Options::kCreateNiceAuto, 16.0, 19},
+        std::tuple{5, 16.0, 5}, std::tuple{0, 16.0, 0}}) {
+    TrackerServer::Options o;
+    o.create_nice = nice;
+    o.sessions.budget.frame_budget_ms = budget_ms;
+    o.address = "127.0.0.1:0";
+    absl::StatusOr<std::unique_ptr<TrackerServer>> s =
+        TrackerServer::Start(o, {{"walking", TestData().model}});
+    ASSERT_TRUE(s.ok()) << s.status();
+    EXPECT_EQ((*s)->creation_nice(), expected) << nice << " " << budget_ms;
+    (*s)->Shutdown(std::chrono::milliseconds(0));
   }
 }
 
