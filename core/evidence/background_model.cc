@@ -190,8 +190,8 @@ void BackgroundModel::RawForegroundIn(const cv::Mat& frame,
       bool differs = (std::abs(b[x] - mb[x]) > tb[x]) |
                      (std::abs(g[x] - mg[x]) > tg[x]) |
                      (std::abs(r[x] - mr[x]) > tr[x]);
-      // A shadow: darker than the background by at most min_ratio, with
-      // its colour's proportions kept.
+      // A shadow: darker than the background but at least min_ratio of its
+      // brightness, with its colour's proportions kept.
       const float bright_fg = b[x] + g[x] + r[x] + 1.0f;
       const float bright_bg = mb[x] + mg[x] + mr[x] + 1.0f;
       const float ratio = bright_fg / bright_bg;
