@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -333,7 +334,11 @@ class TrackReactor final
 
   void Work() {
     v1::Frame frame;
-    std::string next_jpeg;
+    // The next frame stays in the inbox until the next Work, which cannot
+    // start before this one ends; reads push to the inbox's back, which a
+    // deque does without moving its elements. So a view is enough: a frame
+    // may be 4 MB, and it was copied here for every frame, refused or not.
+    std::string_view next_jpeg;
     Arrival arrival;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -418,7 +423,7 @@ class TrackReactor final
   // Tracks `frame` (its JPEG's CRC-32 `crc`, received at `arrived`) into
   // `answer`; the caller holds the session's lock. True when the answer is
   // held for smoothing instead (it comes from TakeFinalAnswers later).
-  bool Track(const v1::Frame& frame, uint32_t crc, const std::string& next_jpeg,
+  bool Track(const v1::Frame& frame, uint32_t crc, std::string_view next_jpeg,
              std::chrono::steady_clock::time_point arrived,
              v1::PoseEstimate* answer) {
     // A session may use the workers that no other frame is using now; a
