@@ -50,9 +50,9 @@ void ExpectSameBits(const cv::Mat& a, const cv::Mat& b) {
 TEST(ChamferDistanceTest, IsOpenCvsFiveByFiveMaskBitForBit) {
   const float no_limit = std::numeric_limits<float>::max();
   uint32_t seed = 1;
-  for (const cv::Size size : {cv::Size(1, 1), cv::Size(1, 9), cv::Size(9, 1),
-                              cv::Size(2, 2), cv::Size(3, 7), cv::Size(80, 155),
-                              cv::Size(157, 61)}) {
+  for (const cv::Size size :
+       {cv::Size(1, 1), cv::Size(1, 9), cv::Size(9, 1), cv::Size(2, 2),
+        cv::Size(3, 7), cv::Size(80, 155), cv::Size(157, 61)}) {
     for (const double density : {0.0, 0.002, 0.02, 0.2}) {
       const cv::Mat edges = RandomEdges(size, density, ++seed);
       SCOPED_TRACE(testing::Message() << size << " density " << density);

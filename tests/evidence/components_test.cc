@@ -19,8 +19,10 @@ cv::Mat RandomMask(cv::Size size, double density, uint32_t seed) {
   for (int i = 0; i < 4 && density > 0; ++i) {
     const cv::Point c(static_cast<int>(rng() % size.width),
                       static_cast<int>(rng() % size.height));
-    cv::ellipse(m, c, {1 + static_cast<int>(rng() % 20), 1 + static_cast<int>(rng() % 40)},
-                0, 0, 360, cv::Scalar(255), -1);
+    cv::ellipse(
+        m, c,
+        {1 + static_cast<int>(rng() % 20), 1 + static_cast<int>(rng() % 40)}, 0,
+        0, 360, cv::Scalar(255), -1);
   }
   return m;
 }
@@ -33,9 +35,9 @@ void ExpectSame(const cv::Mat& a, const cv::Mat& b) {
 
 TEST(ComponentsTest, AreOpenCvsLabelsAndStatsExactly) {
   uint32_t seed = 0;
-  for (const cv::Size size : {cv::Size(1, 1), cv::Size(1, 7), cv::Size(7, 1),
-                              cv::Size(3, 3), cv::Size(114, 164),
-                              cv::Size(200, 50)}) {
+  for (const cv::Size size :
+       {cv::Size(1, 1), cv::Size(1, 7), cv::Size(7, 1), cv::Size(3, 3),
+        cv::Size(114, 164), cv::Size(200, 50)}) {
     for (const double density : {0.0, 0.01, 0.3, 1.0}) {
       const cv::Mat mask = RandomMask(size, density, ++seed);
       SCOPED_TRACE(testing::Message() << size << " density " << density);

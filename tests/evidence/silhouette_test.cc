@@ -110,13 +110,14 @@ cv::Mat RawForegroundByDefinition(const cv::Mat& frame, const cv::Mat& mean,
         differs |= std::abs(px[c] - static_cast<float>(mu[c])) > threshold;
       if (differs && o.suppress_shadows) {
         const float bright_fg = px[0] + px[1] + px[2] + 1.0f;
-        const float bright_bg = static_cast<float>(mu[0]) + mu[1] + mu[2] + 1.0f;
+        const float bright_bg =
+            static_cast<float>(mu[0]) + mu[1] + mu[2] + 1.0f;
         const float ratio = bright_fg / bright_bg;
         if (ratio >= o.shadow_min_ratio && ratio < 1.0f) {
           float chroma = 0;
           for (int c = 0; c < 3; ++c)
-            chroma = std::max(chroma, std::abs(px[c] / bright_fg -
-                                               mu[c] / bright_bg));
+            chroma = std::max(chroma,
+                              std::abs(px[c] / bright_fg - mu[c] / bright_bg));
           if (chroma <= o.shadow_max_chroma) differs = false;
         }
       }
