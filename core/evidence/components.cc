@@ -34,7 +34,7 @@ Components LabelComponents(const cv::Mat& mask) {
   }
   for (int i = 0; i < c.count; ++i) {
     int* s = c.stats.ptr<int>(i);
-    if (s[cv::CC_STAT_AREA] == 0) {  // OpenCV's box of an empty background
+    if (s[cv::CC_STAT_AREA] == 0) {  // an empty background: no box
       s[cv::CC_STAT_LEFT] = s[cv::CC_STAT_TOP] = 0;
       s[cv::CC_STAT_WIDTH] = s[cv::CC_STAT_HEIGHT] = 0;
       continue;
