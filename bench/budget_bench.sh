@@ -8,6 +8,8 @@
 # over every session's answers), the scored session's joint error (mm) and mean
 # particles, and the server's shed counters. Writes bench_budget.csv in the work dir
 # it names at the end (for scripts/budget_picture.py).
+# Environment: POSESTREAM_BENCH_BUDGETS (the budgets to run, "0 BUDGET_MS" by
+# default; "16" runs the budgeted server alone), POSESTREAM_BENCH_OUT (the work dir).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${POSESTREAM_BUILD_DIR:-$here/build}"
@@ -20,7 +22,7 @@ out="${POSESTREAM_BENCH_OUT:-$(mktemp -d)}"
 mkdir -p "$out"
 cli="$build/client/posestream"
 echo "budget_ms,sessions,answers,failed,p99_ms,max_ms,joint_error_mm,particles,frames_shed" > "$out/bench_budget.csv"
-for budget in 0 "$budget_ms"; do
+for budget in ${POSESTREAM_BENCH_BUDGETS:-0 $budget_ms}; do
   (
     mport=$((20000 + RANDOM % 20000))
     # Every session is created at once: room for all of them to wait.
