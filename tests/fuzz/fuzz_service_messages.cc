@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "core/concurrency/library_threads.h"
 #include "core/synth/synth.h"
 #include "core/synth/synth_motion.h"
 #include "core/synth/synth_scene.h"
@@ -66,6 +67,8 @@ std::string Jpeg(const cv::Mat& image, int quality) {
 Service& TheService() {
   static Service* s = [] {
     auto* s = new Service;
+    // As server_main does: OpenCV on the calling threads, not TBB's pool.
+    core::RunLibrariesOnCallerThreads();
     // A few lines per call, millions of calls: the server's log and
     // protobuf's complaints about strings that are not UTF-8 go.
     server::EnableLogLines(false);

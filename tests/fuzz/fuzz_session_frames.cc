@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "core/concurrency/library_threads.h"
 #include "core/synth/synth.h"
 #include "core/synth/synth_motion.h"
 #include "core/synth/synth_scene.h"
@@ -16,6 +17,7 @@ namespace {
 posestream::core::TrackingSession* Session() {
   using namespace posestream::core;
   static TrackingSession* session = [] {
+    RunLibrariesOnCallerThreads();  // as the server and the CLI run them
     SessionConfig c;
     c.camera = *SynthCalibration("C1", 1);
     const SynthBody body = SynthBody::ForHeight(1750);

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "core/concurrency/library_threads.h"
 #include "core/synth/synth.h"
 #include "core/synth/synth_motion.h"
 #include "core/synth/synth_scene.h"
@@ -50,6 +51,7 @@ constexpr double kScale = 0.25;
 
 World& TheWorld() {
   static World* w = [] {
+    RunLibrariesOnCallerThreads();  // as the server and the CLI run them
     auto* w = new World;
     SessionConfig c;
     c.camera = Camera::Create(*SynthCalibration("C1", 1))
