@@ -33,12 +33,12 @@ ABSL_FLAG(double, max_creates_per_second_per_identity, 2,
 ABSL_FLAG(double, create_burst_per_identity, 8,
           "CreateSession calls one identity may make at once (0: one "
           "second's worth of --max_creates_per_second_per_identity)");
-ABSL_FLAG(int, quota_pause_ms, 0,
+ABSL_FLAG(int, quota_pause_ms, 100,
           "an identity over a quota is slowed down: a refused CreateSession "
           "is answered this long after it came, and a stream whose frame was "
           "refused reads its next frame after a pause that starts at one "
           "frame interval and doubles with each refusal in a row, up to this "
-          "(ms, 0..60000; 0, the default: at once)");
+          "(ms, 0..60000; 0: at once)");
 ABSL_FLAG(int, max_smoothing_lag, 10,
           "largest TrackerConfig.smoothing_lag a session may ask for (frames; "
           "0: no smoothing; also under --answers_kept; refused with "

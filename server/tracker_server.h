@@ -66,12 +66,12 @@ class TrackerServer {
     // one request per pause, and flow control holds back the rest: in the
     // hostile soak two churners' refused requests were about 420 MB/s on
     // loopback. Each waiting call holds its request (kMaxPausedRefusals per
-    // identity). 0 (the default): refusals are answered and streams read on
-    // at once. Off by default because in a 10-minute hostile soak with 1000
-    // ms the well-behaved sessions, faster, met their own quota catching up
-    // after stalls and lost 3,359 of 144,000 answers (none with 0;
-    // docs/RELIABILITY.md, session 12).
-    std::chrono::milliseconds quota_pause{0};
+    // identity). 0: refusals are answered and streams read on at once. 100
+    // ms by default: in 10-minute hostile soaks the well-behaved sessions
+    // kept every answer with p99 40-44 ms, against 54 ms with 0; with 1000 ms
+    // they met their own quota catching up after stalls and lost 3,359 of
+    // 144,000 answers (docs/RELIABILITY.md, sessions 12 and 21).
+    std::chrono::milliseconds quota_pause{100};
     int max_message_bytes = 8 << 20;  // gRPC receive limit per message
     // Each Track stream's HTTP/2 receive window (KiB): what a client may send
     // ahead of what the service has read. gRPC's BDP probing otherwise grows it
