@@ -187,9 +187,12 @@ void BackgroundModel::RawForegroundIn(const cv::Mat& frame,
     // Every term is computed for every pixel (no branch, so it vectorises);
     // each is the same float arithmetic as a pixel-at-a-time test.
     for (int x = 0; x < width; ++x) {
-      bool differs = (std::abs(b[x] - mb[x]) > tb[x]) |
-                     (std::abs(g[x] - mg[x]) > tg[x]) |
-                     (std::abs(r[x] - mr[x]) > tr[x]);
+      // Named first: clang refuses `|` between calls' results
+      // (-Wbitwise-instead-of-logical), and `||` would branch.
+      const bool over_b = std::abs(b[x] - mb[x]) > tb[x];
+      const bool over_g = std::abs(g[x] - mg[x]) > tg[x];
+      const bool over_r = std::abs(r[x] - mr[x]) > tr[x];
+      bool differs = over_b | over_g | over_r;
       // A shadow: darker than the background but at least min_ratio of its
       // brightness, with its colour's proportions kept.
       const float bright_fg = b[x] + g[x] + r[x] + 1.0f;
