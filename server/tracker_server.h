@@ -68,7 +68,7 @@ class TrackerServer {
     // loopback. Each waiting call holds its request (kMaxPausedRefusals per
     // identity). 0: refusals are answered and streams read on at once. 100
     // ms by default: in 10-minute hostile soaks the well-behaved sessions
-    // kept every answer with p99 40-44 ms, against 54 ms with 0; with 1000 ms
+    // kept every answer with p99 37-44 ms, against 54 ms with 0; with 1000 ms
     // they met their own quota catching up after stalls and lost 3,359 of
     // 144,000 answers (docs/RELIABILITY.md, sessions 12 and 21).
     std::chrono::milliseconds quota_pause{100};
