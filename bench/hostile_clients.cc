@@ -170,6 +170,10 @@ class Client {
     while (run_.Running()) {
       grpc::ClientContext ctx;
       connection_->Prepare(&ctx, id_);
+      // The answers of the frames already sent are waited for after the run,
+      // but not for ever: a server under TSan took ten minutes over one
+      // (docs/RELIABILITY.md, session 21).
+      ctx.set_deadline(In(run_.Left() + absl::Seconds(60)));
       auto stream = connection_->tracker()->Track(&ctx);
       run_.Add(kind_, "stream");
       std::map<std::string, int64_t> answers;
