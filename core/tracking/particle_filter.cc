@@ -12,6 +12,40 @@
 
 namespace posestream::core {
 namespace {
+// Thighs, shins, upper arms and forearms: (joint, child joint).
+constexpr std::array<std::pair<int, int>, 8> kLimbBones = {
+    {{kLHip, kLKnee},
+     {kLKnee, kLAnkle},
+     {kRHip, kRKnee},
+     {kRKnee, kRAnkle},
+     {kLShoulder, kLElbow},
+     {kLElbow, kLWrist},
+     {kRShoulder, kRElbow},
+     {kRElbow, kRWrist}}};
+
+// The median over the model's training samples (a valid model has at least
+// one) of each of kLimbBones' lengths, mm.
+std::array<double, kLimbBones.size()> MedianLimbLengths(
+    const MotionModel& model) {
+  std::array<std::vector<double>, kLimbBones.size()> lengths;
+  for (Eigen::Index s = 0; s < model.sample_g.cols(); ++s) {
+    const LocalJoints local = model.Reconstruct(model.sample_g.col(s));
+    for (std::size_t b = 0; b < kLimbBones.size(); ++b) {
+      // Body-frame columns start at the thorax: joint j is column j - 1.
+      lengths[b].push_back((local.col(kLimbBones[b].first - 1) -
+                            local.col(kLimbBones[b].second - 1))
+                               .norm());
+    }
+  }
+  std::array<double, kLimbBones.size()> median{};
+  for (std::size_t b = 0; b < kLimbBones.size(); ++b) {
+    std::vector<double>& l = lengths[b];
+    if (l.empty()) continue;
+    std::nth_element(l.begin(), l.begin() + l.size() / 2, l.end());
+    median[b] = l[l.size() / 2];
+  }
+  return median;
+}
 
 // Rows of a particle column.
 constexpr int kRx = 0, kRy = 1, kRz = 2, kPrevX = 3, kPrevY = 4, kOx = 5,
@@ -84,6 +118,9 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("threads must be in 1..64");
   if (pso_iterations < 0 || pso_iterations > 20)
     return absl::InvalidArgumentError("pso_iterations must be in 0..20");
+  if (!(limb_length_tolerance >= 0 && limb_length_tolerance <= 10))
+    return absl::InvalidArgumentError(
+        "limb_length_tolerance must be in [0, 10]");
   if (!(ground_slack_mm >= 0 && ground_slack_mm <= 10000))
     return absl::InvalidArgumentError("ground_slack_mm must be in 0..10000");
   if (!(pelvis_offset_margin >= 0 && pelvis_offset_margin <= 100))
@@ -157,6 +194,7 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
   alive_.resize(options_.num_particles);
   candidates_.resize(options_.threads);
   ancestors_.assign(options_.num_particles, -1);
+  limb_lengths_ = MedianLimbLengths(model_);
 }
 
 ParticleFilter::~ParticleFilter() = default;
@@ -599,6 +637,18 @@ bool ParticleFilter::Balanced(const Joints& joints) const {
   return bound <= 0 || PelvisOffsetFromFeet(joints) <= bound;
 }
 
+bool ParticleFilter::LimbLengthsHold(const Joints& joints) const {
+  const double t = options_.limb_length_tolerance;
+  if (t <= 0) return true;
+  for (std::size_t b = 0; b < kLimbBones.size(); ++b) {
+    const double l =
+        (joints.col(kLimbBones[b].first) - joints.col(kLimbBones[b].second))
+            .norm();
+    if (std::abs(l - limb_lengths_[b]) > t * limb_lengths_[b]) return false;
+  }
+  return true;
+}
+
 bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
                                     const ImageEvidence& e,
                                     Joints* joints) const {
@@ -628,6 +678,7 @@ bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
     if (j != kLAnkle && j != kRAnkle && j != kHead)
       joints->col(j) = rotation * local.col(j - 1) + root;
   }
+  if (!LimbLengthsHold(*joints)) return false;
   if (!options_.limb_constraint && !head_and_foot) return true;
   return likelihood_->RestPasses(*joints, e, options_.limb_constraint,
                                  head_and_foot, &pixels);

@@ -92,6 +92,16 @@ class ParticleFilter {
     // the truth's 30 (hard suite, tuning seed). 0 (or a model without the
     // bound) turns it off.
     double pelvis_offset_margin = 1.25;
+    // A limb keeps its length, but a pose space of joint positions does not:
+    // a mix of coefficients can stretch a shin by a third. ICPF prunes a
+    // pose whose thigh, shin, upper arm or forearm differs from the model's
+    // (the median over its training samples) by more than this fraction,
+    // before it is projected; the fallback drops the test with criteria I
+    // and II. 0.15 lowered the tuning seed's standard walk from 23.4 to
+    // 20.3 mm (36 runs) and its varied walk from 103.0 to 93.2 mm (24 runs);
+    // 0.1 pruned too much (27.0 mm), docs/TRACKER.md, session 22. 0 turns
+    // it off.
+    double limb_length_tolerance = 0.15;
     // Re-drawing from the prediction while the criteria leave fewer than
     // min_survivors_fraction * N (the paper's closing remark): with few
     // survivors the posterior collapses and the track drifts (0.1 lost C1 and
@@ -273,6 +283,8 @@ class ParticleFilter {
   bool WithinGroundLimit(const Eigen::VectorXd& particle) const;
   // max_pelvis_offset_mm holds (or is off).
   bool Balanced(const Joints& joints) const;
+  // limb_length_tolerance holds for these joints (any frame; or is off).
+  bool LimbLengthsHold(const Joints& joints) const;
   // Feeds this frame's foot point to observed_travel_ and sets
   // travel_heading_ (rad, o_z) from it, or clears it (Options'
   // observed_travel_*).
@@ -321,6 +333,9 @@ class ParticleFilter {
 
   Options options_;
   MotionModel model_;
+  // The model's length of each of kLimbBones (mm): the median over its
+  // training samples, for LimbLengthsHold.
+  std::array<double, 8> limb_lengths_{};  // kLimbBones' order
   std::unique_ptr<Likelihood> likelihood_;
   TravelPull travel_pull_;  // from the options, in radians
   SilhouetteTravel observed_travel_;
