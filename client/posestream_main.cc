@@ -132,7 +132,13 @@ ABSL_FLAG(double, tilt_diffusion_scale, 1.0,
           "track: multiplies the spread of the body's tilts (drawn from their "
           "learned distribution each frame)");
 ABSL_FLAG(double, diffusion_scale, 8.0,
-          "track: multiplies every dynamics sigma");
+          "track: multiplies the position's and the heading's dynamics "
+          "sigmas");
+ABSL_FLAG(double, pose_velocity_kept, 0.5,
+          "track: the fraction of a pose coefficient's last change carried "
+          "into the next frame (1: constant velocity, the paper's)");
+ABSL_FLAG(double, pose_diffusion_scale, 16.0,
+          "track: multiplies the pose coefficients' dynamics sigmas");
 ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
 ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
 ABSL_FLAG(std::string, outline, "tangents",
@@ -431,6 +437,8 @@ int RunTrackCommand() {
   o.filter.num_particles = absl::GetFlag(FLAGS_particles);
   o.filter.seed = absl::GetFlag(FLAGS_seed);
   o.filter.diffusion_scale = absl::GetFlag(FLAGS_diffusion_scale);
+  o.filter.pose_velocity_kept = absl::GetFlag(FLAGS_pose_velocity_kept);
+  o.filter.pose_diffusion_scale = absl::GetFlag(FLAGS_pose_diffusion_scale);
   o.filter.tilt_diffusion_scale = absl::GetFlag(FLAGS_tilt_diffusion_scale);
   o.filter.heading_follows_travel = absl::GetFlag(FLAGS_heading_follows_travel);
   o.filter.heading_travel_dead_zone_deg =

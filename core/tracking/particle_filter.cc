@@ -104,6 +104,11 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("max_extra_rounds must be in 0..50");
   if (!(diffusion_scale > 0 && diffusion_scale <= 100))
     return absl::InvalidArgumentError("diffusion_scale must be in (0, 100]");
+  if (!(pose_velocity_kept >= 0 && pose_velocity_kept <= 1))
+    return absl::InvalidArgumentError("pose_velocity_kept must be in [0, 1]");
+  if (!(pose_diffusion_scale > 0 && pose_diffusion_scale <= 100))
+    return absl::InvalidArgumentError(
+        "pose_diffusion_scale must be in (0, 100]");
   if (!(heading_follows_travel >= 0 && heading_follows_travel <= 1))
     return absl::InvalidArgumentError(
         "heading_follows_travel must be in [0, 1]");
@@ -532,9 +537,11 @@ void ParticleFilter::Predict(Eigen::Ref<Eigen::VectorXd> p, Rng* rng) const {
       travel_pull_);
   p(kOz) = WrapAngle(p(kOz) + dyn.mu_oz + turn +
                      s * dyn.sigma_oz * rng->Normal());
+  const double keep = options_.pose_velocity_kept;
+  const double pose_spread = options_.pose_diffusion_scale;
   for (int k = 0; k < d; ++k) {
-    const double next =
-        2 * p(kG + k) - p(kG + d + k) + s * dyn.sigma_g[k] * rng->Normal();
+    const double next = p(kG + k) + keep * (p(kG + k) - p(kG + d + k)) +
+                        pose_spread * dyn.sigma_g[k] * rng->Normal();
     p(kG + d + k) = p(kG + k);
     p(kG + k) = std::clamp(next, -model_.g_bound[k], model_.g_bound[k]);
   }
@@ -552,15 +559,16 @@ LinearGaussianTransition ParticleFilter::SmoothingTransition() const {
   t.offset = Eigen::VectorXd::Zero(m);
   t.sigma.resize(m);
   t.angle.assign(m, false);
-  const auto constant_velocity = [&](int k, int row, int previous,
-                                     double sigma) {
+  // x_t = x + keep (x - x_prev) + N(0, sigma^2), as Predict draws it.
+  const auto velocity_kept = [&](int k, int row, int previous, double keep,
+                                 double sigma) {
     t.rows.push_back(row);
-    t.predict(k, row) = 2;
-    t.predict(k, previous) = -1;
-    t.sigma[k] = positive(s * sigma);
+    t.predict(k, row) = 1 + keep;
+    t.predict(k, previous) = -keep;
+    t.sigma[k] = positive(sigma);
   };
-  constant_velocity(0, kRx, kPrevX, dyn.sigma_rx);
-  constant_velocity(1, kRy, kPrevY, dyn.sigma_ry);
+  velocity_kept(0, kRx, kPrevX, 1, s * dyn.sigma_rx);
+  velocity_kept(1, kRy, kPrevY, 1, s * dyn.sigma_ry);
   t.rows.push_back(kRz);
   t.predict(2, kRz) = 1;
   t.sigma[2] = positive(s * dyn.sigma_rz);
@@ -570,7 +578,8 @@ LinearGaussianTransition ParticleFilter::SmoothingTransition() const {
   t.sigma[3] = positive(s * dyn.sigma_oz);
   t.angle[3] = true;
   for (int k = 0; k < d; ++k)
-    constant_velocity(4 + k, kG + k, kG + d + k, dyn.sigma_g[k]);
+    velocity_kept(4 + k, kG + k, kG + d + k, options_.pose_velocity_kept,
+                  options_.pose_diffusion_scale * dyn.sigma_g[k]);
   return t;
 }
 

@@ -115,11 +115,22 @@ class ParticleFilter {
     // 0.05 recovered 23, 22 and 23 of 24 events within 30 frames on dataset
     // seeds 1, 3 and 4 (17, 16 and 22 with 0: only when none pass).
     double fallback_below_fraction = 0.05;
-    // Multiplies every dynamics sigma. The sigmas learned from smooth motion
-    // capture are the motion's own accelerations; a filter needs more spread
-    // than that to correct its errors (1 lost the track on the tuning seed, 8
-    // did not).
+    // Multiplies the dynamics sigmas of the position and the heading. The
+    // sigmas learned from smooth motion capture are the motion's own
+    // accelerations; a filter needs more spread than that to correct its
+    // errors (1 lost the track on the tuning seed, 8 did not).
     double diffusion_scale = 8.0;
+    // The pose coefficients' dynamics: g_t = g + keep (g - g_prev) +
+    // pose_diffusion_scale sigma_g N(0, 1), with keep = pose_velocity_kept.
+    // At 1 and 8 (the paper's constant velocity, the scale of the rest) a
+    // change of pose went on until the bounds stopped it, and the legs
+    // often swung the wrong way; half the velocity and twice the spread
+    // lowered the tuning seed's varied walk from 93.2 to 71.9 mm and the CMU
+    // walk from 113.5 to 103.0 mm (24 tracker seeds; 88.4 / 99.2 with the
+    // velocity halved alone), and the standard walk stayed at 20.2 mm
+    // (docs/TRACKER.md, session 22).
+    double pose_velocity_kept = 0.5;
+    double pose_diffusion_scale = 16.0;
     // Multiplies the tilts' spread (ox, oy ~ N(mu, sigma^2), values rather
     // than changes, so diffusion_scale's reason does not apply). 8 drew tilts
     // of up to 70 degrees on a walk with a varying trunk lean (sigma 8.7
