@@ -189,6 +189,9 @@ ABSL_FLAG(int, frames_to_lose, kVerdict.frames_to_lose,
 ABSL_FLAG(int, frames_to_trust, kVerdict.frames_to_trust,
           "track: good frames in a row that end a loss (REACQUIRING -> "
           "TRACKING)");
+ABSL_FLAG(double, training_pose_radius, 1.5,
+          "track: ICPF prunes a pose further than this from every training "
+          "pose, in the model's whitened coefficients (0: off)");
 ABSL_FLAG(double, limb_length_tolerance, 0.15,
           "track: ICPF prunes a pose whose thigh, shin, upper arm or forearm "
           "differs from the model's length by more than this fraction (0: "
@@ -474,6 +477,7 @@ int RunTrackCommand() {
   o.filter.ground_slack_mm = absl::GetFlag(FLAGS_ground_slack_mm);
   o.filter.pelvis_offset_margin = absl::GetFlag(FLAGS_pelvis_offset_margin);
   o.filter.limb_length_tolerance = absl::GetFlag(FLAGS_limb_length_tolerance);
+  o.filter.training_pose_radius = absl::GetFlag(FLAGS_training_pose_radius);
   o.filter.adaptive.enabled = absl::GetFlag(FLAGS_adaptive_particles);
   o.filter.adaptive.min_particles = absl::GetFlag(FLAGS_min_particles);
   o.filter.adaptive.epsilon = absl::GetFlag(FLAGS_kld_epsilon);

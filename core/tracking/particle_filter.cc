@@ -123,6 +123,9 @@ absl::Status ParticleFilter::Options::Validate() const {
     return absl::InvalidArgumentError("threads must be in 1..64");
   if (pso_iterations < 0 || pso_iterations > 20)
     return absl::InvalidArgumentError("pso_iterations must be in 0..20");
+  if (!(training_pose_radius >= 0 && training_pose_radius <= 100))
+    return absl::InvalidArgumentError(
+        "training_pose_radius must be in [0, 100]");
   if (!(limb_length_tolerance >= 0 && limb_length_tolerance <= 10))
     return absl::InvalidArgumentError(
         "limb_length_tolerance must be in [0, 10]");
@@ -200,6 +203,9 @@ ParticleFilter::ParticleFilter(const Options& options, const MotionModel& model,
   candidates_.resize(options_.threads);
   ancestors_.assign(options_.num_particles, -1);
   limb_lengths_ = MedianLimbLengths(model_);
+  whitening_ = model_.eigenvalues.unaryExpr(
+      [](double lambda) { return lambda > 0 ? 1 / std::sqrt(lambda) : 1.0; });
+  whitened_samples_ = whitening_.asDiagonal() * model_.sample_g;
 }
 
 ParticleFilter::~ParticleFilter() = default;
@@ -658,6 +664,17 @@ bool ParticleFilter::LimbLengthsHold(const Joints& joints) const {
   return true;
 }
 
+bool ParticleFilter::NearATrainingPose(
+    const Eigen::Ref<const Eigen::VectorXd>& g) const {
+  const double r = options_.training_pose_radius;
+  if (r <= 0) return true;
+  const Eigen::VectorXd w = whitening_.cwiseProduct(g);
+  for (Eigen::Index s = 0; s < whitened_samples_.cols(); ++s) {
+    if ((whitened_samples_.col(s) - w).squaredNorm() <= r * r) return true;
+  }
+  return false;
+}
+
 bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
                                     const ImageEvidence& e,
                                     Joints* joints) const {
@@ -687,7 +704,7 @@ bool ParticleFilter::PassesCriteria(const Eigen::VectorXd& p,
     if (j != kLAnkle && j != kRAnkle && j != kHead)
       joints->col(j) = rotation * local.col(j - 1) + root;
   }
-  if (!LimbLengthsHold(*joints)) return false;
+  if (!LimbLengthsHold(*joints) || !NearATrainingPose(g)) return false;
   if (!options_.limb_constraint && !head_and_foot) return true;
   return likelihood_->RestPasses(*joints, e, options_.limb_constraint,
                                  head_and_foot, &pixels);

@@ -102,6 +102,16 @@ class ParticleFilter {
     // 0.1 pruned too much (27.0 mm), docs/TRACKER.md, session 22. 0 turns
     // it off.
     double limb_length_tolerance = 0.15;
+    // A walker's pose is near one the model was trained on. ICPF prunes a
+    // pose whose coefficients are further than this from every training
+    // sample's, in the model's whitened space (each coefficient over its
+    // standard deviation, sqrt(lambda)), after the limb test. The box bound
+    // on each coefficient alone allows mixes that no walker takes. 1.5
+    // lowered the tuning seed's CMU walk from 103.0 to 94.6 mm and the check
+    // seed's varied walk from 92.3 to 82.1 mm (the other two within 1.6 mm;
+    // the standard walk 20.2 -> 20.3 mm), docs/TRACKER.md, session 22. 0
+    // turns it off.
+    double training_pose_radius = 1.5;
     // Re-drawing from the prediction while the criteria leave fewer than
     // min_survivors_fraction * N (the paper's closing remark): with few
     // survivors the posterior collapses and the track drifts (0.1 lost C1 and
@@ -296,6 +306,9 @@ class ParticleFilter {
   bool Balanced(const Joints& joints) const;
   // limb_length_tolerance holds for these joints (any frame; or is off).
   bool LimbLengthsHold(const Joints& joints) const;
+  // Coefficients g lie within training_pose_radius of a training sample (or
+  // the test is off).
+  bool NearATrainingPose(const Eigen::Ref<const Eigen::VectorXd>& g) const;
   // Feeds this frame's foot point to observed_travel_ and sets
   // travel_heading_ (rad, o_z) from it, or clears it (Options'
   // observed_travel_*).
@@ -347,6 +360,10 @@ class ParticleFilter {
   // The model's length of each of kLimbBones (mm): the median over its
   // training samples, for LimbLengthsHold.
   std::array<double, 8> limb_lengths_{};  // kLimbBones' order
+  // 1 / sqrt(lambda) of each coefficient, and the training samples' g times
+  // it (d x S), for NearATrainingPose.
+  Eigen::VectorXd whitening_;
+  Eigen::MatrixXd whitened_samples_;
   std::unique_ptr<Likelihood> likelihood_;
   TravelPull travel_pull_;  // from the options, in radians
   SilhouetteTravel observed_travel_;

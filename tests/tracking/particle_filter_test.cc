@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -154,6 +155,7 @@ TEST(ParticleFilterTest, CondensationIsIcpfWithoutTheCriteria) {
   icpf.limb_constraint = icpf.joint_constraint = false;
   icpf.pelvis_offset_margin = 0;  // the balance test too
   icpf.limb_length_tolerance = 0;          // and the limbs' lengths
+  icpf.training_pose_radius = 0;           // and the training poses
   icpf.observed_travel.window_frames = 0;  // and the silhouette's travel
   ParticleFilter::Options condensation = icpf;
   condensation.algorithm = Algorithm::kCondensation;
@@ -337,6 +339,7 @@ TEST(ParticleFilterTest, BalancePrunesAPelvisOffItsFeet) {
     o.max_extra_rounds = 0;
     o.pelvis_offset_margin = margin;
     o.limb_length_tolerance = 0;  // moving the legs stretches them
+    o.training_pose_radius = 0;   // and leaves the training poses
     o.limb_constraint = o.joint_constraint = o.ground_constraint = false;
     auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
     Joints pose = d.truth.poses[0];
@@ -379,6 +382,45 @@ TEST(ParticleFilterTest, LimbLengthsPruneStretchedShins) {
   EXPECT_EQ(pruned(0, true), 0);
   ParticleFilter::Options bad;
   bad.limb_length_tolerance = -0.1;
+  EXPECT_FALSE(ParticleFilter::Create(bad, d.model, *d.camera, 0.25).ok());
+}
+
+// A pose far from every training pose in the model's whitened space (here
+// every coefficient at 0.9 of its box bound, a mix the walk never takes) is
+// pruned by that test alone; a training pose is not. At 0 (off) neither is.
+TEST(ParticleFilterTest, PosesFarFromTrainingArePruned) {
+  const Fixture& d = Data();
+  const ImageEvidence e = *d.extractor->Extract(d.frames[0]);
+  const Eigen::VectorXd& g = d.model.sample_g.col(0);
+  const Eigen::VectorXd far = 0.9 * d.model.g_bound;
+  const Eigen::VectorXd sd = d.model.eigenvalues.cwiseSqrt();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index s = 0; s < d.model.sample_g.cols(); ++s)
+    nearest = std::min(
+        nearest, (d.model.sample_g.col(s) - far).cwiseQuotient(sd).norm());
+  ASSERT_GT(nearest, 2.0);  // the premise: far from every sample
+  auto pruned = [&](double radius, const Eigen::VectorXd& coefficients) {
+    ParticleFilter::Options o;
+    o.num_particles = 100;
+    o.max_extra_rounds = 0;
+    o.training_pose_radius = radius;
+    o.limb_length_tolerance = 0;
+    o.pelvis_offset_margin = 0;
+    o.limb_constraint = o.joint_constraint = o.ground_constraint = false;
+    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+    LocalJoints local = d.model.Reconstruct(coefficients);
+    Joints pose;
+    pose.col(kPelvis) = d.truth.poses[0].col(kPelvis);
+    for (int j = 1; j < kNumJoints; ++j)
+      pose.col(j) = local.col(j - 1) + pose.col(kPelvis);
+    EXPECT_TRUE(filter->InitFromJoints(pose).ok());
+    return filter->Step(e, 0).particles_pruned;
+  };
+  EXPECT_EQ(pruned(1.5, g), 0);
+  EXPECT_EQ(pruned(1.5, far), 100);
+  EXPECT_EQ(pruned(0, far), 0);
+  ParticleFilter::Options bad;
+  bad.training_pose_radius = -1;
   EXPECT_FALSE(ParticleFilter::Create(bad, d.model, *d.camera, 0.25).ok());
 }
 
