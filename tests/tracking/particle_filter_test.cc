@@ -326,6 +326,29 @@ TEST(ParticleFilterTest, GroundBoundPrunesPositionsBehindTheFootPoint) {
   EXPECT_EQ(pruned(true), 100);
 }
 
+// Options with every one of ICPF's pruning tests off, 100 particles and no
+// re-draws: a test turns on the one it is about.
+ParticleFilter::Options NoPruningTests() {
+  ParticleFilter::Options o;
+  o.num_particles = 100;
+  o.max_extra_rounds = 0;
+  o.limb_constraint = o.joint_constraint = o.ground_constraint = false;
+  o.pelvis_offset_margin = 0;
+  o.limb_length_tolerance = 0;
+  o.training_pose_radius = 0;
+  return o;
+}
+
+// How many of the particles started on `pose` (world mm) the first weighing
+// prunes.
+int PrunedAtStart(const ParticleFilter::Options& o, const Joints& pose,
+                  const ImageEvidence& e) {
+  const Fixture& d = Data();
+  auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
+  EXPECT_TRUE(filter->InitFromJoints(pose).ok());
+  return filter->Step(e, 0).particles_pruned;
+}
+
 // A pose whose pelvis stands 600 mm off its feet (the legs moved, the body
 // left where it was) is pruned by the balance test alone; the true pose is
 // not. With the margin at 0 neither is.
@@ -334,21 +357,14 @@ TEST(ParticleFilterTest, BalancePrunesAPelvisOffItsFeet) {
   const ImageEvidence e = *d.extractor->Extract(d.frames[0]);
   ASSERT_GT(d.model.max_pelvis_offset_mm, 0);
   auto pruned = [&](double margin, bool off_feet) {
-    ParticleFilter::Options o;
-    o.num_particles = 100;
-    o.max_extra_rounds = 0;
+    ParticleFilter::Options o = NoPruningTests();
     o.pelvis_offset_margin = margin;
-    o.limb_length_tolerance = 0;  // moving the legs stretches them
-    o.training_pose_radius = 0;   // and leaves the training poses
-    o.limb_constraint = o.joint_constraint = o.ground_constraint = false;
-    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
     Joints pose = d.truth.poses[0];
     if (off_feet) {
       for (const int j : {kLHip, kLKnee, kLAnkle, kRHip, kRKnee, kRAnkle})
         pose(0, j) += 600;
     }
-    EXPECT_TRUE(filter->InitFromJoints(pose).ok());
-    return filter->Step(e, 0).particles_pruned;
+    return PrunedAtStart(o, pose, e);
   };
   EXPECT_EQ(pruned(1.25, false), 0);
   EXPECT_EQ(pruned(1.25, true), 100);
@@ -361,21 +377,15 @@ TEST(ParticleFilterTest, LimbLengthsPruneStretchedShins) {
   const Fixture& d = Data();
   const ImageEvidence e = *d.extractor->Extract(d.frames[0]);
   auto pruned = [&](double tolerance, bool stretched) {
-    ParticleFilter::Options o;
-    o.num_particles = 100;
-    o.max_extra_rounds = 0;
+    ParticleFilter::Options o = NoPruningTests();
     o.limb_length_tolerance = tolerance;
-    o.limb_constraint = o.joint_constraint = o.ground_constraint = false;
-    o.pelvis_offset_margin = 0;
-    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
     Joints pose = d.truth.poses[0];
     if (stretched) {
       for (const auto& [knee, ankle] :
            {std::pair{kLKnee, kLAnkle}, std::pair{kRKnee, kRAnkle}})
         pose.col(ankle) += 0.5 * (pose.col(ankle) - pose.col(knee));
     }
-    EXPECT_TRUE(filter->InitFromJoints(pose).ok());
-    return filter->Step(e, 0).particles_pruned;
+    return PrunedAtStart(o, pose, e);
   };
   EXPECT_EQ(pruned(0.15, false), 0);
   EXPECT_EQ(pruned(0.15, true), 100);
@@ -391,7 +401,6 @@ TEST(ParticleFilterTest, LimbLengthsPruneStretchedShins) {
 TEST(ParticleFilterTest, PosesFarFromTrainingArePruned) {
   const Fixture& d = Data();
   const ImageEvidence e = *d.extractor->Extract(d.frames[0]);
-  const Eigen::VectorXd& g = d.model.sample_g.col(0);
   const Eigen::VectorXd far = 0.9 * d.model.g_bound;
   const Eigen::VectorXd sd = d.model.eigenvalues.cwiseSqrt();
   double nearest = std::numeric_limits<double>::infinity();
@@ -400,23 +409,16 @@ TEST(ParticleFilterTest, PosesFarFromTrainingArePruned) {
         nearest, (d.model.sample_g.col(s) - far).cwiseQuotient(sd).norm());
   ASSERT_GT(nearest, 2.0);  // the premise: far from every sample
   auto pruned = [&](double radius, const Eigen::VectorXd& coefficients) {
-    ParticleFilter::Options o;
-    o.num_particles = 100;
-    o.max_extra_rounds = 0;
+    ParticleFilter::Options o = NoPruningTests();
     o.training_pose_radius = radius;
-    o.limb_length_tolerance = 0;
-    o.pelvis_offset_margin = 0;
-    o.limb_constraint = o.joint_constraint = o.ground_constraint = false;
-    auto filter = *ParticleFilter::Create(o, d.model, *d.camera, 0.25);
-    LocalJoints local = d.model.Reconstruct(coefficients);
+    const LocalJoints local = d.model.Reconstruct(coefficients);
     Joints pose;
     pose.col(kPelvis) = d.truth.poses[0].col(kPelvis);
     for (int j = 1; j < kNumJoints; ++j)
       pose.col(j) = local.col(j - 1) + pose.col(kPelvis);
-    EXPECT_TRUE(filter->InitFromJoints(pose).ok());
-    return filter->Step(e, 0).particles_pruned;
+    return PrunedAtStart(o, pose, e);
   };
-  EXPECT_EQ(pruned(1.5, g), 0);
+  EXPECT_EQ(pruned(1.5, d.model.sample_g.col(0)), 0);
   EXPECT_EQ(pruned(1.5, far), 100);
   EXPECT_EQ(pruned(0, far), 0);
   ParticleFilter::Options bad;
