@@ -96,9 +96,9 @@ class ParticleFilter {
     // a mix of coefficients can stretch a shin by a third. ICPF prunes a
     // pose whose thigh, shin, upper arm or forearm differs from the model's
     // (the median over its training samples) by more than this fraction,
-    // before it is projected; the fallback drops the test with criteria I
-    // and II. 0.15 lowered the tuning seed's standard walk from 23.4 to
-    // 20.3 mm (36 runs) and its varied walk from 103.0 to 93.2 mm (24 runs);
+    // before its limbs are projected; the fallback drops the test with
+    // criteria I and II. 0.15 lowered the tuning seed's standard walk from 23.4
+    // to 20.3 mm (36 runs) and its varied walk from 103.0 to 93.2 mm (24 runs);
     // 0.1 pruned too much (27.0 mm), docs/TRACKER.md, session 22. 0 turns
     // it off.
     double limb_length_tolerance = 0.15;
