@@ -6,39 +6,35 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 
 #include "absl/strings/str_cat.h"
 #include "core/tracking/kld_sampling.h"
 
 namespace posestream::core {
 namespace {
-// Thighs, shins, upper arms and forearms: (joint, child joint).
-constexpr std::array<std::pair<int, int>, 8> kLimbBones = {
-    {{kLHip, kLKnee},
-     {kLKnee, kLAnkle},
-     {kRHip, kRKnee},
-     {kRKnee, kRAnkle},
-     {kLShoulder, kLElbow},
-     {kLElbow, kLWrist},
-     {kRShoulder, kRElbow},
-     {kRElbow, kRWrist}}};
+// The limbs (thighs, shins, upper arms, forearms): every body part but the
+// torso and the head, which kBodyParts lists first.
+static_assert(kBodyParts[0].distal == kThorax && kBodyParts[1].distal == kHead);
+constexpr std::span<const BodyPartJoints> kLimbParts(kBodyParts.data() + 2,
+                                                     kBodyParts.size() - 2);
 
 // The median over the model's training samples (a valid model has at least
-// one) of each of kLimbBones' lengths, mm.
-std::array<double, kLimbBones.size()> MedianLimbLengths(
+// one) of each of kLimbParts' lengths, mm.
+std::array<double, kNumBodyParts - 2> MedianLimbLengths(
     const MotionModel& model) {
-  std::array<std::vector<double>, kLimbBones.size()> lengths;
+  std::array<std::vector<double>, kLimbParts.size()> lengths;
   for (Eigen::Index s = 0; s < model.sample_g.cols(); ++s) {
     const LocalJoints local = model.Reconstruct(model.sample_g.col(s));
-    for (std::size_t b = 0; b < kLimbBones.size(); ++b) {
+    for (std::size_t b = 0; b < kLimbParts.size(); ++b) {
       // Body-frame columns start at the thorax: joint j is column j - 1.
-      lengths[b].push_back((local.col(kLimbBones[b].first - 1) -
-                            local.col(kLimbBones[b].second - 1))
+      lengths[b].push_back((local.col(kLimbParts[b].proximal - 1) -
+                            local.col(kLimbParts[b].distal - 1))
                                .norm());
     }
   }
-  std::array<double, kLimbBones.size()> median{};
-  for (std::size_t b = 0; b < kLimbBones.size(); ++b) {
+  std::array<double, kNumBodyParts - 2> median{};
+  for (std::size_t b = 0; b < kLimbParts.size(); ++b) {
     std::vector<double>& l = lengths[b];
     if (l.empty()) continue;
     std::nth_element(l.begin(), l.begin() + l.size() / 2, l.end());
@@ -655,9 +651,9 @@ bool ParticleFilter::Balanced(const Joints& joints) const {
 bool ParticleFilter::LimbLengthsHold(const Joints& joints) const {
   const double t = options_.limb_length_tolerance;
   if (t <= 0) return true;
-  for (std::size_t b = 0; b < kLimbBones.size(); ++b) {
+  for (std::size_t b = 0; b < kLimbParts.size(); ++b) {
     const double l =
-        (joints.col(kLimbBones[b].first) - joints.col(kLimbBones[b].second))
+        (joints.col(kLimbParts[b].proximal) - joints.col(kLimbParts[b].distal))
             .norm();
     if (std::abs(l - limb_lengths_[b]) > t * limb_lengths_[b]) return false;
   }

@@ -357,9 +357,10 @@ class ParticleFilter {
 
   Options options_;
   MotionModel model_;
-  // The model's length of each of kLimbBones (mm): the median over its
-  // training samples, for LimbLengthsHold.
-  std::array<double, 8> limb_lengths_{};  // kLimbBones' order
+  // The model's length of each limb (mm): the median over its training
+  // samples, for LimbLengthsHold, in kBodyParts' order less the torso and
+  // the head.
+  std::array<double, kNumBodyParts - 2> limb_lengths_{};
   // 1 / sqrt(lambda) of each coefficient, and the training samples' g times
   // it (d x S), for NearATrainingPose.
   Eigen::VectorXd whitening_;

@@ -390,9 +390,6 @@ TEST(ParticleFilterTest, LimbLengthsPruneStretchedShins) {
   EXPECT_EQ(pruned(0.15, false), 0);
   EXPECT_EQ(pruned(0.15, true), 100);
   EXPECT_EQ(pruned(0, true), 0);
-  ParticleFilter::Options bad;
-  bad.limb_length_tolerance = -0.1;
-  EXPECT_FALSE(ParticleFilter::Create(bad, d.model, *d.camera, 0.25).ok());
 }
 
 // A pose far from every training pose in the model's whitened space (here
@@ -421,9 +418,6 @@ TEST(ParticleFilterTest, PosesFarFromTrainingArePruned) {
   EXPECT_EQ(pruned(1.5, d.model.sample_g.col(0)), 0);
   EXPECT_EQ(pruned(1.5, far), 100);
   EXPECT_EQ(pruned(0, far), 0);
-  ParticleFilter::Options bad;
-  bad.training_pose_radius = -1;
-  EXPECT_FALSE(ParticleFilter::Create(bad, d.model, *d.camera, 0.25).ok());
 }
 
 // Below fallback_below_fraction of survivors the frame is weighed without
@@ -524,10 +518,21 @@ TEST(ParticleFilterTest, RefusesBadOptions) {
   o.num_particles = 0;
   EXPECT_FALSE(
       ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
-  o = {};
-  o.diffusion_scale = -1;
-  EXPECT_FALSE(
-      ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok());
+  // One option out of its range at a time; each must be refused.
+  const std::vector<void (*)(ParticleFilter::Options*)> out_of_range = {
+      [](ParticleFilter::Options* b) { b->diffusion_scale = -1; },
+      [](ParticleFilter::Options* b) { b->pose_velocity_kept = 1.5; },
+      [](ParticleFilter::Options* b) { b->pose_diffusion_scale = 0; },
+      [](ParticleFilter::Options* b) { b->limb_length_tolerance = -0.1; },
+      [](ParticleFilter::Options* b) { b->training_pose_radius = -1; },
+  };
+  for (std::size_t k = 0; k < out_of_range.size(); ++k) {
+    o = {};
+    out_of_range[k](&o);
+    EXPECT_FALSE(
+        ParticleFilter::Create(o, Data().model, *Data().camera, 0.25).ok())
+        << "option " << k;
+  }
   EXPECT_FALSE(ParseAlgorithm("kalman").ok());
   EXPECT_EQ(*ParseAlgorithm("apsopf"), Algorithm::kApsopf);
 }
