@@ -26,6 +26,9 @@
 #include "core/tracking/track_quality.h"
 #include "proto/proto_conversion.h"
 
+// The filter's own defaults, so that `track` and the server, which takes
+// them as they are, track alike.
+constexpr posestream::core::ParticleFilter::Options kFilterDefaults{};
 // The track command's state flags start from the session's verdict.
 constexpr posestream::core::TrackMonitor::Options kVerdict =
     posestream::core::TrackMonitor::Options::Verdict();
@@ -134,10 +137,10 @@ ABSL_FLAG(double, tilt_diffusion_scale, 1.0,
 ABSL_FLAG(double, diffusion_scale, 8.0,
           "track: multiplies the position's and the heading's dynamics "
           "sigmas");
-ABSL_FLAG(double, pose_velocity_kept, 0.5,
+ABSL_FLAG(double, pose_velocity_kept, kFilterDefaults.pose_velocity_kept,
           "track: the fraction of a pose coefficient's last change carried "
           "into the next frame (1: constant velocity, the paper's)");
-ABSL_FLAG(double, pose_diffusion_scale, 16.0,
+ABSL_FLAG(double, pose_diffusion_scale, kFilterDefaults.pose_diffusion_scale,
           "track: multiplies the pose coefficients' dynamics sigmas");
 ABSL_FLAG(double, likelihood_a, 40, "track: weight a of E_sil");
 ABSL_FLAG(double, likelihood_b, 0.5, "track: weight b of E_edge (per px)");
@@ -189,10 +192,10 @@ ABSL_FLAG(int, frames_to_lose, kVerdict.frames_to_lose,
 ABSL_FLAG(int, frames_to_trust, kVerdict.frames_to_trust,
           "track: good frames in a row that end a loss (REACQUIRING -> "
           "TRACKING)");
-ABSL_FLAG(double, training_pose_radius, 1.5,
+ABSL_FLAG(double, training_pose_radius, kFilterDefaults.training_pose_radius,
           "track: ICPF prunes a pose further than this from every training "
           "pose, in the model's whitened coefficients (0: off)");
-ABSL_FLAG(double, limb_length_tolerance, 0.15,
+ABSL_FLAG(double, limb_length_tolerance, kFilterDefaults.limb_length_tolerance,
           "track: ICPF prunes a pose whose thigh, shin, upper arm or forearm "
           "differs from the model's length by more than this fraction (0: "
           "off)");
